@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.25)
+project(engram VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ENGRAM_BUILD_TESTS "Build the tests" ON)
+option(ENGRAM_BUILD_BENCH "Build engram_bench" ON)
+set(ENGRAM_SANITIZE "" CACHE STRING
+    "Sanitizers for every target, for example address,undefined")
+
+find_program(ENGRAM_CCACHE ccache)
+if(ENGRAM_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${ENGRAM_CCACHE}")
+endif()
+
+if(ENGRAM_SANITIZE)
+  add_compile_options(-fsanitize=${ENGRAM_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${ENGRAM_SANITIZE})
+endif()
+
+# Debian 12: PCL's config drags in VTK, whose MPI target is broken; engram
+# uses no PCL visualisation, so VTK is never looked for.
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io features kdtree search)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# PCL as one imported target whose headers are system headers, so our
+# warnings-as-errors do not fire inside PCL.
+add_library(engram_pcl INTERFACE)
+target_include_directories(engram_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+target_link_libraries(engram_pcl INTERFACE ${PCL_LIBRARIES})
+
+# Warnings as errors on our own code only.
+function(engram_target_options target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
+                                           -Wconversion -Werror)
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+endfunction()
+
+add_subdirectory(common)
+add_subdirectory(perception)
+add_subdirectory(tools)
+
+if(ENGRAM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+if(ENGRAM_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,345 @@
+#include "perception/good.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace engram::perception {
+namespace {
+
+Status ValidateParams(const GoodParams& params) {
+  if (params.bins < 1 || params.bins > 100) {
+    return InvalidArgumentError("bins must be in 1..100, got " +
+                                std::to_string(params.bins));
+  }
+  if (!(params.sign_threshold >= 0.0) ||
+      !std::isfinite(params.sign_threshold)) {
+    return InvalidArgumentError("sign_threshold must be finite and >= 0");
+  }
+  if (!(params.support_margin >= 0.0) ||
+      !std::isfinite(params.support_margin)) {
+    return InvalidArgumentError("support_margin must be finite and >= 0");
+  }
+  return OkStatus();
+}
+
+// Centroid and covariance (1/N) of the finite points, in one pass; sums are
+// taken relative to the first finite point so that far-away clouds (a sensor
+// frame metres from the object) keep their precision.
+struct Moments {
+  size_t count = 0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+};
+
+Moments ComputeMoments(const PointCloud& cloud) {
+  Moments m;
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  bool have_shift = false;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d sum_sq = Eigen::Matrix3d::Zero();
+  for (const Point& pf : cloud.points) {
+    if (!IsFinite(pf)) continue;
+    const Eigen::Vector3d p = pf;
+    if (!have_shift) {
+      shift = p;
+      have_shift = true;
+    }
+    const Eigen::Vector3d d = p - shift;
+    sum += d;
+    sum_sq.noalias() += d * d.transpose();
+    ++m.count;
+  }
+  if (m.count == 0) return m;
+  const double n = static_cast<double>(m.count);
+  const Eigen::Vector3d mean_d = sum / n;
+  m.centroid = shift + mean_d;
+  m.covariance = sum_sq / n - mean_d * mean_d.transpose();
+  return m;
+}
+
+// Decides the sign of one axis from the coordinates along it.
+struct AxisStats {
+  double third_moment = 0.0;
+  size_t positive = 0;  // coordinates above +threshold
+  size_t negative = 0;  // coordinates below -threshold
+};
+
+int CountSign(const AxisStats& s, size_t n) {
+  // s_a = -1 if neg > pos and neg - pos >= N/10 (SPEC section 2.4).
+  if (s.negative > s.positive && static_cast<double>(s.negative - s.positive) >=
+                                     static_cast<double>(n) / 10.0) {
+    return -1;
+  }
+  return 1;
+}
+
+int MomentSign(const AxisStats& s) { return s.third_moment < 0.0 ? -1 : 1; }
+
+double Entropy(const double* m, int size) {
+  double h = 0.0;
+  for (int i = 0; i < size; ++i) {
+    if (m[i] > 0.0) h -= m[i] * std::log2(m[i]);
+  }
+  return h;
+}
+
+// Variance of the flattened histogram seen as a distribution over 1..size.
+double HistogramVariance(const double* m, int size) {
+  double mu = 0.0;
+  for (int i = 0; i < size; ++i) mu += (i + 1) * m[i];
+  double var = 0.0;
+  for (int i = 0; i < size; ++i) {
+    const double d = (i + 1) - mu;
+    var += d * d * m[i];
+  }
+  return var;
+}
+
+// Shared by both variants: given the frame (rows of R_OW are the signed
+// axes) and the origin, bins the points and fills the descriptor.
+struct Frame {
+  Eigen::Matrix3d R_OW;  // rows: x, y, z axes of the object frame in W
+  Eigen::Vector3d origin_W;
+};
+
+StatusOr<GoodDescriptor> Describe(const PointCloud& cloud, const Frame& frame,
+                                  size_t count, const GoodParams& params,
+                                  bool reorder) {
+  const int n = params.bins;
+  // Extent in the (signed) frame. The signs do not change the extent.
+  Eigen::Vector3d lo =
+      Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  std::vector<Eigen::Vector3d> local;
+  local.reserve(count);
+  for (const Point& pf : cloud.points) {
+    if (!IsFinite(pf)) continue;
+    const Eigen::Vector3d q = frame.R_OW * (pf - frame.origin_W);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+    local.push_back(q);
+  }
+  GoodDescriptor d;
+  d.bins = n;
+  d.box_dimensions = hi - lo;
+  const double largest = d.box_dimensions.maxCoeff();
+  if (!(largest > 0.0)) {
+    return InvalidArgumentError("all points are identical");
+  }
+  d.box_center = frame.origin_W + frame.R_OW.transpose() * (0.5 * (lo + hi));
+  d.transform.setIdentity();
+  d.transform.topLeftCorner<3, 3>() = frame.R_OW;
+  d.transform.topRightCorner<3, 1>() = -frame.R_OW * frame.origin_W;
+
+  const double support = largest + params.support_margin;
+  const double half = support / 2.0;
+  const double inv_cell = n / support;
+  const int plane = n * n;
+  std::vector<double> h(static_cast<size_t>(3 * plane), 0.0);
+  double* yoz = h.data();
+  double* xoz = h.data() + plane;
+  double* xoy = h.data() + 2 * plane;
+  for (const Eigen::Vector3d& q : local) {
+    // trunc((v + L/2) / (L/n)); coordinates outside [-L/2, L/2) are dropped.
+    const double fx = (q.x() + half) * inv_cell;
+    const double fy = (q.y() + half) * inv_cell;
+    const double fz = (q.z() + half) * inv_cell;
+    if (!(fx >= 0.0 && fx < n && fy >= 0.0 && fy < n && fz >= 0.0 && fz < n))
+      continue;
+    const int ix = static_cast<int>(fx);
+    const int iy = static_cast<int>(fy);
+    const int iz = static_cast<int>(fz);
+    yoz[iy * n + iz] += 1.0;
+    xoz[ix * n + iz] += 1.0;
+    xoy[ix * n + iy] += 1.0;
+    ++d.points_used;
+  }
+  for (int p = 0; p < 3; ++p) {
+    double* m = h.data() + p * plane;
+    double total = 0.0;
+    for (int i = 0; i < plane; ++i) total += m[i];
+    if (total > 0.0) {
+      for (int i = 0; i < plane; ++i) m[i] /= total;
+    }
+  }
+  std::array<int, 3> order{0, 1, 2};
+  if (reorder) {
+    std::array<double, 3> entropy{}, variance{};
+    for (int p = 0; p < 3; ++p) {
+      entropy[p] = Entropy(h.data() + p * plane, plane);
+      variance[p] = HistogramVariance(h.data() + p * plane, plane);
+    }
+    int first = 0;
+    for (int p = 1; p < 3; ++p) {
+      if (entropy[p] > entropy[first]) first = p;
+    }
+    std::array<int, 2> rest{};
+    int k = 0;
+    for (int p = 0; p < 3; ++p) {
+      if (p != first) rest[k++] = p;
+    }
+    if (variance[rest[1]] < variance[rest[0]]) std::swap(rest[0], rest[1]);
+    order = {first, rest[0], rest[1]};
+  }
+  d.histogram.resize(static_cast<size_t>(3 * plane));
+  for (int slot = 0; slot < 3; ++slot) {
+    d.projection_order[slot] = static_cast<Projection>(order[slot]);
+    const double* m = h.data() + order[slot] * plane;
+    for (int i = 0; i < plane; ++i) {
+      d.histogram[static_cast<size_t>(slot * plane + i)] =
+          static_cast<float>(m[i]);
+    }
+  }
+  return d;
+}
+
+// Coordinates of the finite points along `axis` through `origin`, reduced to
+// what the sign rules need.
+AxisStats StatsAlong(const PointCloud& cloud, const Eigen::Vector3d& origin,
+                     const Eigen::Vector3d& axis, double threshold) {
+  AxisStats s;
+  for (const Point& pf : cloud.points) {
+    if (!IsFinite(pf)) continue;
+    const double a = axis.dot(pf - origin);
+    s.third_moment += a * a * a;
+    if (a > threshold) ++s.positive;
+    if (a < -threshold) ++s.negative;
+  }
+  return s;
+}
+
+}  // namespace
+
+StatusOr<SignRule> ParseSignRule(std::string_view name) {
+  if (name == "third_moment") return SignRule::kThirdMoment;
+  if (name == "per_axis_count") return SignRule::kPerAxisCount;
+  if (name == "published") return SignRule::kPublished;
+  return InvalidArgumentError(
+      "sign rule must be third_moment, per_axis_count or published, got '" +
+      std::string(name) + "'");
+}
+
+std::string_view SignRuleName(SignRule rule) {
+  switch (rule) {
+    case SignRule::kThirdMoment:
+      return "third_moment";
+    case SignRule::kPerAxisCount:
+      return "per_axis_count";
+    case SignRule::kPublished:
+      return "published";
+  }
+  return "third_moment";
+}
+
+std::string_view ProjectionName(Projection projection) {
+  switch (projection) {
+    case Projection::kYoZ:
+      return "YoZ";
+    case Projection::kXoZ:
+      return "XoZ";
+    case Projection::kXoY:
+      return "XoY";
+  }
+  return "YoZ";
+}
+
+StatusOr<GoodDescriptor> ComputeGood(const PointCloud& cloud,
+                                     const GoodParams& params) {
+  RETURN_IF_ERROR(ValidateParams(params));
+  const Moments m = ComputeMoments(cloud);
+  if (m.count < 3) {
+    return InvalidArgumentError("GOOD needs at least 3 finite points, got " +
+                                std::to_string(m.count));
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(m.covariance);
+  if (solver.info() != Eigen::Success) {
+    return InvalidArgumentError("covariance eigen-decomposition failed");
+  }
+  // Ascending eigenvalues: column 2 has the largest variance.
+  const Eigen::Vector3d x = solver.eigenvectors().col(2);
+  const Eigen::Vector3d y = solver.eigenvectors().col(1);
+  const Eigen::Vector3d z = x.cross(y);
+
+  const AxisStats sx = StatsAlong(cloud, m.centroid, x, params.sign_threshold);
+  const AxisStats sy = StatsAlong(cloud, m.centroid, y, params.sign_threshold);
+  int s_x = 1, s_y = 1, s_z = 1;
+  switch (params.sign_rule) {
+    case SignRule::kThirdMoment:
+      s_x = MomentSign(sx);
+      s_y = MomentSign(sy);
+      s_z = s_x * s_y;
+      break;
+    case SignRule::kPerAxisCount:
+      s_x = CountSign(sx, m.count);
+      s_y = CountSign(sy, m.count);
+      s_z = s_x * s_y;
+      break;
+    case SignRule::kPublished:
+      s_x = s_y = CountSign(sx, m.count) * CountSign(sy, m.count);
+      s_z = 1;
+      break;
+  }
+  Frame frame;
+  frame.R_OW.row(0) = s_x * x.transpose();
+  frame.R_OW.row(1) = s_y * y.transpose();
+  frame.R_OW.row(2) = s_z * z.transpose();
+  frame.origin_W = m.centroid;
+  return Describe(cloud, frame, m.count, params, /*reorder=*/true);
+}
+
+StatusOr<GoodDescriptor> ComputeTableGood(const PointCloud& cloud,
+                                          const Eigen::Vector3d& table_normal,
+                                          const GoodParams& params) {
+  RETURN_IF_ERROR(ValidateParams(params));
+  const double norm = table_normal.norm();
+  if (!std::isfinite(norm) || norm < 1e-9) {
+    return InvalidArgumentError("table normal must be finite and non-zero");
+  }
+  const Eigen::Vector3d z = table_normal / norm;
+  const Moments m = ComputeMoments(cloud);
+  if (m.count < 3) {
+    return InvalidArgumentError(
+        "table-frame GOOD needs at least 3 finite points, got " +
+        std::to_string(m.count));
+  }
+  // Any orthonormal basis (u, v) of the table plane; the 2-D PCA below makes
+  // the result independent of the choice.
+  const Eigen::Vector3d helper = std::abs(z.x()) < 0.9
+                                     ? Eigen::Vector3d::UnitX()
+                                     : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d u = z.cross(helper).normalized();
+  const Eigen::Vector3d v = z.cross(u);
+  Eigen::Matrix<double, 3, 2> basis;
+  basis << u, v;
+  const Eigen::Matrix2d cov2 = basis.transpose() * m.covariance * basis;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(cov2);
+  if (solver.info() != Eigen::Success) {
+    return InvalidArgumentError("covariance eigen-decomposition failed");
+  }
+  Eigen::Vector3d x = (basis * solver.eigenvectors().col(1)).normalized();
+  const AxisStats sx = StatsAlong(cloud, m.centroid, x, params.sign_threshold);
+  const int s_x = params.sign_rule == SignRule::kThirdMoment
+                      ? MomentSign(sx)
+                      : CountSign(sx, m.count);
+  x *= s_x;
+  const Eigen::Vector3d y = z.cross(x);
+  Frame frame;
+  frame.R_OW.row(0) = x.transpose();
+  frame.R_OW.row(1) = y.transpose();
+  frame.R_OW.row(2) = z.transpose();
+  frame.origin_W = m.centroid;
+  return Describe(cloud, frame, m.count, params, /*reorder=*/false);
+}
+
+double L1Distance(const std::vector<float>& a, const std::vector<float>& b) {
+  KS_CHECK(a.size() == b.size()) << a.size() << " vs " << b.size();
+  double sum = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    sum += std::abs(static_cast<double>(a[i]) - static_cast<double>(b[i]));
+  }
+  return sum;
+}
+
+}  // namespace engram::perception

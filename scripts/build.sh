@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# scripts/build.sh [BUILD_DIR] [BUILD_TYPE] [extra cmake args...]
+# Configures once, then builds incrementally with both cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD_DIR=${1:-build}
+BUILD_TYPE=${2:-Release}
+shift $(( $# > 2 ? 2 : $# ))
+if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]]; then
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" "$@"
+fi
+cmake --build "$BUILD_DIR" -j "${ENGRAM_JOBS:-2}"

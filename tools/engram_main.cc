@@ -1,0 +1,52 @@
+// engram: the command-line program. `engram help` lists the subcommands.
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "tools/commands.h"
+
+namespace engram::tools {
+
+const std::vector<Command>& AllCommands() {
+  static const std::vector<Command> commands = {
+      {"describe", "print GOOD (or table-frame GOOD) of a point cloud as JSON",
+       &RunDescribe},
+      {"synth", "write a seeded synthetic object view as PCD", &RunSynth},
+  };
+  return commands;
+}
+
+namespace {
+
+void PrintUsage(FILE* out) {
+  std::fprintf(out, "usage: engram COMMAND [ARGS]\n\ncommands:\n");
+  for (const Command& c : AllCommands()) {
+    std::fprintf(out, "  %-12s %s\n", c.name, c.summary);
+  }
+  std::fprintf(out, "\n`engram COMMAND --help` describes one command.\n");
+}
+
+}  // namespace
+}  // namespace engram::tools
+
+int main(int argc, char** argv) {
+  using namespace engram::tools;
+  if (argc < 2) {
+    PrintUsage(stderr);
+    return kExitUsage;
+  }
+  const std::string name = argv[1];
+  if (name == "help" || name == "--help" || name == "-h") {
+    PrintUsage(stdout);
+    return kExitOk;
+  }
+  for (const Command& c : AllCommands()) {
+    if (name == c.name) {
+      return c.run(std::vector<std::string>(argv + 2, argv + argc));
+    }
+  }
+  std::fprintf(stderr, "engram: unknown command '%s'\n\n", name.c_str());
+  PrintUsage(stderr);
+  return kExitUsage;
+}
