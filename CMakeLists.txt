@@ -46,9 +46,14 @@ function(engram_target_options target)
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
 endfunction()
 
-add_subdirectory(common)
-add_subdirectory(perception)
-add_subdirectory(tools)
+# The layers, bottom up (see ../shared/STYLE.md); a folder joins the build
+# when it has a CMakeLists.txt.
+foreach(layer common perception models storage migrations api server clients
+        tools)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+    add_subdirectory(${layer})
+  endif()
+endforeach()
 
 if(ENGRAM_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -1,6 +1,7 @@
 include(GoogleTest)
 
-# One test binary per folder of the tree.
+# One test binary per folder of the tree: tests/<folder>/CMakeLists.txt calls
+# engram_test().
 function(engram_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
@@ -14,17 +15,8 @@ function(engram_test name)
                        PROPERTIES ENVIRONMENT "ENGRAM_TEST=1")
 endfunction()
 
-engram_test(common_tests
-  SOURCES common/status_test.cc common/flags_test.cc common/random_test.cc
-  LIBS engram_common)
-
-engram_test(perception_tests
-  SOURCES perception/good_test.cc perception/table_good_test.cc
-          perception/degenerate_test.cc perception/cloud_io_test.cc
-          perception/real_views_test.cc perception/baselines_test.cc
-  LIBS engram_perception engram_synthetic)
-
-engram_test(tools_tests
-  SOURCES tools/describe_cli_test.cc
-  LIBS engram_perception engram_synthetic nlohmann_json::nlohmann_json)
-add_dependencies(tools_tests engram)
+foreach(layer common perception models storage api server clients tools)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+    add_subdirectory(${layer})
+  endif()
+endforeach()
