@@ -2,7 +2,24 @@ add_library(engram_synthetic synthetic_shapes.cc)
 engram_target_options(engram_synthetic)
 target_link_libraries(engram_synthetic PUBLIC engram_perception)
 
-add_executable(engram engram_main.cc describe_command.cc synth_command.cc)
+# Tool libraries, each in its own folder when present.
+foreach(sub datagen eval grasp_bench)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()
+
+# The `engram` program: main plus every *_command.cc (one file per
+# subcommand), linked with whatever layers exist.
+file(GLOB ENGRAM_COMMAND_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cc)
+add_executable(engram engram_main.cc ${ENGRAM_COMMAND_SOURCES})
 engram_target_options(engram)
 target_link_libraries(engram PRIVATE engram_perception engram_synthetic
-                      nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json Threads::Threads)
+foreach(lib engram_models engram_storage engram_api engram_client
+        engram_server engram_datagen engram_eval engram_grasp_bench)
+  if(TARGET ${lib})
+    target_link_libraries(engram PRIVATE ${lib})
+  endif()
+endforeach()

@@ -1,4 +1,6 @@
+# Every *_test.cc here joins perception_tests.
+file(GLOB ENGRAM_PERCEPTION_TESTS CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 engram_test(perception_tests
-  SOURCES good_test.cc table_good_test.cc degenerate_test.cc cloud_io_test.cc
-          real_views_test.cc baselines_test.cc
+  SOURCES ${ENGRAM_PERCEPTION_TESTS}
   LIBS engram_perception engram_synthetic)
