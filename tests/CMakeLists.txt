@@ -15,8 +15,13 @@ function(engram_test name)
                        PROPERTIES ENVIRONMENT "ENGRAM_TEST=1")
 endfunction()
 
-foreach(layer common perception models storage api server clients tools)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
-    add_subdirectory(${layer})
+# Every tests/<folder>/ with a CMakeLists.txt joins (sorted, so the order is
+# stable).
+file(GLOB ENGRAM_TEST_DIRS LIST_DIRECTORIES true RELATIVE
+     ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT ENGRAM_TEST_DIRS)
+foreach(dir ${ENGRAM_TEST_DIRS})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
   endif()
 endforeach()
