@@ -97,55 +97,77 @@ double HistogramVariance(const double* m, int size) {
   return var;
 }
 
-// Shared by both variants: given the frame (rows of R_OW are the signed
-// axes) and the origin, bins the points and fills the descriptor.
-struct Frame {
-  Eigen::Matrix3d R_OW;  // rows: x, y, z axes of the object frame in W
-  Eigen::Vector3d origin_W;
+// The points in the unsigned PCA frame, with what the sign rules and the
+// grid need, gathered in one pass.
+struct LocalPoints {
+  std::vector<Eigen::Vector3d> q;  // R_unsigned * (p - origin)
+  Eigen::Vector3d lo, hi;
+  std::array<AxisStats, 3> axis;
 };
 
-StatusOr<GoodDescriptor> Describe(const PointCloud& cloud, const Frame& frame,
-                                  size_t count, const GoodParams& params,
-                                  bool reorder) {
-  const int n = params.bins;
-  // Extent in the (signed) frame. The signs do not change the extent.
-  Eigen::Vector3d lo =
-      Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
-  std::vector<Eigen::Vector3d> local;
-  local.reserve(count);
-  for (const Point& pf : cloud.points) {
-    if (!IsFinite(pf)) continue;
-    const Eigen::Vector3d q = frame.R_OW * (pf - frame.origin_W);
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
-    local.push_back(q);
+LocalPoints ToLocal(const PointCloud& cloud, const Eigen::Matrix3d& R,
+                    const Eigen::Vector3d& origin, size_t count,
+                    double threshold) {
+  LocalPoints local;
+  local.q.reserve(count);
+  local.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  local.hi = -local.lo;
+  for (const Point& p : cloud.points) {
+    if (!IsFinite(p)) continue;
+    const Eigen::Vector3d q = R * (p - origin);
+    local.lo = local.lo.cwiseMin(q);
+    local.hi = local.hi.cwiseMax(q);
+    for (size_t a = 0; a < 3; ++a) {
+      const double v = q[static_cast<Eigen::Index>(a)];
+      local.axis[a].third_moment += v * v * v;
+      if (v > threshold) ++local.axis[a].positive;
+      if (v < -threshold) ++local.axis[a].negative;
+    }
+    local.q.push_back(q);
   }
+  return local;
+}
+
+// Bins the local points, flipped by `signs` (negation is exact, so this is
+// bit-identical to projecting with the signed axes), and fills the
+// descriptor. R (rows = unsigned axes) and origin give the frame.
+StatusOr<GoodDescriptor> Describe(const LocalPoints& local,
+                                  const std::array<int, 3>& signs,
+                                  const Eigen::Matrix3d& R,
+                                  const Eigen::Vector3d& origin,
+                                  const GoodParams& params, bool reorder) {
+  const int n = params.bins;
   GoodDescriptor d;
   d.bins = n;
-  d.box_dimensions = hi - lo;
+  d.box_dimensions = local.hi - local.lo;
   const double largest = d.box_dimensions.maxCoeff();
   if (!(largest > 0.0)) {
     return InvalidArgumentError("all points are identical");
   }
-  d.box_center = frame.origin_W + frame.R_OW.transpose() * (0.5 * (lo + hi));
+  // The box centre does not depend on the signs.
+  d.box_center = origin + R.transpose() * (0.5 * (local.lo + local.hi));
+  Eigen::Matrix3d R_OW = R;
+  for (size_t a = 0; a < 3; ++a) {
+    R_OW.row(static_cast<Eigen::Index>(a)) *= static_cast<double>(signs[a]);
+  }
   d.transform.setIdentity();
-  d.transform.topLeftCorner<3, 3>() = frame.R_OW;
-  d.transform.topRightCorner<3, 1>() = -frame.R_OW * frame.origin_W;
+  d.transform.topLeftCorner<3, 3>() = R_OW;
+  d.transform.topRightCorner<3, 1>() = -R_OW * origin;
 
   const double support = largest + params.support_margin;
   const double half = support / 2.0;
   const double inv_cell = n / support;
+  const double sx = signs[0], sy = signs[1], sz = signs[2];
   const int plane = n * n;
   std::vector<double> h(static_cast<size_t>(3 * plane), 0.0);
   double* yoz = h.data();
   double* xoz = h.data() + plane;
   double* xoy = h.data() + 2 * plane;
-  for (const Eigen::Vector3d& q : local) {
+  for (const Eigen::Vector3d& q : local.q) {
     // trunc((v + L/2) / (L/n)); coordinates outside [-L/2, L/2) are dropped.
-    const double fx = (q.x() + half) * inv_cell;
-    const double fy = (q.y() + half) * inv_cell;
-    const double fz = (q.z() + half) * inv_cell;
+    const double fx = (sx * q.x() + half) * inv_cell;
+    const double fy = (sy * q.y() + half) * inv_cell;
+    const double fz = (sz * q.z() + half) * inv_cell;
     if (!(fx >= 0.0 && fx < n && fy >= 0.0 && fy < n && fz >= 0.0 && fz < n))
       continue;
     const int ix = static_cast<int>(fx);
@@ -167,47 +189,32 @@ StatusOr<GoodDescriptor> Describe(const PointCloud& cloud, const Frame& frame,
   std::array<int, 3> order{0, 1, 2};
   if (reorder) {
     std::array<double, 3> entropy{}, variance{};
-    for (int p = 0; p < 3; ++p) {
-      entropy[p] = Entropy(h.data() + p * plane, plane);
-      variance[p] = HistogramVariance(h.data() + p * plane, plane);
+    for (size_t p = 0; p < 3; ++p) {
+      const double* m = h.data() + static_cast<int>(p) * plane;
+      entropy[p] = Entropy(m, plane);
+      variance[p] = HistogramVariance(m, plane);
     }
-    int first = 0;
-    for (int p = 1; p < 3; ++p) {
+    size_t first = 0;
+    for (size_t p = 1; p < 3; ++p) {
       if (entropy[p] > entropy[first]) first = p;
     }
-    std::array<int, 2> rest{};
-    int k = 0;
-    for (int p = 0; p < 3; ++p) {
+    std::array<size_t, 2> rest{};
+    size_t k = 0;
+    for (size_t p = 0; p < 3; ++p) {
       if (p != first) rest[k++] = p;
     }
     if (variance[rest[1]] < variance[rest[0]]) std::swap(rest[0], rest[1]);
-    order = {first, rest[0], rest[1]};
+    order = {static_cast<int>(first), static_cast<int>(rest[0]),
+             static_cast<int>(rest[1])};
   }
   d.histogram.resize(static_cast<size_t>(3 * plane));
-  for (int slot = 0; slot < 3; ++slot) {
+  for (size_t slot = 0; slot < 3; ++slot) {
     d.projection_order[slot] = static_cast<Projection>(order[slot]);
     const double* m = h.data() + order[slot] * plane;
-    for (int i = 0; i < plane; ++i) {
-      d.histogram[static_cast<size_t>(slot * plane + i)] =
-          static_cast<float>(m[i]);
-    }
+    float* out = d.histogram.data() + static_cast<int>(slot) * plane;
+    for (int i = 0; i < plane; ++i) out[i] = static_cast<float>(m[i]);
   }
   return d;
-}
-
-// Coordinates of the finite points along `axis` through `origin`, reduced to
-// what the sign rules need.
-AxisStats StatsAlong(const PointCloud& cloud, const Eigen::Vector3d& origin,
-                     const Eigen::Vector3d& axis, double threshold) {
-  AxisStats s;
-  for (const Point& pf : cloud.points) {
-    if (!IsFinite(pf)) continue;
-    const double a = axis.dot(pf - origin);
-    s.third_moment += a * a * a;
-    if (a > threshold) ++s.positive;
-    if (a < -threshold) ++s.negative;
-  }
-  return s;
 }
 
 }  // namespace
@@ -262,31 +269,32 @@ StatusOr<GoodDescriptor> ComputeGood(const PointCloud& cloud,
   const Eigen::Vector3d y = solver.eigenvectors().col(1);
   const Eigen::Vector3d z = x.cross(y);
 
-  const AxisStats sx = StatsAlong(cloud, m.centroid, x, params.sign_threshold);
-  const AxisStats sy = StatsAlong(cloud, m.centroid, y, params.sign_threshold);
+  Eigen::Matrix3d R;
+  R.row(0) = x.transpose();
+  R.row(1) = y.transpose();
+  R.row(2) = z.transpose();
+  const LocalPoints local =
+      ToLocal(cloud, R, m.centroid, m.count, params.sign_threshold);
   int s_x = 1, s_y = 1, s_z = 1;
   switch (params.sign_rule) {
     case SignRule::kThirdMoment:
-      s_x = MomentSign(sx);
-      s_y = MomentSign(sy);
+      s_x = MomentSign(local.axis[0]);
+      s_y = MomentSign(local.axis[1]);
       s_z = s_x * s_y;
       break;
     case SignRule::kPerAxisCount:
-      s_x = CountSign(sx, m.count);
-      s_y = CountSign(sy, m.count);
+      s_x = CountSign(local.axis[0], m.count);
+      s_y = CountSign(local.axis[1], m.count);
       s_z = s_x * s_y;
       break;
     case SignRule::kPublished:
-      s_x = s_y = CountSign(sx, m.count) * CountSign(sy, m.count);
+      s_x = s_y =
+          CountSign(local.axis[0], m.count) * CountSign(local.axis[1], m.count);
       s_z = 1;
       break;
   }
-  Frame frame;
-  frame.R_OW.row(0) = s_x * x.transpose();
-  frame.R_OW.row(1) = s_y * y.transpose();
-  frame.R_OW.row(2) = s_z * z.transpose();
-  frame.origin_W = m.centroid;
-  return Describe(cloud, frame, m.count, params, /*reorder=*/true);
+  return Describe(local, {s_x, s_y, s_z}, R, m.centroid, params,
+                  /*reorder=*/true);
 }
 
 StatusOr<GoodDescriptor> ComputeTableGood(const PointCloud& cloud,
@@ -318,19 +326,20 @@ StatusOr<GoodDescriptor> ComputeTableGood(const PointCloud& cloud,
   if (solver.info() != Eigen::Success) {
     return InvalidArgumentError("covariance eigen-decomposition failed");
   }
-  Eigen::Vector3d x = (basis * solver.eigenvectors().col(1)).normalized();
-  const AxisStats sx = StatsAlong(cloud, m.centroid, x, params.sign_threshold);
-  const int s_x = params.sign_rule == SignRule::kThirdMoment
-                      ? MomentSign(sx)
-                      : CountSign(sx, m.count);
-  x *= s_x;
+  const Eigen::Vector3d x = (basis * solver.eigenvectors().col(1)).normalized();
   const Eigen::Vector3d y = z.cross(x);
-  Frame frame;
-  frame.R_OW.row(0) = x.transpose();
-  frame.R_OW.row(1) = y.transpose();
-  frame.R_OW.row(2) = z.transpose();
-  frame.origin_W = m.centroid;
-  return Describe(cloud, frame, m.count, params, /*reorder=*/false);
+  Eigen::Matrix3d R;
+  R.row(0) = x.transpose();
+  R.row(1) = y.transpose();
+  R.row(2) = z.transpose();
+  const LocalPoints local =
+      ToLocal(cloud, R, m.centroid, m.count, params.sign_threshold);
+  // Flipping X flips Y = Z x X with it; Z is the table normal, never flipped.
+  const int s_x = params.sign_rule == SignRule::kThirdMoment
+                      ? MomentSign(local.axis[0])
+                      : CountSign(local.axis[0], m.count);
+  return Describe(local, {s_x, s_x, 1}, R, m.centroid, params,
+                  /*reorder=*/false);
 }
 
 double L1Distance(const std::vector<float>& a, const std::vector<float>& b) {
