@@ -97,19 +97,20 @@ double HistogramVariance(const double* m, int size) {
   return var;
 }
 
-// The points in the unsigned PCA frame, with what the sign rules and the
-// grid need, gathered in one pass.
+// What the sign rules and the grid need of the points in the unsigned PCA
+// frame, gathered in one pass. The points themselves are not kept: the
+// binning pass recomputes R (p - origin), which is cheaper than the memory
+// traffic of storing them for large clouds.
 struct LocalPoints {
-  std::vector<Eigen::Vector3d> q;  // R_unsigned * (p - origin)
+  const PointCloud* cloud = nullptr;
   Eigen::Vector3d lo, hi;
   std::array<AxisStats, 3> axis;
 };
 
 LocalPoints ToLocal(const PointCloud& cloud, const Eigen::Matrix3d& R,
-                    const Eigen::Vector3d& origin, size_t count,
-                    double threshold) {
+                    const Eigen::Vector3d& origin, double threshold) {
   LocalPoints local;
-  local.q.reserve(count);
+  local.cloud = &cloud;
   local.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   local.hi = -local.lo;
   for (const Point& p : cloud.points) {
@@ -123,7 +124,6 @@ LocalPoints ToLocal(const PointCloud& cloud, const Eigen::Matrix3d& R,
       if (v > threshold) ++local.axis[a].positive;
       if (v < -threshold) ++local.axis[a].negative;
     }
-    local.q.push_back(q);
   }
   return local;
 }
@@ -163,7 +163,9 @@ StatusOr<GoodDescriptor> Describe(const LocalPoints& local,
   double* yoz = h.data();
   double* xoz = h.data() + plane;
   double* xoy = h.data() + 2 * plane;
-  for (const Eigen::Vector3d& q : local.q) {
+  for (const Point& p : local.cloud->points) {
+    if (!IsFinite(p)) continue;
+    const Eigen::Vector3d q = R * (p - origin);
     // trunc((v + L/2) / (L/n)); coordinates outside [-L/2, L/2) are dropped.
     const double fx = (sx * q.x() + half) * inv_cell;
     const double fy = (sy * q.y() + half) * inv_cell;
@@ -274,7 +276,7 @@ StatusOr<GoodDescriptor> ComputeGood(const PointCloud& cloud,
   R.row(1) = y.transpose();
   R.row(2) = z.transpose();
   const LocalPoints local =
-      ToLocal(cloud, R, m.centroid, m.count, params.sign_threshold);
+      ToLocal(cloud, R, m.centroid, params.sign_threshold);
   int s_x = 1, s_y = 1, s_z = 1;
   switch (params.sign_rule) {
     case SignRule::kThirdMoment:
@@ -333,7 +335,7 @@ StatusOr<GoodDescriptor> ComputeTableGood(const PointCloud& cloud,
   R.row(1) = y.transpose();
   R.row(2) = z.transpose();
   const LocalPoints local =
-      ToLocal(cloud, R, m.centroid, m.count, params.sign_threshold);
+      ToLocal(cloud, R, m.centroid, params.sign_threshold);
   // Flipping X flips Y = Z x X with it; Z is the table normal, never flipped.
   const int s_x = params.sign_rule == SignRule::kThirdMoment
                       ? MomentSign(local.axis[0])
