@@ -1,0 +1,670 @@
+#include "models/grasp_memory.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <tuple>
+
+#include "models/affordance_memory.h"
+#include "perception/normals.h"
+
+namespace engram::models {
+namespace {
+
+using perception::PointCloud;
+using perception::Pose;
+
+// Normals closer than this to vertical have no usable azimuth.
+const double kMinHorizontal = std::sin(20.0 * M_PI / 180.0);
+
+std::string FormatDouble(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+Status CheckNormal(const Eigen::Vector3d& table_normal) {
+  if (!table_normal.allFinite() || table_normal.norm() < 1e-9) {
+    return InvalidArgumentError("table_normal must be finite and non-zero");
+  }
+  return OkStatus();
+}
+
+// The table frame of `cloud`: X_WT (T in the cloud's frame W) and the
+// table-frame GOOD it came from.
+struct TableFrame {
+  perception::GoodDescriptor good;
+  Eigen::Isometry3d X_WT = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_TW = Eigen::Isometry3d::Identity();
+};
+
+StatusOr<TableFrame> ComputeTableFrame(const PointCloud& cloud,
+                                       const Eigen::Vector3d& table_normal,
+                                       const perception::GoodParams& params) {
+  TableFrame frame;
+  ASSIGN_OR_RETURN(frame.good,
+                   perception::ComputeTableGood(cloud, table_normal, params));
+  frame.X_TW.matrix() = frame.good.transform;
+  frame.X_WT = frame.X_TW.inverse(Eigen::Isometry);
+  return frame;
+}
+
+// Features of a key point: its spin image then its radius.
+std::vector<double> Features(const std::vector<float>& spin_image,
+                             double radius) {
+  std::vector<double> f(spin_image.begin(), spin_image.end());
+  f.push_back(radius);
+  return f;
+}
+
+// Elevation of a unit normal: the angle it makes with the table's up axis.
+double Elevation(const Eigen::Vector3d& n_T) {
+  return std::acos(std::clamp(n_T.z(), -1.0, 1.0));
+}
+
+// Indices of the points with a usable normal.
+std::vector<int> WithNormals(const std::vector<Eigen::Vector3d>& normals) {
+  std::vector<int> out;
+  out.reserve(normals.size());
+  for (size_t i = 0; i < normals.size(); ++i) {
+    if (normals[i].allFinite()) out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+// One point per occupied voxel of side `spacing` (the point nearest the
+// voxel's centroid), in voxel order: the coarse candidate key points.
+std::vector<int> CoarseCandidates(const PointCloud& cloud,
+                                  const std::vector<int>& usable,
+                                  double spacing) {
+  using Key = std::tuple<int64_t, int64_t, int64_t>;
+  struct Cell {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    std::vector<int> members;
+  };
+  std::map<Key, Cell> cells;
+  for (int i : usable) {
+    const Eigen::Vector3d& p = cloud.points[static_cast<size_t>(i)];
+    const Key key{static_cast<int64_t>(std::floor(p.x() / spacing)),
+                  static_cast<int64_t>(std::floor(p.y() / spacing)),
+                  static_cast<int64_t>(std::floor(p.z() / spacing))};
+    Cell& cell = cells[key];
+    cell.sum += p;
+    cell.members.push_back(i);
+  }
+  std::vector<int> out;
+  out.reserve(cells.size());
+  for (const auto& [key, cell] : cells) {
+    const Eigen::Vector3d centre =
+        cell.sum / static_cast<double>(cell.members.size());
+    int best = cell.members.front();
+    double best_d = std::numeric_limits<double>::infinity();
+    for (int i : cell.members) {
+      const double d = (cloud.points[static_cast<size_t>(i)] - centre).norm();
+      if (d < best_d) {
+        best_d = d;
+        best = i;
+      }
+    }
+    out.push_back(best);
+  }
+  return out;
+}
+
+struct Match {
+  double score;
+  int64_t template_id;
+  int point;
+};
+
+}  // namespace
+
+std::string_view GraspSelectionName(GraspSelection selection) {
+  switch (selection) {
+    case GraspSelection::kByAffordance:
+      return "by_affordance";
+    case GraspSelection::kAllTemplates:
+      return "all_templates";
+    case GraspSelection::kMostSimilarView:
+      return "most_similar_view";
+  }
+  return "unknown";
+}
+
+StatusOr<GraspSelection> ParseGraspSelection(std::string_view name) {
+  for (GraspSelection s :
+       {GraspSelection::kByAffordance, GraspSelection::kAllTemplates,
+        GraspSelection::kMostSimilarView}) {
+    if (name == GraspSelectionName(s)) return s;
+  }
+  return InvalidArgumentError(
+      "grasp selection must be by_affordance, all_templates or "
+      "most_similar_view, not '" +
+      std::string(name) + "'");
+}
+
+Status ValidateParams(const GraspParams& p) {
+  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  if (p.spin_image.image_width != 8) {
+    return InvalidArgumentError("spin_image.image_width must be 8");
+  }
+  if (!positive(p.spin_image.support_length)) {
+    return InvalidArgumentError(
+        "spin_image.support_length must be positive and finite");
+  }
+  if (!positive(p.normal_radius)) {
+    return InvalidArgumentError("normal_radius must be positive and finite");
+  }
+  if (!p.approach_axis_G.allFinite() ||
+      std::abs(p.approach_axis_G.norm() - 1.0) > 1e-6) {
+    return InvalidArgumentError("approach_axis_G must be a unit vector");
+  }
+  if (!positive(p.max_line_distance)) {
+    return InvalidArgumentError(
+        "max_line_distance must be positive and finite");
+  }
+  if (p.variance_samples < 2) {
+    return InvalidArgumentError("variance_samples must be at least 2");
+  }
+  if (!positive(p.candidate_spacing)) {
+    return InvalidArgumentError(
+        "candidate_spacing must be positive and finite");
+  }
+  if (!(p.refine_radius >= 0.0) || !std::isfinite(p.refine_radius)) {
+    return InvalidArgumentError(
+        "refine_radius must be non-negative and finite");
+  }
+  if (p.refine_count < 0) {
+    return InvalidArgumentError("refine_count must be non-negative");
+  }
+  if (!(p.covariance_shrinkage >= 0.0 && p.covariance_shrinkage <= 1.0)) {
+    return InvalidArgumentError("covariance_shrinkage must be in [0, 1]");
+  }
+  if (!positive(p.covariance_floor)) {
+    return InvalidArgumentError("covariance_floor must be positive and finite");
+  }
+  if (!(p.max_elevation_difference >= 0.0) ||
+      !std::isfinite(p.max_elevation_difference)) {
+    return InvalidArgumentError(
+        "max_elevation_difference must be non-negative and finite");
+  }
+  if (p.max_alternatives < 0) {
+    return InvalidArgumentError("max_alternatives must be non-negative");
+  }
+  if (!(p.alternative_separation >= 0.0) ||
+      !std::isfinite(p.alternative_separation)) {
+    return InvalidArgumentError(
+        "alternative_separation must be non-negative and finite");
+  }
+  return OkStatus();
+}
+
+Status ValidateTemplate(const GraspTemplate& t) {
+  if (t.affordance.empty()) {
+    return InvalidArgumentError("template affordance is empty");
+  }
+  if (t.spin_image_width != 8) {
+    return InvalidArgumentError("template spin_image_width must be 8");
+  }
+  if (!(t.support_length > 0.0) || !std::isfinite(t.support_length)) {
+    return InvalidArgumentError(
+        "template support_length must be positive and finite");
+  }
+  const size_t size = static_cast<size_t>(
+      perception::SpinImageSize({t.spin_image_width, t.support_length}));
+  if (t.spin_image.size() != size) {
+    return InvalidArgumentError("template spin_image has " +
+                                std::to_string(t.spin_image.size()) +
+                                " values, expected " + std::to_string(size));
+  }
+  for (float v : t.spin_image) {
+    if (!std::isfinite(v) || v < 0.0f) {
+      return InvalidArgumentError(
+          "template spin_image has a negative or non-finite value");
+    }
+  }
+  if (!std::isfinite(t.radius) || t.radius < 0.0) {
+    return InvalidArgumentError(
+        "template radius must be non-negative and finite");
+  }
+  if (!t.key_point_T.allFinite()) {
+    return InvalidArgumentError("template key_point_T is not finite");
+  }
+  if (!t.key_normal_T.allFinite() ||
+      std::abs(t.key_normal_T.norm() - 1.0) > 1e-3) {
+    return InvalidArgumentError("template key_normal_T is not a unit vector");
+  }
+  RETURN_IF_ERROR(perception::ValidatePose(t.X_TG, "template X_TG"));
+  if (t.feature_variance.size() != size + 1) {
+    return InvalidArgumentError("template feature_variance has " +
+                                std::to_string(t.feature_variance.size()) +
+                                " values, expected " +
+                                std::to_string(size + 1));
+  }
+  for (double v : t.feature_variance) {
+    if (!std::isfinite(v) || v < 0.0) {
+      return InvalidArgumentError(
+          "template feature_variance has a negative or non-finite value");
+    }
+  }
+  for (float v : t.view_descriptor) {
+    if (!std::isfinite(v)) {
+      return InvalidArgumentError(
+          "template view_descriptor has a non-finite value");
+    }
+  }
+  return OkStatus();
+}
+
+StatusOr<GraspTemplate> MakeGraspTemplate(const PointCloud& object,
+                                          const Eigen::Vector3d& table_normal,
+                                          const Pose& X_WG,
+                                          const std::string& affordance,
+                                          const GraspParams& params) {
+  RETURN_IF_ERROR(ValidateParams(params));
+  if (affordance.empty()) {
+    return InvalidArgumentError("affordance is empty");
+  }
+  if (affordance == kUnknownAffordance) {
+    return InvalidArgumentError(
+        "affordance 'Unknown' is reserved for unrecognised views");
+  }
+  RETURN_IF_ERROR(perception::ValidatePose(X_WG, "X_WG"));
+  RETURN_IF_ERROR(CheckNormal(table_normal));
+  const PointCloud cloud = perception::DropNonFinite(object);
+  ASSIGN_OR_RETURN(TableFrame frame,
+                   ComputeTableFrame(cloud, table_normal, params.good));
+  perception::NormalParams normal_params;
+  normal_params.radius = params.normal_radius;
+  ASSIGN_OR_RETURN(std::vector<Eigen::Vector3d> normals,
+                   perception::EstimateNormals(cloud, normal_params));
+
+  // The grasp line: through the end-effector centre along its approach.
+  const Eigen::Vector3d p_WG = X_WG.position;
+  const Eigen::Vector3d a_W =
+      (X_WG.orientation.normalized() * params.approach_axis_G).normalized();
+  int key = -1;
+  double key_distance = std::numeric_limits<double>::infinity();
+  size_t facing = 0;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d& n = normals[i];
+    // Faces the arm: the outward normal points back against the approach.
+    if (!n.allFinite() || n.dot(a_W) >= 0.0) continue;
+    ++facing;
+    const Eigen::Vector3d v = cloud.points[i] - p_WG;
+    const double distance = (v - v.dot(a_W) * a_W).norm();
+    if (distance < key_distance) {
+      key_distance = distance;
+      key = static_cast<int>(i);
+    }
+  }
+  if (facing == 0) {
+    return FailedPreconditionError(
+        "no point of the object faces the end effector (its approach axis "
+        "points away from every surface)");
+  }
+  if (key_distance > params.max_line_distance) {
+    return FailedPreconditionError(
+        "the grasp line misses the object: the nearest point facing the arm "
+        "is " +
+        FormatDouble(key_distance) + " m from it (max_line_distance " +
+        FormatDouble(params.max_line_distance) + " m)");
+  }
+
+  // Spin images at the key point and at evenly spread sample points (the
+  // latter only for the per-feature variance).
+  const std::vector<int> usable = WithNormals(normals);
+  std::vector<int> indices{key};
+  const size_t samples =
+      std::min(usable.size(), static_cast<size_t>(params.variance_samples));
+  for (size_t s = 0; s < samples; ++s) {
+    indices.push_back(usable[s * usable.size() / samples]);
+  }
+  ASSIGN_OR_RETURN(std::vector<std::vector<float>> images,
+                   perception::ComputeSpinImages(cloud, normals, indices,
+                                                 params.spin_image));
+
+  GraspTemplate t;
+  t.affordance = affordance;
+  t.spin_image = images[0];
+  const Eigen::Vector3d& p_WK = cloud.points[static_cast<size_t>(key)];
+  t.radius = (p_WK - frame.good.box_center).norm();
+  t.key_point_T = frame.X_TW * p_WK;
+  t.key_normal_T =
+      (frame.X_TW.linear() * normals[static_cast<size_t>(key)]).normalized();
+  t.X_TG = Pose::FromIsometry(frame.X_TW * X_WG.ToIsometry());
+  t.spin_image_width = params.spin_image.image_width;
+  t.support_length = params.spin_image.support_length;
+  t.view_descriptor = frame.good.histogram;
+
+  const size_t dims = t.spin_image.size() + 1;
+  std::vector<double> mean(dims, 0.0), m2(dims, 0.0);
+  for (size_t s = 1; s < indices.size(); ++s) {
+    const std::vector<double> f = Features(
+        images[s],
+        (cloud.points[static_cast<size_t>(indices[s])] - frame.good.box_center)
+            .norm());
+    // Welford's update, stable for small variances.
+    const double count = static_cast<double>(s);
+    for (size_t j = 0; j < dims; ++j) {
+      const double delta = f[j] - mean[j];
+      mean[j] += delta / count;
+      m2[j] += delta * (f[j] - mean[j]);
+    }
+  }
+  t.feature_variance.assign(dims, 0.0);
+  if (samples >= 2) {
+    for (size_t j = 0; j < dims; ++j) {
+      t.feature_variance[j] = m2[j] / static_cast<double>(samples - 1);
+    }
+  }
+  return t;
+}
+
+bool Workspace::Contains(const Eigen::Vector3d& p_W) const {
+  if (base_position && (p_W - *base_position).norm() > max_reach) return false;
+  if (box_min && box_max) {
+    if ((p_W.array() < box_min->array()).any() ||
+        (p_W.array() > box_max->array()).any()) {
+      return false;
+    }
+  }
+  return true;
+}
+
+Status ValidateWorkspace(const Workspace& w) {
+  if (w.base_position) {
+    if (!w.base_position->allFinite()) {
+      return InvalidArgumentError("workspace base_position is not finite");
+    }
+    if (!(w.max_reach >= 0.0) || !std::isfinite(w.max_reach)) {
+      return InvalidArgumentError(
+          "workspace max_reach must be non-negative and finite");
+    }
+  }
+  if (w.box_min.has_value() != w.box_max.has_value()) {
+    return InvalidArgumentError("workspace box needs both box_min and box_max");
+  }
+  if (w.box_min) {
+    if (!w.box_min->allFinite() || !w.box_max->allFinite()) {
+      return InvalidArgumentError("workspace box is not finite");
+    }
+    if ((w.box_min->array() > w.box_max->array()).any()) {
+      return InvalidArgumentError("workspace box_min exceeds box_max");
+    }
+  }
+  return OkStatus();
+}
+
+Status GraspMemory::Add(int64_t template_id, GraspTemplate t) {
+  RETURN_IF_ERROR(ValidateTemplate(t));
+  if (templates_.count(template_id) > 0) {
+    return AlreadyExistsError("grasp template " + std::to_string(template_id) +
+                              " already exists");
+  }
+  templates_.emplace(template_id, std::move(t));
+  return OkStatus();
+}
+
+Status GraspMemory::Remove(int64_t template_id) {
+  if (templates_.erase(template_id) == 0) {
+    return NotFoundError("grasp template " + std::to_string(template_id) +
+                         " is not known");
+  }
+  return OkStatus();
+}
+
+std::vector<std::pair<int64_t, GraspTemplate>> GraspMemory::List() const {
+  return {templates_.begin(), templates_.end()};
+}
+
+StatusOr<GraspPlan> GraspMemory::Plan(const PointCloud& object,
+                                      const Eigen::Vector3d& table_normal,
+                                      const std::string& affordance,
+                                      const std::optional<Workspace>& workspace,
+                                      const GraspParams& params) const {
+  RETURN_IF_ERROR(ValidateParams(params));
+  RETURN_IF_ERROR(CheckNormal(table_normal));
+  if (workspace) RETURN_IF_ERROR(ValidateWorkspace(*workspace));
+  GraspPlan plan;
+
+  // Which templates.
+  std::vector<std::pair<int64_t, const GraspTemplate*>> chosen;
+  auto usable_template = [&](const GraspTemplate& t) {
+    return t.spin_image_width == params.spin_image.image_width &&
+           t.support_length == params.spin_image.support_length;
+  };
+  switch (params.selection) {
+    case GraspSelection::kByAffordance:
+      plan.affordance = affordance;
+      if (affordance == kUnknownAffordance) {
+        plan.reason =
+            "the object's affordance is Unknown: teach its affordance "
+            "(teach-affordance) and a grasp (teach-grasp) first";
+        return plan;
+      }
+      for (const auto& [id, t] : templates_) {
+        if (t.affordance == affordance && usable_template(t)) {
+          chosen.emplace_back(id, &t);
+        }
+      }
+      if (chosen.empty()) {
+        plan.reason = "no grasp template for affordance '" + affordance +
+                      "': teach a grasp (teach-grasp) for it";
+        return plan;
+      }
+      break;
+    case GraspSelection::kAllTemplates:
+      plan.affordance = "*";
+      for (const auto& [id, t] : templates_) {
+        if (usable_template(t)) chosen.emplace_back(id, &t);
+      }
+      if (chosen.empty()) {
+        plan.reason = "no grasp template has been taught";
+        return plan;
+      }
+      break;
+    case GraspSelection::kMostSimilarView:
+      break;  // needs the target's descriptor, below
+  }
+
+  const PointCloud cloud = perception::DropNonFinite(object);
+  ASSIGN_OR_RETURN(TableFrame frame,
+                   ComputeTableFrame(cloud, table_normal, params.good));
+
+  if (params.selection == GraspSelection::kMostSimilarView) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& [id, t] : templates_) {
+      if (!usable_template(t) ||
+          t.view_descriptor.size() != frame.good.histogram.size()) {
+        continue;
+      }
+      double d = 0.0;
+      for (size_t i = 0; i < t.view_descriptor.size(); ++i) {
+        const double diff = static_cast<double>(t.view_descriptor[i]) -
+                            static_cast<double>(frame.good.histogram[i]);
+        d += diff * diff;
+      }
+      if (d < best) {
+        best = d;
+        chosen.clear();
+      }
+      // Every template taught on that same view joins.
+      if (d == best) chosen.emplace_back(id, &t);
+    }
+    if (chosen.empty()) {
+      plan.reason = "no grasp template has been taught";
+      return plan;
+    }
+    plan.affordance = chosen.front().second->affordance;
+  }
+  plan.templates_used = chosen.size();
+
+  perception::NormalParams normal_params;
+  normal_params.radius = params.normal_radius;
+  ASSIGN_OR_RETURN(std::vector<Eigen::Vector3d> normals,
+                   perception::EstimateNormals(cloud, normal_params));
+  const std::vector<int> usable = WithNormals(normals);
+  if (usable.empty()) {
+    plan.reason =
+        "no point of the object has a surface normal (too sparse "
+        "for the normal radius)";
+    return plan;
+  }
+
+  // The Mahalanobis metric: per-feature variances pooled over the chosen
+  // templates, shrunk towards their mean (a scaled identity), plus a floor.
+  const size_t dims = chosen.front().second->feature_variance.size();
+  std::vector<double> variance(dims, 0.0);
+  for (const auto& [id, t] : chosen) {
+    for (size_t j = 0; j < dims; ++j) variance[j] += t->feature_variance[j];
+  }
+  double mean_variance = 0.0;
+  for (double& v : variance) {
+    v /= static_cast<double>(chosen.size());
+    mean_variance += v;
+  }
+  mean_variance /= static_cast<double>(dims);
+  std::vector<double> inverse_variance(dims);
+  for (size_t j = 0; j < dims; ++j) {
+    inverse_variance[j] =
+        1.0 /
+        ((1.0 - params.covariance_shrinkage) * variance[j] +
+         params.covariance_shrinkage * mean_variance + params.covariance_floor);
+  }
+  std::vector<std::vector<double>> template_features;
+  std::vector<double> template_elevation;
+  for (const auto& [id, t] : chosen) {
+    template_features.push_back(Features(t->spin_image, t->radius));
+    template_elevation.push_back(Elevation(t->key_normal_T));
+  }
+
+  const Eigen::Matrix3d R_TW = frame.X_TW.linear();
+  std::vector<Match> matches;
+  std::vector<bool> scored(cloud.size(), false);
+  // Scores `points` against every chosen template whose surface orientation
+  // they share.
+  auto score_points = [&](const std::vector<int>& points) -> Status {
+    ASSIGN_OR_RETURN(std::vector<std::vector<float>> images,
+                     perception::ComputeSpinImages(cloud, normals, points,
+                                                   params.spin_image));
+    for (size_t c = 0; c < points.size(); ++c) {
+      const size_t i = static_cast<size_t>(points[c]);
+      scored[i] = true;
+      ++plan.candidates_scored;
+      const double elevation = Elevation(R_TW * normals[i]);
+      const std::vector<double> f =
+          Features(images[c], (cloud.points[i] - frame.good.box_center).norm());
+      for (size_t k = 0; k < chosen.size(); ++k) {
+        if (std::abs(elevation - template_elevation[k]) >
+            params.max_elevation_difference) {
+          continue;
+        }
+        double d2 = 0.0;
+        for (size_t j = 0; j < dims; ++j) {
+          const double diff = f[j] - template_features[k][j];
+          d2 += diff * diff * inverse_variance[j];
+        }
+        matches.push_back({std::sqrt(d2), chosen[k].first, points[c]});
+      }
+    }
+    return OkStatus();
+  };
+  auto by_score = [](const Match& a, const Match& b) {
+    return std::tie(a.score, a.template_id, a.point) <
+           std::tie(b.score, b.template_id, b.point);
+  };
+
+  RETURN_IF_ERROR(
+      score_points(CoarseCandidates(cloud, usable, params.candidate_spacing)));
+  if (matches.empty()) {
+    plan.reason =
+        "no point of the object has the surface orientation of the "
+        "templates' key points (side versus top)";
+    return plan;
+  }
+  // Refinement: every point near the best coarse matches, so the key point
+  // is not limited to the coarse spacing.
+  std::sort(matches.begin(), matches.end(), by_score);
+  std::vector<int> refine;
+  const size_t seeds =
+      std::min(matches.size(), static_cast<size_t>(params.refine_count));
+  for (int i : usable) {
+    if (scored[static_cast<size_t>(i)]) continue;
+    for (size_t s = 0; s < seeds; ++s) {
+      if ((cloud.points[static_cast<size_t>(i)] -
+           cloud.points[static_cast<size_t>(matches[s].point)])
+              .norm() <= params.refine_radius) {
+        refine.push_back(i);
+        break;
+      }
+    }
+  }
+  if (!refine.empty()) {
+    RETURN_IF_ERROR(score_points(refine));
+    std::sort(matches.begin(), matches.end(), by_score);
+  }
+
+  // Transfer: the template's pose relative to its key point, re-anchored at
+  // the matched point in the target's table frame T', then into W.
+  auto transfer = [&](const Match& m) {
+    const GraspTemplate& t = templates_.at(m.template_id);
+    const size_t i = static_cast<size_t>(m.point);
+    const Eigen::Vector3d p_TK = frame.X_TW * cloud.points[i];
+    const Eigen::Vector3d n_TK = R_TW * normals[i];
+    Eigen::Matrix3d R_turn = Eigen::Matrix3d::Identity();
+    const Eigen::Vector2d h_template = t.key_normal_T.head<2>();
+    const Eigen::Vector2d h_target = n_TK.head<2>();
+    if (params.align_about_table_normal &&
+        h_template.norm() >= kMinHorizontal &&
+        h_target.norm() >= kMinHorizontal) {
+      const double angle = std::atan2(h_target.y(), h_target.x()) -
+                           std::atan2(h_template.y(), h_template.x());
+      R_turn =
+          Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    }
+    Eigen::Isometry3d X_TG = Eigen::Isometry3d::Identity();
+    X_TG.linear() = R_turn * t.X_TG.orientation.toRotationMatrix();
+    X_TG.translation() = p_TK + R_turn * (t.X_TG.position - t.key_point_T);
+    GraspCandidate candidate;
+    candidate.X_WG = Pose::FromIsometry(frame.X_WT * X_TG);
+    candidate.key_point_W = cloud.points[i];
+    candidate.template_id = m.template_id;
+    candidate.score = m.score;
+    return candidate;
+  };
+
+  std::vector<GraspCandidate> picked;
+  const size_t wanted = 1 + static_cast<size_t>(params.max_alternatives);
+  for (const Match& m : matches) {
+    if (picked.size() >= wanted) break;
+    const Eigen::Vector3d& p = cloud.points[static_cast<size_t>(m.point)];
+    bool near_picked = false;
+    for (const GraspCandidate& c : picked) {
+      if ((c.key_point_W - p).norm() < params.alternative_separation) {
+        near_picked = true;
+        break;
+      }
+    }
+    if (near_picked) continue;
+    GraspCandidate candidate = transfer(m);
+    if (workspace && !workspace->Contains(candidate.X_WG.position)) {
+      ++plan.unreachable;
+      continue;
+    }
+    picked.push_back(candidate);
+  }
+  if (picked.empty()) {
+    plan.reason = "none of the " + std::to_string(matches.size()) +
+                  " matched grasps is reachable in the workspace";
+    return plan;
+  }
+  plan.found = true;
+  plan.best = picked.front();
+  plan.alternatives.assign(picked.begin() + 1, picked.end());
+  return plan;
+}
+
+}  // namespace engram::models

@@ -1,0 +1,38 @@
+// Surface normals of a point cloud, consistently oriented.
+//
+// PCA over a radius neighbourhood (PCL's NormalEstimation) gives each normal
+// an arbitrary sign; spin images (their beta axis) and the grasp memory's
+// "surface faces the arm" test need a consistent one. engram orients every
+// normal away from a reference point: by default the centroid of the cloud
+// (outward on the convex-ish objects a robot grasps), or a given viewpoint
+// (towards the sensor, as PCL does). Pure functions: thread-safe.
+#ifndef ENGRAM_PERCEPTION_NORMALS_H_
+#define ENGRAM_PERCEPTION_NORMALS_H_
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "common/status.h"
+#include "perception/point_cloud.h"
+
+namespace engram::perception {
+
+struct NormalParams {
+  /// Neighbourhood radius of the PCA, metres (SPEC 5: 0.03 m).
+  double radius = 0.03;
+  /// When set, normals point towards this point (for example the sensor
+  /// origin); when empty, away from the centroid of the cloud.
+  std::optional<Eigen::Vector3d> viewpoint;
+};
+
+/// One unit normal per point of `cloud`, or NaN where fewer than three
+/// neighbours lie within the radius (callers skip those points).
+/// InvalidArgument if the cloud is empty, has non-finite points, or the
+/// radius is not positive and finite.
+StatusOr<std::vector<Eigen::Vector3d>> EstimateNormals(
+    const PointCloud& cloud, const NormalParams& params = {});
+
+}  // namespace engram::perception
+
+#endif  // ENGRAM_PERCEPTION_NORMALS_H_
