@@ -1,0 +1,149 @@
+#include "models/affordance_memory.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "common/random.h"
+#include "tests/testing/status_matchers.h"
+
+namespace engram::models {
+namespace {
+
+using ::engram::testing::StatusIs;
+using ::testing::HasSubstr;
+
+std::vector<float> RandomVector(Rng& rng, size_t n, double scale = 0.1) {
+  std::vector<float> v(n);
+  for (float& x : v) x = static_cast<float>(scale * rng.Uniform());
+  return v;
+}
+
+// The plain loop the memory's matrix arithmetic must agree with.
+std::pair<int64_t, double> BruteForceNearest(
+    const std::vector<std::pair<int64_t, std::vector<float>>>& stored,
+    const std::vector<float>& q) {
+  int64_t best_id = -1;
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& [id, v] : stored) {
+    double d = 0.0;
+    for (size_t i = 0; i < q.size(); ++i) {
+      const double diff = static_cast<double>(v[i]) - q[i];
+      d += diff * diff;
+    }
+    if (d < best || (d == best && id < best_id)) {
+      best = d;
+      best_id = id;
+    }
+  }
+  return {best_id, std::sqrt(best)};
+}
+
+TEST(AffordanceMemoryTest, NearestIsTheTrueNearestOnRandomData) {
+  Rng rng(5);
+  AffordanceMemory memory({1e9});
+  std::vector<std::pair<int64_t, std::vector<float>>> stored;
+  for (int i = 0; i < 3000; ++i) {
+    const int64_t id = 1000 + 7 * i;
+    stored.emplace_back(id, RandomVector(rng, 675));
+    ASSERT_OK(
+        memory.Teach(id, "a" + std::to_string(i % 5), stored.back().second));
+  }
+  // Near-duplicates whose distances differ by less than float's rounding of
+  // the ||a||^2 - 2ab + ||b||^2 expansion: the exact re-scoring must decide.
+  const std::vector<float> base = RandomVector(rng, 675);
+  for (int j = 0; j < 20; ++j) {
+    std::vector<float> v = base;
+    v[static_cast<size_t>(j)] += static_cast<float>(1e-6 * (j + 1));
+    stored.emplace_back(900000 + j, v);
+    ASSERT_OK(memory.Teach(900000 + j, "dup", v));
+  }
+  for (int q = 0; q < 200; ++q) {
+    std::vector<float> query = q < 150 ? RandomVector(rng, 675) : base;
+    if (q >= 150) query[static_cast<size_t>(q - 150) % 20] += 2e-6f;
+    auto answer = memory.Recognize(query);
+    ASSERT_OK(answer);
+    const auto [id, distance] = BruteForceNearest(stored, query);
+    EXPECT_EQ(answer->nearest_instance, id) << "query " << q;
+    EXPECT_NEAR(answer->distance, distance, 1e-12) << "query " << q;
+  }
+}
+
+TEST(AffordanceMemoryTest, UnknownWhenFarFromEverything) {
+  AffordanceMemory memory({0.25});
+  ASSERT_OK(memory.Teach(1, "side_grasp", {1.0f, 0.0f, 0.0f, 0.0f}));
+  ASSERT_OK(memory.Teach(2, "top_grasp", {0.0f, 1.0f, 0.0f, 0.0f}));
+
+  auto near = memory.Recognize({0.9f, 0.1f, 0.0f, 0.0f});
+  ASSERT_OK(near);
+  EXPECT_TRUE(near->known);
+  EXPECT_EQ(near->affordance, "side_grasp");
+  EXPECT_EQ(near->nearest_instance, 1);
+  EXPECT_NEAR(near->distance, std::sqrt(0.02), 1e-7);
+
+  auto far = memory.Recognize({0.0f, 0.0f, 1.0f, 0.0f});
+  ASSERT_OK(far);
+  EXPECT_FALSE(far->known);
+  EXPECT_EQ(far->affordance, kUnknownAffordance);
+  EXPECT_NEAR(far->distance, std::sqrt(2.0), 1e-7);
+  EXPECT_EQ(far->nearest_affordance, "side_grasp");  // tie: smallest id
+
+  // Exactly at the threshold still counts as known.
+  AffordanceMemory edge({0.5});
+  ASSERT_OK(edge.Teach(1, "x", {0.0f, 0.0f}));
+  auto at = edge.Recognize({0.5f, 0.0f});
+  ASSERT_OK(at);
+  EXPECT_TRUE(at->known);
+}
+
+TEST(AffordanceMemoryTest, ListAndForget) {
+  AffordanceMemory memory;
+  ASSERT_OK(memory.Teach(10, "top", {1.0f, 0.0f}));
+  ASSERT_OK(memory.Teach(11, "side", {0.0f, 1.0f}));
+  ASSERT_OK(memory.Teach(12, "top", {0.9f, 0.1f}));
+  ASSERT_OK(memory.Teach(13, "handle", {0.5f, 0.5f}));
+  EXPECT_EQ(memory.Affordances(), (std::vector<std::pair<std::string, size_t>>{
+                                      {"handle", 1}, {"side", 1}, {"top", 2}}));
+  ASSERT_OK(memory.ForgetInstance(11));
+  EXPECT_THAT(memory.ForgetInstance(11), StatusIs(StatusCode::kNotFound));
+  EXPECT_EQ(memory.ForgetAffordance("top"), 2u);
+  EXPECT_EQ(memory.ForgetAffordance("top"), 0u);
+  EXPECT_EQ(memory.size(), 1u);
+  EXPECT_EQ(memory.Instances(),
+            (std::vector<std::pair<int64_t, std::string>>{{13, "handle"}}));
+  auto answer = memory.Recognize({1.0f, 0.0f});
+  ASSERT_OK(answer);
+  EXPECT_EQ(answer->nearest_instance, 13);
+  // Ids of forgotten instances may be reused.
+  EXPECT_OK(memory.Teach(11, "side", {0.0f, 1.0f}));
+}
+
+TEST(AffordanceMemoryTest, BadInputIsAnErrorNamingTheProblem) {
+  AffordanceMemory memory;
+  EXPECT_THAT(memory.Recognize({1.0f}),
+              StatusIs(StatusCode::kFailedPrecondition));
+  EXPECT_THAT(memory.Teach(1, "", {1.0f}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("empty")));
+  EXPECT_THAT(memory.Teach(1, "Unknown", {1.0f}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("reserved")));
+  EXPECT_THAT(memory.Teach(1, "a", {}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("empty")));
+  EXPECT_THAT(memory.Teach(1, "a", {INFINITY}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("[0]")));
+  ASSERT_OK(memory.Teach(1, "a", {1.0f, 2.0f}));
+  EXPECT_THAT(memory.Teach(1, "b", {1.0f, 2.0f}),
+              StatusIs(StatusCode::kAlreadyExists, HasSubstr("1")));
+  EXPECT_THAT(memory.Teach(2, "b", {1.0f}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("2")));
+  EXPECT_THAT(memory.Recognize({1.0f, NAN}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("[1]")));
+  EXPECT_EQ(memory.size(), 1u);
+  EXPECT_THAT(
+      ValidateParams(AffordanceParams{-1.0}),
+      StatusIs(StatusCode::kInvalidArgument, HasSubstr("unknown_threshold")));
+}
+
+}  // namespace
+}  // namespace engram::models
