@@ -1,0 +1,72 @@
+// Point clouds on the wire: the four encodings a request may use.
+//
+//   {"frame": "camera", "points": [[x, y, z], ...]}            JSON numbers
+//   {"frame": "camera", "points": [[x, y, z, r, g, b], ...]}   with colour
+//   {"frame": "camera", "encoding": "xyz32",    "data": "<base64>"}
+//   {"frame": "camera", "encoding": "xyzrgb32", "data": "<base64>"}
+//   {"frame": "camera", "encoding": "pcd",      "data": "<base64 PCD file>"}
+//
+// xyz32 is little-endian float32 x, y, z per point (12 bytes); xyzrgb32 adds
+// r, g, b as float32 in 0..255 (24 bytes). The frame names what the
+// coordinates are expressed in; poses in answers come back in the same frame
+// ("world" when the request does not say). This layer has no PCL: a "pcd"
+// cloud keeps the file's bytes for the server to parse.
+// Pure functions: thread-safe.
+#ifndef ENGRAM_API_CLOUD_H_
+#define ENGRAM_API_CLOUD_H_
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "api/json_fields.h"
+#include "common/status.h"
+
+namespace engram::api {
+
+enum class CloudEncoding { kPoints, kXyz32, kXyzRgb32, kPcd };
+
+/// "points", "xyz32", "xyzrgb32", "pcd".
+const char* CloudEncodingName(CloudEncoding encoding);
+
+struct WireCloud {
+  std::string frame = "world";
+  CloudEncoding encoding = CloudEncoding::kPoints;
+  /// Metres, finite. Empty for kPcd until the server parses `pcd`.
+  std::vector<std::array<double, 3>> points;
+  /// Empty, or one colour per point.
+  std::vector<std::array<uint8_t, 3>> colors;
+  /// The PCD file's bytes (encoding kPcd only).
+  std::string pcd;
+};
+
+struct CloudLimits {
+  /// More points than this is ResourceExhausted.
+  size_t max_points = 500'000;
+  /// Fewer is InvalidArgument (GOOD needs three distinct points).
+  size_t min_points = 3;
+};
+
+/// Decodes the cloud object at `pointer`. InvalidArgument, naming the field
+/// and why, for: not an object, unknown fields or encoding, points that are
+/// not arrays of 3 or 6 finite numbers, colours outside 0..255, rows of mixed
+/// width, base64 that does not decode or whose byte count is not a multiple
+/// of the point size, non-finite coordinates, fewer than min_points points, a
+/// frame that is empty or longer than 256 bytes. ResourceExhausted for more
+/// than max_points. A "pcd" payload is only base64-decoded here (its size is
+/// checked by the server's parser).
+StatusOr<WireCloud> DecodeCloud(const Json& v, const std::string& pointer,
+                                const CloudLimits& limits = {});
+
+/// Encodes `cloud` as `encoding` (kPcd: `cloud.pcd` as is).
+Json EncodeCloud(const WireCloud& cloud, CloudEncoding encoding);
+
+/// Checks a point set decoded by any means (the server's PCD path) against
+/// the same rules: finite, within limits. `pointer` names it in messages.
+Status CheckCloudPoints(const std::vector<std::array<double, 3>>& points,
+                        const std::string& pointer, const CloudLimits& limits);
+
+}  // namespace engram::api
+
+#endif  // ENGRAM_API_CLOUD_H_

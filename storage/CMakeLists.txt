@@ -1,0 +1,10 @@
+# SQLite and zlib stay inside the .cc files; the headers use Eigen and the
+# perception value types only.
+find_package(SQLite3 REQUIRED)
+find_package(ZLIB REQUIRED)
+add_library(engram_storage cloud_blob.cc sqlite_store.cc)
+engram_target_options(engram_storage)
+target_link_libraries(engram_storage
+  PUBLIC engram_common engram_perception Eigen3::Eigen
+  PRIVATE engram_migrations SQLite::SQLite3 ZLIB::ZLIB
+          nlohmann_json::nlohmann_json)

@@ -1,0 +1,217 @@
+// KnowledgeStore: the persistent memory of the knowledge server.
+//
+// Holds what engram has been taught (SPEC.md 7): categories and their views
+// (raw cloud, descriptor, who taught it, when, whether it corrected an
+// answer), affordance instances, grasp templates (as taught: cloud, table
+// normal, end-effector pose), bearer tokens (hashed), settings, and an audit
+// log with one row per change. The in-memory learners are rebuilt from it at
+// start; it is the source of truth.
+//
+// Every mutating call is one transaction that also writes its audit row, and
+// is durable when it returns OK (the SQLite store commits with
+// synchronous=FULL by default). A failed call changes nothing.
+//
+// Thread-safety: implementations are thread-safe (calls are serialised
+// inside); the server still serialises its writes so that the database and
+// the learners change in the same order.
+#ifndef ENGRAM_STORAGE_KNOWLEDGE_STORE_H_
+#define ENGRAM_STORAGE_KNOWLEDGE_STORE_H_
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "perception/point_cloud.h"
+
+namespace engram::storage {
+
+/// Who taught something and when. Empty fields are filled by the store with
+/// the acting principal and the current UTC time (ISO 8601); an import keeps
+/// the originals.
+struct Provenance {
+  std::string taught_by;
+  std::string taught_at;
+};
+
+struct NewView {
+  std::string category;
+  /// The raw object view (finite points), kept compressed.
+  perception::PointCloud cloud;
+  /// GOOD of `cloud` with the knowledge base's GoodParams.
+  std::vector<float> descriptor;
+  size_t points_used = 0;
+  /// The frame the cloud was expressed in, as the request named it.
+  std::string frame;
+  /// True when the view corrected a wrong answer (correct-category).
+  bool correction = false;
+  Provenance provenance;
+};
+
+struct ViewRecord {
+  int64_t id = 0;
+  std::string category;
+  /// Empty unless loaded with clouds.
+  perception::PointCloud cloud;
+  size_t point_count = 0;
+  std::vector<float> descriptor;
+  size_t points_used = 0;
+  std::string frame;
+  bool correction = false;
+  Provenance provenance;
+};
+
+struct NewAffordanceInstance {
+  std::string affordance;
+  perception::PointCloud cloud;
+  /// Unit table normal in the cloud's frame, pointing up.
+  Eigen::Vector3d table_normal = Eigen::Vector3d::UnitZ();
+  /// Table-frame GOOD of `cloud`.
+  std::vector<float> descriptor;
+  std::string frame;
+  Provenance provenance;
+};
+
+struct AffordanceRecord {
+  int64_t id = 0;
+  std::string affordance;
+  perception::PointCloud cloud;
+  size_t point_count = 0;
+  Eigen::Vector3d table_normal = Eigen::Vector3d::UnitZ();
+  std::vector<float> descriptor;
+  std::string frame;
+  Provenance provenance;
+};
+
+struct NewGraspTemplate {
+  std::string affordance;
+  perception::PointCloud cloud;
+  Eigen::Vector3d table_normal = Eigen::Vector3d::UnitZ();
+  /// X_WG: the end-effector pose the teacher showed, in the cloud's frame W.
+  Eigen::Vector3d p_WG = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond R_WG = Eigen::Quaterniond::Identity();
+  std::string frame;
+  Provenance provenance;
+};
+
+struct GraspRecord {
+  int64_t id = 0;
+  std::string affordance;
+  perception::PointCloud cloud;
+  size_t point_count = 0;
+  Eigen::Vector3d table_normal = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d p_WG = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond R_WG = Eigen::Quaterniond::Identity();
+  std::string frame;
+  Provenance provenance;
+};
+
+struct TokenRecord {
+  std::string name;
+  /// "admin", "teacher", "robot" or "reader".
+  std::string role;
+  /// Lower-case hex SHA-256 of the secret; the secret itself is never kept.
+  std::string token_sha256;
+  std::string created_at;
+  std::string created_by;
+};
+
+struct AuditEntry {
+  int64_t id = 0;
+  std::string at;
+  std::string actor;
+  /// "teach_view", "delete_category", "teach_affordance", "teach_grasp",
+  /// "import", "put_token", "delete_token", "put_setting".
+  std::string action;
+  std::string subject;
+  /// A JSON object with the particulars.
+  std::string detail;
+};
+
+struct KnowledgeCounts {
+  size_t categories = 0;
+  size_t views = 0;
+  size_t corrections = 0;
+  size_t affordance_instances = 0;
+  size_t grasp_templates = 0;
+  size_t tokens = 0;
+  size_t audit_entries = 0;
+};
+
+/// Everything an import adds, in one transaction.
+struct ImportBatch {
+  std::vector<NewView> views;
+  std::vector<NewAffordanceInstance> affordance_instances;
+  std::vector<NewGraspTemplate> grasp_templates;
+};
+
+struct ImportIds {
+  std::vector<int64_t> view_ids;
+  std::vector<int64_t> affordance_instance_ids;
+  std::vector<int64_t> grasp_template_ids;
+};
+
+struct AddViewResult {
+  int64_t view_id = 0;
+  /// True if the view's category did not exist before.
+  bool created_category = false;
+};
+
+class KnowledgeStore {
+ public:
+  virtual ~KnowledgeStore() = default;
+
+  /// Adds a view to its category, creating the category if new.
+  /// InvalidArgument for a cloud that cannot be stored.
+  virtual StatusOr<AddViewResult> AddView(const NewView& view,
+                                          const std::string& actor) = 0;
+  /// Deletes a category and all its views; returns how many views went.
+  /// NotFound if there is no such category.
+  virtual StatusOr<size_t> DeleteCategory(const std::string& name,
+                                          const std::string& actor) = 0;
+  virtual StatusOr<int64_t> AddAffordanceInstance(
+      const NewAffordanceInstance& instance, const std::string& actor) = 0;
+  virtual StatusOr<int64_t> AddGraspTemplate(const NewGraspTemplate& grasp,
+                                             const std::string& actor) = 0;
+  /// All of `batch` or nothing, with one audit row.
+  virtual StatusOr<ImportIds> Import(const ImportBatch& batch,
+                                     const std::string& actor) = 0;
+
+  /// Views by increasing id (the order they were taught), optionally of one
+  /// category only and without decoding the clouds. DataLoss for stored
+  /// bytes that do not decode.
+  virtual StatusOr<std::vector<ViewRecord>> LoadViews(
+      bool with_clouds,
+      const std::optional<std::string>& category = std::nullopt) const = 0;
+  virtual StatusOr<std::vector<AffordanceRecord>> LoadAffordanceInstances(
+      bool with_clouds) const = 0;
+  virtual StatusOr<std::vector<GraspRecord>> LoadGraspTemplates(
+      bool with_clouds) const = 0;
+
+  /// Inserts or replaces the token of that name.
+  virtual Status PutToken(const TokenRecord& token,
+                          const std::string& actor) = 0;
+  /// NotFound if there is no token of that name.
+  virtual Status DeleteToken(const std::string& name,
+                             const std::string& actor) = 0;
+  virtual StatusOr<std::vector<TokenRecord>> LoadTokens() const = 0;
+
+  virtual StatusOr<std::optional<std::string>> GetSetting(
+      const std::string& key) const = 0;
+  virtual Status PutSetting(const std::string& key, const std::string& value,
+                            const std::string& actor) = 0;
+
+  /// Audit rows with id > after_id, oldest first, at most `limit`.
+  virtual StatusOr<std::vector<AuditEntry>> LoadAudit(int64_t after_id,
+                                                      size_t limit) const = 0;
+  virtual StatusOr<KnowledgeCounts> Counts() const = 0;
+  /// "ok", or what PRAGMA integrity_check found.
+  virtual StatusOr<std::string> IntegrityCheck() const = 0;
+};
+
+}  // namespace engram::storage
+
+#endif  // ENGRAM_STORAGE_KNOWLEDGE_STORE_H_

@@ -1,0 +1,717 @@
+#include "storage/sqlite_store.h"
+
+#include <sqlite3.h>
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <utility>
+
+#include "migrations/migrations.h"
+#include "storage/cloud_blob.h"
+
+namespace engram::storage {
+namespace {
+
+using nlohmann::json;
+
+// The only place where a SQLite result code becomes a Status.
+Status SqliteError(int rc, sqlite3* db, const std::string& what) {
+  std::string msg = "sqlite: " + what + ": ";
+  msg += db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+  switch (rc & 0xff) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return UnavailableError(msg);
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+      return DataLossError(msg);
+    case SQLITE_CONSTRAINT:
+      return AlreadyExistsError(msg);
+    case SQLITE_FULL:
+      return ResourceExhaustedError(msg);
+    case SQLITE_CANTOPEN:
+    case SQLITE_READONLY:
+    case SQLITE_PERM:
+      return FailedPreconditionError(msg);
+    default:
+      return InternalError(msg);
+  }
+}
+
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) : db_(db) {
+    rc_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr);
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  Status status(const std::string& what) const {
+    return rc_ == SQLITE_OK ? OkStatus() : SqliteError(rc_, db_, what);
+  }
+  void Bind(int i, int64_t v) { Check(sqlite3_bind_int64(stmt_, i, v)); }
+  void Bind(int i, double v) { Check(sqlite3_bind_double(stmt_, i, v)); }
+  void Bind(int i, const std::string& v) {
+    Check(sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()),
+                            SQLITE_TRANSIENT));
+  }
+  void BindBlob(int i, const std::string& v) {
+    Check(sqlite3_bind_blob(stmt_, i, v.data(), static_cast<int>(v.size()),
+                            SQLITE_TRANSIENT));
+  }
+  /// SQLITE_ROW -> true, SQLITE_DONE -> false.
+  StatusOr<bool> Step(const std::string& what) {
+    if (rc_ != SQLITE_OK) return SqliteError(rc_, db_, what);
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    return SqliteError(rc, db_, what);
+  }
+  Status Run(const std::string& what) {
+    ASSIGN_OR_RETURN(const bool row, Step(what));
+    (void)row;
+    return OkStatus();
+  }
+  int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
+  double Double(int col) const { return sqlite3_column_double(stmt_, col); }
+  std::string Text(int col) const {
+    const unsigned char* p = sqlite3_column_text(stmt_, col);
+    const int n = sqlite3_column_bytes(stmt_, col);
+    return p == nullptr ? std::string()
+                        : std::string(reinterpret_cast<const char*>(p),
+                                      static_cast<size_t>(n));
+  }
+  std::string Blob(int col) const {
+    const void* p = sqlite3_column_blob(stmt_, col);
+    const int n = sqlite3_column_bytes(stmt_, col);
+    return p == nullptr ? std::string()
+                        : std::string(static_cast<const char*>(p),
+                                      static_cast<size_t>(n));
+  }
+
+ private:
+  void Check(int rc) {
+    if (rc != SQLITE_OK && rc_ == SQLITE_OK) rc_ = rc;
+  }
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+  int rc_;
+};
+
+Status Exec(sqlite3* db, const char* sql, const std::string& what) {
+  char* err = nullptr;
+  const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &err);
+  if (rc == SQLITE_OK) return OkStatus();
+  std::string msg = "sqlite: " + what + ": " + (err ? err : sqlite3_errstr(rc));
+  sqlite3_free(err);
+  Status s = SqliteError(rc, nullptr, what);
+  return Status(s.code(), msg);
+}
+
+StatusOr<int64_t> QueryInt(sqlite3* db, const char* sql,
+                           const std::string& what) {
+  Statement st(db, sql);
+  ASSIGN_OR_RETURN(const bool row, st.Step(what));
+  if (!row) return InternalError("sqlite: " + what + ": no row");
+  return st.Int(0);
+}
+
+// Rolls back unless Commit() succeeded, so that every early return of a
+// failed step leaves the database as it was.
+class Transaction {
+ public:
+  explicit Transaction(sqlite3* db) : db_(db) {}
+  ~Transaction() {
+    if (open_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+  }
+  Status Begin() {
+    RETURN_IF_ERROR(Exec(db_, "BEGIN IMMEDIATE", "begin"));
+    open_ = true;
+    return OkStatus();
+  }
+  Status Commit() {
+    RETURN_IF_ERROR(Exec(db_, "COMMIT", "commit"));
+    open_ = false;
+    return OkStatus();
+  }
+
+ private:
+  sqlite3* db_;
+  bool open_ = false;
+};
+
+const char* SynchronousPragma(Synchronous s) {
+  switch (s) {
+    case Synchronous::kFull:
+      return "PRAGMA synchronous=FULL";
+    case Synchronous::kNormal:
+      return "PRAGMA synchronous=NORMAL";
+    case Synchronous::kOff:
+      return "PRAGMA synchronous=OFF";
+  }
+  return "PRAGMA synchronous=FULL";
+}
+
+Eigen::Vector3d ReadVec3(const Statement& st, int col) {
+  return Eigen::Vector3d(st.Double(col), st.Double(col + 1),
+                         st.Double(col + 2));
+}
+
+class SqliteStore final : public KnowledgeStore {
+ public:
+  SqliteStore(sqlite3* db, SqliteStoreOptions options)
+      : db_(db), options_(std::move(options)) {
+    if (!options_.clock) options_.clock = UtcNowIso8601;
+  }
+  ~SqliteStore() override { sqlite3_close_v2(db_); }
+
+  StatusOr<AddViewResult> AddView(const NewView& view,
+                                  const std::string& actor) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Transaction tx(db_);
+    RETURN_IF_ERROR(tx.Begin());
+    ASSIGN_OR_RETURN(AddViewResult result, InsertView(view, actor));
+    RETURN_IF_ERROR(Audit(actor, "teach_view", view.category,
+                          json{{"view_id", result.view_id},
+                               {"correction", view.correction},
+                               {"points", view.cloud.size()},
+                               {"frame", view.frame},
+                               {"created_category", result.created_category}}));
+    RETURN_IF_ERROR(tx.Commit());
+    return result;
+  }
+
+  StatusOr<size_t> DeleteCategory(const std::string& name,
+                                  const std::string& actor) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Transaction tx(db_);
+    RETURN_IF_ERROR(tx.Begin());
+    Statement find(db_, "SELECT id FROM categories WHERE name = ?1");
+    find.Bind(1, name);
+    ASSIGN_OR_RETURN(const bool found, find.Step("find category"));
+    if (!found) return NotFoundError("no category named '" + name + "'");
+    const int64_t id = find.Int(0);
+    Statement count(db_, "SELECT count(*) FROM views WHERE category_id = ?1");
+    count.Bind(1, id);
+    ASSIGN_OR_RETURN(const bool counted, count.Step("count views"));
+    const size_t views = counted ? static_cast<size_t>(count.Int(0)) : 0;
+    Statement del(db_, "DELETE FROM categories WHERE id = ?1");
+    del.Bind(1, id);
+    RETURN_IF_ERROR(del.Run("delete category"));
+    RETURN_IF_ERROR(
+        Audit(actor, "delete_category", name, json{{"views_removed", views}}));
+    RETURN_IF_ERROR(tx.Commit());
+    return views;
+  }
+
+  StatusOr<int64_t> AddAffordanceInstance(const NewAffordanceInstance& instance,
+                                          const std::string& actor) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Transaction tx(db_);
+    RETURN_IF_ERROR(tx.Begin());
+    ASSIGN_OR_RETURN(const int64_t id, InsertAffordance(instance, actor));
+    RETURN_IF_ERROR(Audit(actor, "teach_affordance", instance.affordance,
+                          json{{"instance_id", id},
+                               {"points", instance.cloud.size()},
+                               {"frame", instance.frame}}));
+    RETURN_IF_ERROR(tx.Commit());
+    return id;
+  }
+
+  StatusOr<int64_t> AddGraspTemplate(const NewGraspTemplate& grasp,
+                                     const std::string& actor) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Transaction tx(db_);
+    RETURN_IF_ERROR(tx.Begin());
+    ASSIGN_OR_RETURN(const int64_t id, InsertGrasp(grasp, actor));
+    RETURN_IF_ERROR(Audit(
+        actor, "teach_grasp", grasp.affordance,
+        json{{"template_id", id},
+             {"points", grasp.cloud.size()},
+             {"frame", grasp.frame},
+             {"p_WG", {grasp.p_WG.x(), grasp.p_WG.y(), grasp.p_WG.z()}}}));
+    RETURN_IF_ERROR(tx.Commit());
+    return id;
+  }
+
+  StatusOr<ImportIds> Import(const ImportBatch& batch,
+                             const std::string& actor) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Transaction tx(db_);
+    RETURN_IF_ERROR(tx.Begin());
+    ImportIds ids;
+    size_t new_categories = 0;
+    for (const NewView& v : batch.views) {
+      ASSIGN_OR_RETURN(const AddViewResult r, InsertView(v, actor));
+      ids.view_ids.push_back(r.view_id);
+      if (r.created_category) ++new_categories;
+    }
+    for (const NewAffordanceInstance& a : batch.affordance_instances) {
+      ASSIGN_OR_RETURN(const int64_t id, InsertAffordance(a, actor));
+      ids.affordance_instance_ids.push_back(id);
+    }
+    for (const NewGraspTemplate& g : batch.grasp_templates) {
+      ASSIGN_OR_RETURN(const int64_t id, InsertGrasp(g, actor));
+      ids.grasp_template_ids.push_back(id);
+    }
+    RETURN_IF_ERROR(
+        Audit(actor, "import", "knowledge",
+              json{{"views", batch.views.size()},
+                   {"new_categories", new_categories},
+                   {"affordance_instances", batch.affordance_instances.size()},
+                   {"grasp_templates", batch.grasp_templates.size()}}));
+    RETURN_IF_ERROR(tx.Commit());
+    return ids;
+  }
+
+  StatusOr<std::vector<ViewRecord>> LoadViews(
+      bool with_clouds,
+      const std::optional<std::string>& category) const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    const char* sql =
+        "SELECT v.id, c.name, v.cloud, v.point_count, v.descriptor, "
+        "v.points_used, v.frame, v.correction, v.taught_by, v.taught_at "
+        "FROM views v JOIN categories c ON c.id = v.category_id "
+        "WHERE ?1 IS NULL OR c.name = ?1 ORDER BY v.id";
+    Statement st(db_, sql);
+    if (category) st.Bind(1, *category);
+    std::vector<ViewRecord> out;
+    while (true) {
+      ASSIGN_OR_RETURN(const bool row, st.Step("load views"));
+      if (!row) break;
+      ViewRecord r;
+      r.id = st.Int(0);
+      r.category = st.Text(1);
+      if (with_clouds) {
+        ASSIGN_OR_RETURN(r.cloud, DecodeCloudBlob(st.Blob(2)));
+      }
+      r.point_count = static_cast<size_t>(st.Int(3));
+      ASSIGN_OR_RETURN(r.descriptor, DecodeFloatBlob(st.Blob(4)));
+      r.points_used = static_cast<size_t>(st.Int(5));
+      r.frame = st.Text(6);
+      r.correction = st.Int(7) != 0;
+      r.provenance = {st.Text(8), st.Text(9)};
+      out.push_back(std::move(r));
+    }
+    return out;
+  }
+
+  StatusOr<std::vector<AffordanceRecord>> LoadAffordanceInstances(
+      bool with_clouds) const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Statement st(db_,
+                 "SELECT id, affordance, cloud, point_count, table_normal_x, "
+                 "table_normal_y, table_normal_z, descriptor, frame, "
+                 "taught_by, taught_at FROM affordance_instances ORDER BY id");
+    std::vector<AffordanceRecord> out;
+    while (true) {
+      ASSIGN_OR_RETURN(const bool row, st.Step("load affordance instances"));
+      if (!row) break;
+      AffordanceRecord r;
+      r.id = st.Int(0);
+      r.affordance = st.Text(1);
+      if (with_clouds) {
+        ASSIGN_OR_RETURN(r.cloud, DecodeCloudBlob(st.Blob(2)));
+      }
+      r.point_count = static_cast<size_t>(st.Int(3));
+      r.table_normal = ReadVec3(st, 4);
+      ASSIGN_OR_RETURN(r.descriptor, DecodeFloatBlob(st.Blob(7)));
+      r.frame = st.Text(8);
+      r.provenance = {st.Text(9), st.Text(10)};
+      out.push_back(std::move(r));
+    }
+    return out;
+  }
+
+  StatusOr<std::vector<GraspRecord>> LoadGraspTemplates(
+      bool with_clouds) const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Statement st(db_,
+                 "SELECT id, affordance, cloud, point_count, table_normal_x, "
+                 "table_normal_y, table_normal_z, x, y, z, qx, qy, qz, qw, "
+                 "frame, taught_by, taught_at FROM grasp_templates "
+                 "ORDER BY id");
+    std::vector<GraspRecord> out;
+    while (true) {
+      ASSIGN_OR_RETURN(const bool row, st.Step("load grasp templates"));
+      if (!row) break;
+      GraspRecord r;
+      r.id = st.Int(0);
+      r.affordance = st.Text(1);
+      if (with_clouds) {
+        ASSIGN_OR_RETURN(r.cloud, DecodeCloudBlob(st.Blob(2)));
+      }
+      r.point_count = static_cast<size_t>(st.Int(3));
+      r.table_normal = ReadVec3(st, 4);
+      r.p_WG = ReadVec3(st, 7);
+      r.R_WG = Eigen::Quaterniond(st.Double(13), st.Double(10), st.Double(11),
+                                  st.Double(12));
+      r.frame = st.Text(14);
+      r.provenance = {st.Text(15), st.Text(16)};
+      out.push_back(std::move(r));
+    }
+    return out;
+  }
+
+  Status PutToken(const TokenRecord& token, const std::string& actor) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Transaction tx(db_);
+    RETURN_IF_ERROR(tx.Begin());
+    Statement st(db_,
+                 "INSERT INTO tokens (name, role, token_sha256, created_at, "
+                 "created_by) VALUES (?1, ?2, ?3, ?4, ?5) "
+                 "ON CONFLICT(name) DO UPDATE SET role = excluded.role, "
+                 "token_sha256 = excluded.token_sha256, "
+                 "created_at = excluded.created_at, "
+                 "created_by = excluded.created_by");
+    st.Bind(1, token.name);
+    st.Bind(2, token.role);
+    st.Bind(3, token.token_sha256);
+    st.Bind(4, token.created_at.empty() ? options_.clock() : token.created_at);
+    st.Bind(5, token.created_by.empty() ? actor : token.created_by);
+    RETURN_IF_ERROR(st.Run("put token"));
+    RETURN_IF_ERROR(
+        Audit(actor, "put_token", token.name, json{{"role", token.role}}));
+    return tx.Commit();
+  }
+
+  Status DeleteToken(const std::string& name,
+                     const std::string& actor) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Transaction tx(db_);
+    RETURN_IF_ERROR(tx.Begin());
+    Statement st(db_, "DELETE FROM tokens WHERE name = ?1");
+    st.Bind(1, name);
+    RETURN_IF_ERROR(st.Run("delete token"));
+    if (sqlite3_changes(db_) == 0) {
+      return NotFoundError("no token named '" + name + "'");
+    }
+    RETURN_IF_ERROR(Audit(actor, "delete_token", name, json::object()));
+    return tx.Commit();
+  }
+
+  StatusOr<std::vector<TokenRecord>> LoadTokens() const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Statement st(db_,
+                 "SELECT name, role, token_sha256, created_at, created_by "
+                 "FROM tokens ORDER BY name");
+    std::vector<TokenRecord> out;
+    while (true) {
+      ASSIGN_OR_RETURN(const bool row, st.Step("load tokens"));
+      if (!row) break;
+      out.push_back(
+          {st.Text(0), st.Text(1), st.Text(2), st.Text(3), st.Text(4)});
+    }
+    return out;
+  }
+
+  StatusOr<std::optional<std::string>> GetSetting(
+      const std::string& key) const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Statement st(db_, "SELECT value FROM settings WHERE key = ?1");
+    st.Bind(1, key);
+    ASSIGN_OR_RETURN(const bool row, st.Step("get setting"));
+    if (!row) return std::optional<std::string>();
+    return std::optional<std::string>(st.Text(0));
+  }
+
+  Status PutSetting(const std::string& key, const std::string& value,
+                    const std::string& actor) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Transaction tx(db_);
+    RETURN_IF_ERROR(tx.Begin());
+    Statement st(db_,
+                 "INSERT INTO settings (key, value) VALUES (?1, ?2) "
+                 "ON CONFLICT(key) DO UPDATE SET value = excluded.value");
+    st.Bind(1, key);
+    st.Bind(2, value);
+    RETURN_IF_ERROR(st.Run("put setting"));
+    RETURN_IF_ERROR(Audit(actor, "put_setting", key, json{{"value", value}}));
+    return tx.Commit();
+  }
+
+  StatusOr<std::vector<AuditEntry>> LoadAudit(int64_t after_id,
+                                              size_t limit) const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Statement st(db_,
+                 "SELECT id, at, actor, action, subject, detail FROM "
+                 "audit_log WHERE id > ?1 ORDER BY id LIMIT ?2");
+    st.Bind(1, after_id);
+    st.Bind(2, static_cast<int64_t>(limit));
+    std::vector<AuditEntry> out;
+    while (true) {
+      ASSIGN_OR_RETURN(const bool row, st.Step("load audit"));
+      if (!row) break;
+      out.push_back({st.Int(0), st.Text(1), st.Text(2), st.Text(3), st.Text(4),
+                     st.Text(5)});
+    }
+    return out;
+  }
+
+  StatusOr<KnowledgeCounts> Counts() const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Statement st(db_,
+                 "SELECT (SELECT count(*) FROM categories), "
+                 "(SELECT count(*) FROM views), "
+                 "(SELECT count(*) FROM views WHERE correction = 1), "
+                 "(SELECT count(*) FROM affordance_instances), "
+                 "(SELECT count(*) FROM grasp_templates), "
+                 "(SELECT count(*) FROM tokens), "
+                 "(SELECT count(*) FROM audit_log)");
+    ASSIGN_OR_RETURN(const bool row, st.Step("counts"));
+    if (!row) return InternalError("sqlite: counts: no row");
+    KnowledgeCounts c;
+    c.categories = static_cast<size_t>(st.Int(0));
+    c.views = static_cast<size_t>(st.Int(1));
+    c.corrections = static_cast<size_t>(st.Int(2));
+    c.affordance_instances = static_cast<size_t>(st.Int(3));
+    c.grasp_templates = static_cast<size_t>(st.Int(4));
+    c.tokens = static_cast<size_t>(st.Int(5));
+    c.audit_entries = static_cast<size_t>(st.Int(6));
+    return c;
+  }
+
+  StatusOr<std::string> IntegrityCheck() const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Statement st(db_, "PRAGMA integrity_check");
+    std::string result;
+    while (true) {
+      ASSIGN_OR_RETURN(const bool row, st.Step("integrity check"));
+      if (!row) break;
+      if (!result.empty()) result += "\n";
+      result += st.Text(0);
+    }
+    return result;
+  }
+
+ private:
+  std::string Stamp(const std::string& given) const {
+    return given.empty() ? options_.clock() : given;
+  }
+  std::string Who(const std::string& given, const std::string& actor) const {
+    return given.empty() ? actor : given;
+  }
+
+  // Inside a transaction.
+  StatusOr<AddViewResult> InsertView(const NewView& view,
+                                     const std::string& actor) {
+    ASSIGN_OR_RETURN(const std::string blob, EncodeCloudBlob(view.cloud));
+    AddViewResult result;
+    Statement find(db_, "SELECT id FROM categories WHERE name = ?1");
+    find.Bind(1, view.category);
+    ASSIGN_OR_RETURN(const bool found, find.Step("find category"));
+    int64_t category_id = 0;
+    if (found) {
+      category_id = find.Int(0);
+    } else {
+      Statement ins(db_,
+                    "INSERT INTO categories (name, created_at, created_by) "
+                    "VALUES (?1, ?2, ?3)");
+      ins.Bind(1, view.category);
+      ins.Bind(2, Stamp(view.provenance.taught_at));
+      ins.Bind(3, Who(view.provenance.taught_by, actor));
+      RETURN_IF_ERROR(ins.Run("insert category"));
+      category_id = sqlite3_last_insert_rowid(db_);
+      result.created_category = true;
+    }
+    Statement st(db_,
+                 "INSERT INTO views (category_id, cloud, point_count, "
+                 "descriptor, points_used, frame, correction, taught_by, "
+                 "taught_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
+    st.Bind(1, category_id);
+    st.BindBlob(2, blob);
+    st.Bind(3, static_cast<int64_t>(view.cloud.size()));
+    st.BindBlob(4, EncodeFloatBlob(view.descriptor));
+    st.Bind(5, static_cast<int64_t>(view.points_used));
+    st.Bind(6, view.frame);
+    st.Bind(7, int64_t{view.correction ? 1 : 0});
+    st.Bind(8, Who(view.provenance.taught_by, actor));
+    st.Bind(9, Stamp(view.provenance.taught_at));
+    RETURN_IF_ERROR(st.Run("insert view"));
+    result.view_id = sqlite3_last_insert_rowid(db_);
+    return result;
+  }
+
+  StatusOr<int64_t> InsertAffordance(const NewAffordanceInstance& a,
+                                     const std::string& actor) {
+    ASSIGN_OR_RETURN(const std::string blob, EncodeCloudBlob(a.cloud));
+    Statement st(db_,
+                 "INSERT INTO affordance_instances (affordance, cloud, "
+                 "point_count, table_normal_x, table_normal_y, "
+                 "table_normal_z, descriptor, frame, taught_by, taught_at) "
+                 "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
+    st.Bind(1, a.affordance);
+    st.BindBlob(2, blob);
+    st.Bind(3, static_cast<int64_t>(a.cloud.size()));
+    st.Bind(4, a.table_normal.x());
+    st.Bind(5, a.table_normal.y());
+    st.Bind(6, a.table_normal.z());
+    st.BindBlob(7, EncodeFloatBlob(a.descriptor));
+    st.Bind(8, a.frame);
+    st.Bind(9, Who(a.provenance.taught_by, actor));
+    st.Bind(10, Stamp(a.provenance.taught_at));
+    RETURN_IF_ERROR(st.Run("insert affordance instance"));
+    return static_cast<int64_t>(sqlite3_last_insert_rowid(db_));
+  }
+
+  StatusOr<int64_t> InsertGrasp(const NewGraspTemplate& g,
+                                const std::string& actor) {
+    ASSIGN_OR_RETURN(const std::string blob, EncodeCloudBlob(g.cloud));
+    Statement st(db_,
+                 "INSERT INTO grasp_templates (affordance, cloud, "
+                 "point_count, table_normal_x, table_normal_y, "
+                 "table_normal_z, x, y, z, qx, qy, qz, qw, frame, taught_by, "
+                 "taught_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, "
+                 "?10, ?11, ?12, ?13, ?14, ?15, ?16)");
+    st.Bind(1, g.affordance);
+    st.BindBlob(2, blob);
+    st.Bind(3, static_cast<int64_t>(g.cloud.size()));
+    st.Bind(4, g.table_normal.x());
+    st.Bind(5, g.table_normal.y());
+    st.Bind(6, g.table_normal.z());
+    st.Bind(7, g.p_WG.x());
+    st.Bind(8, g.p_WG.y());
+    st.Bind(9, g.p_WG.z());
+    st.Bind(10, g.R_WG.x());
+    st.Bind(11, g.R_WG.y());
+    st.Bind(12, g.R_WG.z());
+    st.Bind(13, g.R_WG.w());
+    st.Bind(14, g.frame);
+    st.Bind(15, Who(g.provenance.taught_by, actor));
+    st.Bind(16, Stamp(g.provenance.taught_at));
+    RETURN_IF_ERROR(st.Run("insert grasp template"));
+    return static_cast<int64_t>(sqlite3_last_insert_rowid(db_));
+  }
+
+  Status Audit(const std::string& actor, const std::string& action,
+               const std::string& subject, const json& detail) {
+    Statement st(db_,
+                 "INSERT INTO audit_log (at, actor, action, subject, detail) "
+                 "VALUES (?1, ?2, ?3, ?4, ?5)");
+    st.Bind(1, options_.clock());
+    st.Bind(2, actor);
+    st.Bind(3, action);
+    st.Bind(4, subject);
+    st.Bind(5, detail.dump(-1, ' ', false, json::error_handler_t::replace));
+    return st.Run("insert audit entry");
+  }
+
+  sqlite3* db_;
+  SqliteStoreOptions options_;
+  mutable std::mutex mu_;
+};
+
+Status Migrate(sqlite3* db) {
+  ASSIGN_OR_RETURN(const int64_t version,
+                   QueryInt(db, "PRAGMA user_version", "read schema version"));
+  const int latest = LatestSchemaVersion();
+  if (version > latest) {
+    return FailedPreconditionError(
+        "the database has schema version " + std::to_string(version) +
+        ", newer than this engramd's " + std::to_string(latest) +
+        "; run a newer engramd (the database is left untouched)");
+  }
+  for (const migrations::Migration& m : migrations::All()) {
+    if (m.version <= version) continue;
+    Transaction tx(db);
+    RETURN_IF_ERROR(tx.Begin());
+    const std::string sql(m.sql);
+    RETURN_IF_ERROR(Exec(db, sql.c_str(), "migration " + std::string(m.name)));
+    const std::string pragma =
+        "PRAGMA user_version = " + std::to_string(m.version);
+    RETURN_IF_ERROR(Exec(db, pragma.c_str(), "set schema version"));
+    RETURN_IF_ERROR(tx.Commit());
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+StatusOr<Synchronous> ParseSynchronous(const std::string& text) {
+  if (text == "full") return Synchronous::kFull;
+  if (text == "normal") return Synchronous::kNormal;
+  if (text == "off") return Synchronous::kOff;
+  return InvalidArgumentError("synchronous: '" + text +
+                              "' is not one of full, normal, off");
+}
+
+int LatestSchemaVersion() { return migrations::All().back().version; }
+
+std::string UtcNowIso8601() {
+  const auto now = std::chrono::system_clock::now();
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                      now.time_since_epoch())
+                      .count();
+  const std::time_t secs = static_cast<std::time_t>(ms / 1000);
+  std::tm tm;
+  gmtime_r(&secs, &tm);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ",
+                tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour,
+                tm.tm_min, tm.tm_sec, static_cast<int>(ms % 1000));
+  return buf;
+}
+
+StatusOr<int> ReadSchemaVersion(const std::string& path) {
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) {
+    return NotFoundError("no database at " + path);
+  }
+  sqlite3* db = nullptr;
+  const int rc =
+      sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
+  if (rc != SQLITE_OK) {
+    Status s = SqliteError(rc, db, "open " + path);
+    sqlite3_close_v2(db);
+    return s;
+  }
+  StatusOr<int64_t> v = QueryInt(db, "PRAGMA user_version", "schema version");
+  sqlite3_close_v2(db);
+  if (!v.ok()) return v.status();
+  return static_cast<int>(*v);
+}
+
+StatusOr<std::unique_ptr<KnowledgeStore>> OpenSqliteStore(
+    const std::string& path, const SqliteStoreOptions& options) {
+  sqlite3* db = nullptr;
+  const int rc = sqlite3_open_v2(
+      path.c_str(), &db,
+      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
+      nullptr);
+  if (rc != SQLITE_OK) {
+    Status s = SqliteError(rc, db, "open " + path);
+    sqlite3_close_v2(db);
+    return s;
+  }
+  auto fail = [&](const Status& s) {
+    sqlite3_close_v2(db);
+    return s.WithContext(path);
+  };
+  sqlite3_busy_timeout(db, options.busy_timeout_ms);
+  sqlite3_extended_result_codes(db, 1);
+  // Reading the schema first tells a non-database file (DataLoss) apart
+  // before WAL mode tries to write to it.
+  StatusOr<int64_t> probe =
+      QueryInt(db, "SELECT count(*) FROM sqlite_master", "read schema");
+  if (!probe.ok()) return fail(probe.status());
+  if (path != ":memory:") {
+    Statement wal(db, "PRAGMA journal_mode=WAL");
+    StatusOr<bool> row = wal.Step("enable WAL");
+    if (!row.ok()) return fail(row.status());
+    if (!*row || wal.Text(0) != "wal") {
+      return fail(FailedPreconditionError("could not enable WAL mode"));
+    }
+  }
+  Status s = Exec(db, SynchronousPragma(options.synchronous), "synchronous");
+  if (s.ok()) s = Exec(db, "PRAGMA foreign_keys=ON", "foreign keys");
+  if (s.ok()) s = Migrate(db);
+  if (!s.ok()) return fail(s);
+  return std::unique_ptr<KnowledgeStore>(new SqliteStore(db, options));
+}
+
+}  // namespace engram::storage

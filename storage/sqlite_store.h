@@ -1,0 +1,60 @@
+// The SQLite implementation of KnowledgeStore: one database file in WAL mode.
+//
+// Opening applies the embedded migrations (migrations/) that the file lacks,
+// each in its own transaction; a file whose schema is newer than this binary
+// is refused. Commits use synchronous=FULL by default, so an acknowledged
+// change survives SIGKILL and power loss (as far as the disk keeps fsync's
+// promise). SQLite itself stays inside sqlite_store.cc.
+//
+// Thread-safe: one connection, calls serialised by an internal mutex. WAL
+// lets other processes (sqlite3, backups) read while engramd writes.
+#ifndef ENGRAM_STORAGE_SQLITE_STORE_H_
+#define ENGRAM_STORAGE_SQLITE_STORE_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "common/status.h"
+#include "storage/knowledge_store.h"
+
+namespace engram::storage {
+
+enum class Synchronous { kFull, kNormal, kOff };
+
+/// Parses "full", "normal" or "off".
+StatusOr<Synchronous> ParseSynchronous(const std::string& text);
+
+struct SqliteStoreOptions {
+  /// FULL: every commit is fsynced before it returns (the default; what makes
+  /// a 2xx durable). NORMAL in WAL mode may lose the last commits on power
+  /// loss, never on a process crash. OFF is for throwaway databases.
+  Synchronous synchronous = Synchronous::kFull;
+  /// How long a write waits for another process holding the lock.
+  int busy_timeout_ms = 5000;
+  /// The time stamp for new rows; defaults to the UTC wall clock as
+  /// "2019-05-20T12:34:56.789Z". Tests pass a fixed clock.
+  std::function<std::string()> clock;
+};
+
+/// Opens (creating if needed) the database at `path` (":memory:" for a
+/// private in-memory one) and migrates it. Errors: FailedPrecondition if the
+/// schema is newer than this binary (the message gives both versions),
+/// Unavailable if the file is locked, DataLoss if it is not a database,
+/// Internal for anything else SQLite reports (the message has SQLite's).
+StatusOr<std::unique_ptr<KnowledgeStore>> OpenSqliteStore(
+    const std::string& path, const SqliteStoreOptions& options = {});
+
+/// The newest schema version this binary knows.
+int LatestSchemaVersion();
+
+/// The schema version of the database at `path` without migrating it
+/// (0 for a new or empty file). NotFound if there is no file.
+StatusOr<int> ReadSchemaVersion(const std::string& path);
+
+/// The current UTC time as ISO 8601 with milliseconds.
+std::string UtcNowIso8601();
+
+}  // namespace engram::storage
+
+#endif  // ENGRAM_STORAGE_SQLITE_STORE_H_

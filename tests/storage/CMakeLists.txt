@@ -1,0 +1,7 @@
+# Every *_test.cc here joins storage_tests (SQLite :memory: and temp files).
+find_package(SQLite3 REQUIRED)
+file(GLOB ENGRAM_STORAGE_TESTS CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+engram_test(storage_tests
+  SOURCES ${ENGRAM_STORAGE_TESTS}
+  LIBS engram_storage engram_migrations engram_synthetic SQLite::SQLite3)
