@@ -13,6 +13,8 @@ const std::vector<Command>& AllCommands() {
       {"describe", "print GOOD (or table-frame GOOD) of a point cloud as JSON",
        &RunDescribe},
       {"synth", "write a seeded synthetic object view as PCD", &RunSynth},
+      {"datagen", "generate a seeded synthetic dataset (views or scenes)",
+       &RunDatagen},
   };
   return commands;
 }
