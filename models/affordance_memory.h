@@ -6,9 +6,13 @@
 // its affordance label. Recognition is the exact Euclidean nearest neighbour
 // over all stored instances; when even the nearest is farther than
 // `unknown_threshold` the answer is "Unknown", a normal answer telling the
-// robot to ask for teaching. Instances live in one dense float matrix (a row
-// each), so a query is a few matrix-vector products; docs/models.md and
-// docs/performance.md give the figures.
+// robot to ask for teaching. The search is a brute-force scan written as
+// dense arithmetic: every stored row is scored against the query from a
+// half-precision copy (half the memory traffic of float; on CPUs with AVX2,
+// FMA and F16C, otherwise a float matrix-vector product), with a rigorous
+// bound on that approximation's error, and every row the bound cannot rule
+// out is re-scored exactly in double. docs/models.md and docs/performance.md
+// give the figures.
 //
 // Thread-compatible: const methods may run concurrently; anything that
 // mutates needs exclusive access.
@@ -34,6 +38,10 @@ struct AffordanceParams {
   /// which the nearest instance does not count. Chosen by measurement on
   /// generated views; docs/models.md gives the figures.
   double unknown_threshold = 0.5;
+  /// Score rows from the half-precision copy when the CPU has AVX2, FMA and
+  /// F16C (the answer is exact either way; this only changes the speed).
+  /// False forces the float matrix-vector product.
+  bool half_precision_scan = true;
 };
 
 /// OK, or InvalidArgument naming the field (unknown_threshold must be
@@ -51,6 +59,9 @@ struct AffordanceAnswer {
   int64_t nearest_instance = -1;
   /// Its affordance (also when the answer is Unknown).
   std::string nearest_affordance;
+  /// Rows re-scored exactly because the approximate scan could not rule
+  /// them out (a diagnostic of the search's cost).
+  size_t exact_checks = 0;
 };
 
 class AffordanceMemory {
@@ -88,15 +99,25 @@ class AffordanceMemory {
 
  private:
   void RemoveRow(size_t row);
+  double ExactSquaredDistance(size_t row,
+                              const std::vector<float>& descriptor) const;
 
   AffordanceParams params_;
   size_t length_ = 0;
-  std::vector<int64_t> ids_;          // per row
-  std::vector<std::string> labels_;   // per row
-  std::vector<float> squared_norms_;  // per row
+  // Row stride of half_rows_: length_ rounded up to 16, zero padded.
+  size_t half_stride_ = 0;
+  std::vector<int64_t> ids_;         // per row
+  std::vector<std::string> labels_;  // per row
+  // Per row: ||b||^2 of the exact values, ||b~|| of the half-precision copy
+  // and ||b - b~|| (infinite when a value does not fit a half).
+  std::vector<double> squared_norms_;
+  std::vector<double> half_norms_;
+  std::vector<double> half_errors_;
   std::map<int64_t, size_t> row_of_;
-  // Row-major instances x length_, capacity grown geometrically.
+  // Row-major exact values (the answer, and the fallback scan).
   std::vector<float> rows_;
+  // Row-major IEEE half-precision copy: half the bytes to stream per query.
+  std::vector<uint16_t> half_rows_;
 };
 
 }  // namespace engram::models

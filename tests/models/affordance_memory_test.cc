@@ -41,9 +41,15 @@ std::pair<int64_t, double> BruteForceNearest(
   return {best_id, std::sqrt(best)};
 }
 
-TEST(AffordanceMemoryTest, NearestIsTheTrueNearestOnRandomData) {
+// Both scans (half precision and float) must give the plain loop's answer.
+class NearestTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(NearestTest, NearestIsTheTrueNearestOnRandomData) {
   Rng rng(5);
-  AffordanceMemory memory({1e9});
+  AffordanceParams params;
+  params.unknown_threshold = 1e9;
+  params.half_precision_scan = GetParam();
+  AffordanceMemory memory(params);
   std::vector<std::pair<int64_t, std::vector<float>>> stored;
   for (int i = 0; i < 3000; ++i) {
     const int64_t id = 1000 + 7 * i;
@@ -51,8 +57,8 @@ TEST(AffordanceMemoryTest, NearestIsTheTrueNearestOnRandomData) {
     ASSERT_OK(
         memory.Teach(id, "a" + std::to_string(i % 5), stored.back().second));
   }
-  // Near-duplicates whose distances differ by less than float's rounding of
-  // the ||a||^2 - 2ab + ||b||^2 expansion: the exact re-scoring must decide.
+  // Near-duplicates whose distances differ by less than the approximate
+  // scan's error: the exact re-scoring must decide.
   const std::vector<float> base = RandomVector(rng, 675);
   for (int j = 0; j < 20; ++j) {
     std::vector<float> v = base;
@@ -60,16 +66,31 @@ TEST(AffordanceMemoryTest, NearestIsTheTrueNearestOnRandomData) {
     stored.emplace_back(900000 + j, v);
     ASSERT_OK(memory.Teach(900000 + j, "dup", v));
   }
+  // Rows that do not fit a half are always re-scored.
+  std::vector<float> huge = RandomVector(rng, 675);
+  huge[3] = 1e5f;
+  stored.emplace_back(5, huge);
+  ASSERT_OK(memory.Teach(5, "huge", huge));
+  size_t checks = 0;
   for (int q = 0; q < 200; ++q) {
     std::vector<float> query = q < 150 ? RandomVector(rng, 675) : base;
     if (q >= 150) query[static_cast<size_t>(q - 150) % 20] += 2e-6f;
+    if (q == 199) query = huge;
     auto answer = memory.Recognize(query);
     ASSERT_OK(answer);
     const auto [id, distance] = BruteForceNearest(stored, query);
     EXPECT_EQ(answer->nearest_instance, id) << "query " << q;
     EXPECT_NEAR(answer->distance, distance, 1e-12) << "query " << q;
+    checks += answer->exact_checks;
   }
+  // The approximate pass must rule out nearly every row.
+  EXPECT_LT(checks, 200u * 100u);
 }
+
+INSTANTIATE_TEST_SUITE_P(Scans, NearestTest, ::testing::Bool(),
+                         [](const auto& param_info) {
+                           return param_info.param ? "HalfPrecision" : "Float";
+                         });
 
 TEST(AffordanceMemoryTest, UnknownWhenFarFromEverything) {
   AffordanceMemory memory({0.25});

@@ -1,0 +1,123 @@
+// The learners' costs: classify over C categories, recognise over I stored
+// instances, plan a grasp on a 5,000-point object.
+#include <benchmark/benchmark.h>
+
+#include <string>
+#include <vector>
+
+#include "bench/bench_util.h"
+#include "common/check.h"
+#include "common/random.h"
+#include "models/affordance_memory.h"
+#include "models/category_model.h"
+#include "models/grasp_memory.h"
+#include "perception/good.h"
+#include "tools/synthetic_shapes.h"
+
+namespace engram::bench {
+namespace {
+
+// A GOOD-like histogram (15 x 15 x 3, each projection summing to 1, about
+// 40% of bins occupied), so the arithmetic sees realistic values.
+std::vector<float> RandomGoodLike(Rng& rng) {
+  constexpr size_t kPerProjection = 225;
+  std::vector<float> h(3 * kPerProjection, 0.0f);
+  for (size_t p = 0; p < 3; ++p) {
+    double sum = 0.0;
+    for (size_t i = 0; i < kPerProjection; ++i) {
+      const double v = rng.Uniform() < 0.4 ? rng.Uniform() : 0.0;
+      h[p * kPerProjection + i] = static_cast<float>(v);
+      sum += v;
+    }
+    for (size_t i = 0; i < kPerProjection; ++i) {
+      h[p * kPerProjection + i] =
+          static_cast<float>(h[p * kPerProjection + i] / sum);
+    }
+  }
+  return h;
+}
+
+void BM_CategoryClassify(benchmark::State& state) {
+  const int categories = static_cast<int>(state.range(0));
+  Rng rng(1);
+  models::CategoryModel model;
+  for (int k = 0; k < categories; ++k) {
+    for (int v = 0; v < 3; ++v) {
+      KS_CHECK(
+          model.Teach("c" + std::to_string(k), RandomGoodLike(rng), 1500).ok());
+    }
+  }
+  const std::vector<float> query = RandomGoodLike(rng);
+  for (auto _ : state) {
+    auto result = model.Classify(query, 1500);
+    benchmark::DoNotOptimize(result);
+  }
+  state.SetItemsProcessed(state.iterations() * categories);
+}
+BENCHMARK(BM_CategoryClassify)
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Unit(benchmark::kMicrosecond);
+
+// Teaching one view into a model of C categories: O(descriptor length),
+// whatever C is.
+void BM_CategoryTeach(benchmark::State& state) {
+  const int categories = static_cast<int>(state.range(0));
+  Rng rng(2);
+  models::CategoryModel model;
+  for (int k = 0; k < categories; ++k) {
+    KS_CHECK(
+        model.Teach("c" + std::to_string(k), RandomGoodLike(rng), 1500).ok());
+  }
+  const std::vector<float> view = RandomGoodLike(rng);
+  for (auto _ : state) {
+    KS_CHECK(model.Teach("c0", view, 1500).ok());
+  }
+}
+BENCHMARK(BM_CategoryTeach)->Arg(10)->Arg(10000)->Unit(benchmark::kMicrosecond);
+
+void RunAffordanceRecognize(benchmark::State& state, bool half_precision) {
+  const int instances = static_cast<int>(state.range(0));
+  Rng rng(3);
+  models::AffordanceParams params;
+  params.half_precision_scan = half_precision;
+  models::AffordanceMemory memory(params);
+  for (int i = 0; i < instances; ++i) {
+    KS_CHECK(
+        memory.Teach(i, "a" + std::to_string(i % 7), RandomGoodLike(rng)).ok());
+  }
+  const std::vector<float> query = RandomGoodLike(rng);
+  size_t checks = 0;
+  for (auto _ : state) {
+    auto answer = memory.Recognize(query);
+    checks = answer->exact_checks;
+    benchmark::DoNotOptimize(answer);
+  }
+  state.SetItemsProcessed(state.iterations() * instances);
+  state.counters["exact_checks"] = static_cast<double>(checks);
+}
+
+// The default scan (half-precision copy, AVX2/FMA/F16C when present).
+void BM_AffordanceRecognize(benchmark::State& state) {
+  RunAffordanceRecognize(state, true);
+}
+BENCHMARK(BM_AffordanceRecognize)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Unit(benchmark::kMillisecond);
+
+// The float matrix-vector product (the fallback without AVX2).
+void BM_AffordanceRecognizeFloat(benchmark::State& state) {
+  RunAffordanceRecognize(state, false);
+}
+BENCHMARK(BM_AffordanceRecognizeFloat)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace engram::bench
