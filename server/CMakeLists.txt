@@ -1,0 +1,19 @@
+# The knowledge server: use cases, auth, metrics, HTTP (cpp-httplib, only in
+# .cc files), and the engramd program.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ENGRAM_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(ENGRAM_NETTLE REQUIRED IMPORTED_TARGET nettle)
+
+add_library(engram_server knowledge_service.cc cloud_decode.cc auth.cc
+            metrics.cc log.cc config.cc http_server.cc)
+engram_target_options(engram_server)
+target_compile_definitions(engram_server PRIVATE
+    ENGRAM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(engram_server
+  PUBLIC engram_api engram_storage engram_models engram_perception
+         engram_common nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE PkgConfig::ENGRAM_HTTPLIB PkgConfig::ENGRAM_NETTLE)
+
+add_executable(engramd engramd_main.cc)
+engram_target_options(engramd)
+target_link_libraries(engramd PRIVATE engram_server)

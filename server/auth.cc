@@ -1,0 +1,200 @@
+#include "server/auth.h"
+
+#include <nettle/sha2.h>
+#include <sys/random.h>
+
+#include <cstdio>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include "api/messages.h"
+
+namespace engram::server {
+
+std::string_view RoleName(Role role) {
+  switch (role) {
+    case Role::kReader:
+      return "reader";
+    case Role::kRobot:
+      return "robot";
+    case Role::kTeacher:
+      return "teacher";
+    case Role::kAdmin:
+      return "admin";
+  }
+  return "reader";
+}
+
+StatusOr<Role> ParseRole(std::string_view name) {
+  if (name == "reader") return Role::kReader;
+  if (name == "robot") return Role::kRobot;
+  if (name == "teacher") return Role::kTeacher;
+  if (name == "admin") return Role::kAdmin;
+  return InvalidArgumentError("role '" + std::string(name) +
+                              "' is not one of admin, teacher, robot, reader");
+}
+
+bool Allows(Role role, Permission permission, bool robots_may_teach) {
+  switch (permission) {
+    case Permission::kAsk:
+      return true;
+    case Permission::kPlan:
+      return role >= Role::kRobot;
+    case Permission::kTeach:
+      return role >= Role::kTeacher ||
+             (role == Role::kRobot && robots_may_teach);
+    case Permission::kTransfer:
+      return role >= Role::kTeacher;
+    case Permission::kAdmin:
+      return role == Role::kAdmin;
+  }
+  return false;
+}
+
+std::string Sha256Hex(std::string_view bytes) {
+  sha256_ctx ctx;
+  sha256_init(&ctx);
+  sha256_update(&ctx, bytes.size(),
+                reinterpret_cast<const uint8_t*>(bytes.data()));
+  uint8_t digest[SHA256_DIGEST_SIZE];
+  sha256_digest(&ctx, SHA256_DIGEST_SIZE, digest);
+  static const char kHex[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(2 * SHA256_DIGEST_SIZE);
+  for (uint8_t b : digest) {
+    out.push_back(kHex[b >> 4]);
+    out.push_back(kHex[b & 15]);
+  }
+  return out;
+}
+
+StatusOr<std::string> GenerateTokenSecret() {
+  uint8_t bytes[32];
+  size_t got = 0;
+  while (got < sizeof bytes) {
+    const ssize_t n = getrandom(bytes + got, sizeof bytes - got, 0);
+    if (n <= 0) return InternalError("getrandom failed");
+    got += static_cast<size_t>(n);
+  }
+  static const char kHex[] = "0123456789abcdef";
+  std::string out = "egt_";
+  for (uint8_t b : bytes) {
+    out.push_back(kHex[b >> 4]);
+    out.push_back(kHex[b & 15]);
+  }
+  return out;
+}
+
+StatusOr<std::vector<TokenFileEntry>> ParseTokensFile(std::string_view text) {
+  std::vector<TokenFileEntry> out;
+  std::set<std::string> names, secrets;
+  std::istringstream in{std::string(text)};
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::istringstream fields(line);
+    std::string name, role, secret, extra;
+    if (!(fields >> name)) continue;
+    const std::string where = "tokens file line " + std::to_string(number);
+    if (!(fields >> role >> secret) || (fields >> extra)) {
+      return InvalidArgumentError(where + ": expected NAME ROLE SECRET");
+    }
+    Status s = api::ValidateName(name, "name");
+    if (!s.ok()) return InvalidArgumentError(where + ": " + s.message());
+    StatusOr<Role> r = ParseRole(role);
+    if (!r.ok())
+      return InvalidArgumentError(where + ": " + r.status().message());
+    if (secret.size() < 16) {
+      return InvalidArgumentError(where +
+                                  ": the secret must have at least 16 "
+                                  "characters");
+    }
+    if (!names.insert(name).second) {
+      return InvalidArgumentError(where + ": duplicate name '" + name + "'");
+    }
+    if (!secrets.insert(secret).second) {
+      return InvalidArgumentError(where + ": secret used twice");
+    }
+    out.push_back({name, *r, secret});
+  }
+  return out;
+}
+
+StatusOr<std::unique_ptr<TokenRegistry>> TokenRegistry::Load(
+    storage::KnowledgeStore* store) {
+  std::unique_ptr<TokenRegistry> registry(new TokenRegistry(store));
+  RETURN_IF_ERROR(registry->Reload());
+  return registry;
+}
+
+Status TokenRegistry::Reload() {
+  ASSIGN_OR_RETURN(std::vector<storage::TokenRecord> records,
+                   store_->LoadTokens());
+  std::map<std::string, Principal> by_hash;
+  for (const storage::TokenRecord& t : records) {
+    StatusOr<Role> role = ParseRole(t.role);
+    if (!role.ok()) {
+      return DataLossError("stored token '" + t.name +
+                           "': " + role.status().message());
+    }
+    by_hash[t.token_sha256] = Principal{t.name, *role};
+  }
+  std::unique_lock<std::shared_mutex> lock(mu_);
+  by_hash_ = std::move(by_hash);
+  records_ = std::move(records);
+  return OkStatus();
+}
+
+StatusOr<Principal> TokenRegistry::Authenticate(std::string_view secret) const {
+  const std::string hash = Sha256Hex(secret);
+  std::shared_lock<std::shared_mutex> lock(mu_);
+  auto it = by_hash_.find(hash);
+  if (it == by_hash_.end()) return UnauthenticatedError("unknown token");
+  return it->second;
+}
+
+Status TokenRegistry::Put(const std::string& name, Role role,
+                          const std::string& secret, const std::string& actor) {
+  RETURN_IF_ERROR(api::ValidateName(name, "/name"));
+  storage::TokenRecord record;
+  record.name = name;
+  record.role = std::string(RoleName(role));
+  record.token_sha256 = Sha256Hex(secret);
+  RETURN_IF_ERROR(store_->PutToken(record, actor));
+  return Reload();
+}
+
+StatusOr<std::string> TokenRegistry::Issue(const std::string& name, Role role,
+                                           const std::string& actor) {
+  ASSIGN_OR_RETURN(std::string secret, GenerateTokenSecret());
+  RETURN_IF_ERROR(Put(name, role, secret, actor));
+  return secret;
+}
+
+Status TokenRegistry::Remove(const std::string& name,
+                             const std::string& actor) {
+  RETURN_IF_ERROR(store_->DeleteToken(name, actor));
+  return Reload();
+}
+
+std::vector<TokenRegistry::Listed> TokenRegistry::List() const {
+  std::shared_lock<std::shared_mutex> lock(mu_);
+  std::vector<Listed> out;
+  for (const storage::TokenRecord& t : records_) {
+    StatusOr<Role> role = ParseRole(t.role);
+    out.push_back({t.name, role.ok() ? *role : Role::kReader, t.created_at,
+                   t.created_by});
+  }
+  return out;
+}
+
+size_t TokenRegistry::size() const {
+  std::shared_lock<std::shared_mutex> lock(mu_);
+  return records_.size();
+}
+
+}  // namespace engram::server

@@ -1,0 +1,114 @@
+// Bearer tokens and roles: who may do what on the knowledge server.
+//
+// Every request but /healthz carries `Authorization: Bearer <secret>`. The
+// secret is looked up by its SHA-256 (only hashes are stored, in the tokens
+// table, so a copy of the database grants nothing); the token's name is the
+// principal that the audit log records. Roles, from most to least trusted:
+//   admin   everything, including deleting knowledge and managing tokens;
+//   teacher teach, correct, teach affordances and grasps, import, export;
+//   robot   ask and plan grasps; teach too when the server runs with
+//           --robots-may-teach;
+//   reader  ask and read only.
+// SHA-256 comes from Nettle (Debian's libnettle, also GnuTLS's): a small,
+// audited C library, where OpenSSL would bring far more than one hash.
+// Secrets come from the kernel's CSPRNG (getrandom), not from engram's
+// seeded Rng: they must be unpredictable, not reproducible.
+//
+// TokenRegistry is thread-safe: lookups take a shared lock, changes an
+// exclusive one after the database has committed them.
+#ifndef ENGRAM_SERVER_AUTH_H_
+#define ENGRAM_SERVER_AUTH_H_
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <shared_mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/status.h"
+#include "storage/knowledge_store.h"
+
+namespace engram::server {
+
+enum class Role { kReader = 0, kRobot = 1, kTeacher = 2, kAdmin = 3 };
+
+std::string_view RoleName(Role role);
+/// "admin", "teacher", "robot", "reader"; InvalidArgument otherwise.
+StatusOr<Role> ParseRole(std::string_view name);
+
+/// What a request wants to do.
+enum class Permission { kAsk, kPlan, kTeach, kTransfer, kAdmin };
+
+/// Whether `role` may do `permission`; robots teach only when
+/// `robots_may_teach`.
+bool Allows(Role role, Permission permission, bool robots_may_teach);
+
+/// The authenticated caller of a request.
+struct Principal {
+  std::string name;
+  Role role = Role::kReader;
+};
+
+/// Lower-case hex SHA-256 of `bytes`.
+std::string Sha256Hex(std::string_view bytes);
+
+/// A new secret: "egt_" + 32 random bytes in hex. Internal error if the
+/// kernel's random source fails.
+StatusOr<std::string> GenerateTokenSecret();
+
+/// One line of a tokens file.
+struct TokenFileEntry {
+  std::string name;
+  Role role = Role::kReader;
+  std::string secret;
+};
+
+/// Parses a tokens file: one token per line, `NAME ROLE SECRET`, separated
+/// by blanks; '#' starts a comment. InvalidArgument naming the line for a bad
+/// name or role, a secret shorter than 16 characters, or a duplicate name or
+/// secret.
+StatusOr<std::vector<TokenFileEntry>> ParseTokensFile(std::string_view text);
+
+class TokenRegistry {
+ public:
+  /// Loads the stored tokens. @pre store outlives the registry.
+  static StatusOr<std::unique_ptr<TokenRegistry>> Load(
+      storage::KnowledgeStore* store);
+
+  /// The principal of a bearer secret; Unauthenticated if unknown.
+  StatusOr<Principal> Authenticate(std::string_view secret) const;
+
+  /// Stores (or replaces, by name) a token with the given secret.
+  Status Put(const std::string& name, Role role, const std::string& secret,
+             const std::string& actor);
+  /// Creates a token with a fresh secret and returns the secret (the only
+  /// time it is ever shown).
+  StatusOr<std::string> Issue(const std::string& name, Role role,
+                              const std::string& actor);
+  /// NotFound if there is no such token.
+  Status Remove(const std::string& name, const std::string& actor);
+
+  struct Listed {
+    std::string name;
+    Role role;
+    std::string created_at;
+    std::string created_by;
+  };
+  std::vector<Listed> List() const;
+  size_t size() const;
+
+ private:
+  explicit TokenRegistry(storage::KnowledgeStore* store) : store_(store) {}
+  Status Reload();
+
+  storage::KnowledgeStore* store_;
+  mutable std::shared_mutex mu_;
+  std::map<std::string, Principal> by_hash_;
+  std::vector<storage::TokenRecord> records_;
+};
+
+}  // namespace engram::server
+
+#endif  // ENGRAM_SERVER_AUTH_H_

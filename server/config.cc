@@ -1,0 +1,125 @@
+#include "server/config.h"
+
+#include <arpa/inet.h>
+
+#include "common/flags.h"
+
+namespace engram::server {
+
+std::string ServerUsage() {
+  return "usage: engramd [--db PATH] [--listen HOST:PORT] [--tokens FILE]\n"
+         "               [--port-file FILE] [--no-auth] [--robots-may-teach]\n"
+         "               [--threads N] [--max-body-bytes N] [--max-points N]\n"
+         "               [--synchronous full|normal|off] [--bins N]\n"
+         "               [--count-mode point_counts|scaled_mass|normalized]\n"
+         "               [--unknown-threshold X] [--keep-alive-max N] "
+         "[--quiet]\n"
+         "defaults: --db var/engram.db --listen 127.0.0.1:8080 --threads 64\n"
+         "          --max-body-bytes 33554432 --max-points 500000\n"
+         "          --synchronous full --bins 15 --keep-alive-max 10000\n"
+         "see docs/api.md\n";
+}
+
+bool IsLoopback(const std::string& host) {
+  if (host == "localhost") return true;
+  in_addr v4;
+  if (inet_pton(AF_INET, host.c_str(), &v4) == 1) {
+    return (ntohl(v4.s_addr) >> 24) == 127;
+  }
+  in6_addr v6;
+  if (inet_pton(AF_INET6, host.c_str(), &v6) == 1) {
+    return IN6_IS_ADDR_LOOPBACK(&v6);
+  }
+  return false;
+}
+
+StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
+  ASSIGN_OR_RETURN(
+      Flags flags,
+      Flags::Parse(args,
+                   {"db", "listen", "port-file", "tokens", "threads",
+                    "max-body-bytes", "max-points", "synchronous", "bins",
+                    "count-mode", "unknown-threshold", "keep-alive-max"},
+                   {"no-auth", "robots-may-teach", "quiet"}));
+  if (!flags.positional().empty()) {
+    return InvalidArgumentError("unexpected argument '" +
+                                flags.positional()[0] + "'");
+  }
+  ServerConfig c;
+  c.db_path = flags.GetOr("db", c.db_path);
+  if (c.db_path.empty()) return InvalidArgumentError("--db: empty path");
+  if (auto listen = flags.Get("listen")) {
+    const size_t colon = listen->rfind(':');
+    if (colon == std::string::npos || colon == 0) {
+      return InvalidArgumentError("--listen: expected HOST:PORT, got '" +
+                                  *listen + "'");
+    }
+    c.host = listen->substr(0, colon);
+    if (c.host.size() > 2 && c.host.front() == '[' && c.host.back() == ']') {
+      c.host = c.host.substr(1, c.host.size() - 2);
+    }
+    StatusOr<long long> port = ParseInt(listen->substr(colon + 1));
+    if (!port.ok() || *port < 0 || *port > 65535) {
+      return InvalidArgumentError("--listen: bad port in '" + *listen + "'");
+    }
+    c.port = static_cast<int>(*port);
+  }
+  c.port_file = flags.GetOr("port-file", "");
+  c.tokens_file = flags.GetOr("tokens", "");
+  c.no_auth = flags.Has("no-auth");
+  c.robots_may_teach = flags.Has("robots-may-teach");
+  c.access_log = !flags.Has("quiet");
+  if (c.no_auth && !IsLoopback(c.host)) {
+    return InvalidArgumentError(
+        "--no-auth: refused on " + c.host +
+        "; without tokens engramd only listens on a loopback address "
+        "(127.0.0.1, ::1)");
+  }
+  if (c.no_auth && !c.tokens_file.empty()) {
+    return InvalidArgumentError("--no-auth and --tokens exclude each other");
+  }
+  ASSIGN_OR_RETURN(const long long threads, flags.GetInt("threads", c.threads));
+  if (threads < 1 || threads > 4096) {
+    return InvalidArgumentError("--threads: must be in 1..4096");
+  }
+  c.threads = static_cast<int>(threads);
+  ASSIGN_OR_RETURN(
+      const long long body,
+      flags.GetInt("max-body-bytes", static_cast<long long>(c.max_body_bytes)));
+  if (body < 1024)
+    return InvalidArgumentError("--max-body-bytes: at least 1024");
+  c.max_body_bytes = static_cast<size_t>(body);
+  ASSIGN_OR_RETURN(
+      const long long points,
+      flags.GetInt("max-points",
+                   static_cast<long long>(c.service.limits.max_points)));
+  if (points < 3) return InvalidArgumentError("--max-points: at least 3");
+  c.service.limits.max_points = static_cast<size_t>(points);
+  ASSIGN_OR_RETURN(const long long keep,
+                   flags.GetInt("keep-alive-max", c.keep_alive_max));
+  if (keep < 1) return InvalidArgumentError("--keep-alive-max: at least 1");
+  c.keep_alive_max = static_cast<int>(keep);
+  if (auto sync = flags.Get("synchronous")) {
+    StatusOr<storage::Synchronous> s = storage::ParseSynchronous(*sync);
+    if (!s.ok()) return s.status().WithContext("--synchronous");
+    c.synchronous = *s;
+  }
+  ASSIGN_OR_RETURN(const long long bins,
+                   flags.GetInt("bins", c.service.good.bins));
+  if (bins < 1 || bins > 100) return InvalidArgumentError("--bins: 1..100");
+  c.service.good.bins = static_cast<int>(bins);
+  if (auto mode = flags.Get("count-mode")) {
+    StatusOr<models::CountMode> m = models::ParseCountMode(*mode);
+    if (!m.ok()) return m.status().WithContext("--count-mode");
+    c.service.category.count_mode = *m;
+  }
+  ASSIGN_OR_RETURN(c.service.affordance.unknown_threshold,
+                   flags.GetDouble("unknown-threshold",
+                                   c.service.affordance.unknown_threshold));
+  if (!(c.service.affordance.unknown_threshold > 0)) {
+    return InvalidArgumentError("--unknown-threshold: must be positive");
+  }
+  return c;
+}
+
+}  // namespace engram::server

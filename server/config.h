@@ -1,0 +1,63 @@
+// engramd's configuration: command-line flags with documented defaults.
+//
+//   --db PATH              knowledge base file (default var/engram.db)
+//   --listen HOST:PORT     address to serve on (default 127.0.0.1:8080;
+//                          port 0 picks a free one)
+//   --port-file FILE       write the bound port there once listening
+//   --tokens FILE          load bearer tokens (NAME ROLE SECRET lines)
+//   --no-auth              no tokens: every caller is admin "no-auth";
+//                          refused unless HOST is a loopback address
+//   --robots-may-teach     robot tokens may teach too (default: ask, plan)
+//   --threads N            worker threads (default 64); each keep-alive
+//                          connection holds one while it is open
+//   --max-body-bytes N     request body limit (default 33554432, 32 MiB)
+//   --max-points N         point limit of one cloud (default 500000)
+//   --synchronous MODE     full (default), normal or off
+//   --bins N               GOOD bins for a new knowledge base (default 15)
+//   --count-mode MODE      category model counts (default point_counts)
+//   --unknown-threshold X  affordance Unknown threshold (default 0.5)
+//   --keep-alive-max N     requests per connection (default 10000)
+//   --quiet                no access log line per request
+// Plain data: thread-compatible.
+#ifndef ENGRAM_SERVER_CONFIG_H_
+#define ENGRAM_SERVER_CONFIG_H_
+
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "server/knowledge_service.h"
+#include "storage/sqlite_store.h"
+
+namespace engram::server {
+
+struct ServerConfig {
+  std::string db_path = "var/engram.db";
+  std::string host = "127.0.0.1";
+  int port = 8080;
+  std::string port_file;
+  std::string tokens_file;
+  bool no_auth = false;
+  bool robots_may_teach = false;
+  int threads = 64;
+  size_t max_body_bytes = size_t{32} << 20;
+  int keep_alive_max = 10000;
+  bool access_log = true;
+  storage::Synchronous synchronous = storage::Synchronous::kFull;
+  ServiceOptions service;
+};
+
+/// The usage text (the flags above).
+std::string ServerUsage();
+
+/// Parses the arguments after the program name. InvalidArgument naming the
+/// flag for unknown flags, malformed values, or --no-auth on an address that
+/// is not loopback.
+StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args);
+
+/// Whether `host` is a loopback address: 127.0.0.0/8, ::1 or "localhost".
+bool IsLoopback(const std::string& host);
+
+}  // namespace engram::server
+
+#endif  // ENGRAM_SERVER_CONFIG_H_

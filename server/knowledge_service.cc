@@ -1,0 +1,713 @@
+#include "server/knowledge_service.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "server/cloud_decode.h"
+#include "storage/sqlite_store.h"
+
+namespace engram::server {
+namespace {
+
+using api::Json;
+
+constexpr const char* kBundleFormat = "engram-knowledge";
+constexpr int kBundleVersion = 1;
+constexpr size_t kMaxProvenanceBytes = 256;
+constexpr const char* kSystemActor = "engramd";
+
+Json Vec(const Eigen::Vector3d& v) {
+  return Json::array({v.x(), v.y(), v.z()});
+}
+
+Eigen::Vector3d ToEigen(const api::Vec3& v) {
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+api::Vec3 ToArray(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+api::WirePose ToWire(const perception::Pose& pose) {
+  api::WirePose w;
+  w.position = ToArray(pose.position);
+  w.orientation = perception::QuaternionXyzw(pose.orientation);
+  return w;
+}
+
+api::GraspCandidateWire ToWire(const models::GraspCandidate& c) {
+  api::GraspCandidateWire w;
+  w.pose = ToWire(c.X_WG);
+  w.key_point = ToArray(c.key_point_W);
+  w.template_id = c.template_id;
+  w.score = c.score;
+  return w;
+}
+
+StatusOr<perception::GoodDescriptor> ObjectGood(
+    const perception::PointCloud& cloud, const perception::GoodParams& params,
+    const std::string& pointer) {
+  StatusOr<perception::GoodDescriptor> d =
+      perception::ComputeGood(cloud, params);
+  if (!d.ok()) return d.status().WithContext(pointer);
+  if (d->points_used == 0) {
+    return InvalidArgumentError(pointer +
+                                ": no point fell inside the GOOD grid");
+  }
+  return d;
+}
+
+StatusOr<perception::GoodDescriptor> TableGood(
+    const perception::PointCloud& cloud, const Eigen::Vector3d& normal,
+    const perception::GoodParams& params, const std::string& pointer) {
+  StatusOr<perception::GoodDescriptor> d =
+      perception::ComputeTableGood(cloud, normal, params);
+  if (!d.ok()) return d.status().WithContext(pointer);
+  return d;
+}
+
+StatusOr<models::GraspTemplate> MakeTemplate(
+    const perception::PointCloud& cloud, const Eigen::Vector3d& normal,
+    const perception::Pose& X_WG, const std::string& affordance,
+    const models::GraspParams& params, const std::string& pointer) {
+  StatusOr<models::GraspTemplate> t =
+      models::MakeGraspTemplate(cloud, normal, X_WG, affordance, params);
+  if (!t.ok()) return t.status().WithContext(pointer);
+  RETURN_IF_ERROR(models::ValidateTemplate(*t).WithContext(pointer));
+  return t;
+}
+
+Status CheckProvenance(const Json& v, const std::string& pointer,
+                       storage::Provenance& out) {
+  ASSIGN_OR_RETURN(std::optional<std::string> by,
+                   api::GetOptionalString(v, "taught_by", pointer));
+  ASSIGN_OR_RETURN(std::optional<std::string> at,
+                   api::GetOptionalString(v, "taught_at", pointer));
+  if (by && by->size() > kMaxProvenanceBytes) {
+    return api::FieldError(api::Child(pointer, "taught_by"), "too long");
+  }
+  if (at && at->size() > kMaxProvenanceBytes) {
+    return api::FieldError(api::Child(pointer, "taught_at"), "too long");
+  }
+  out.taught_by = by.value_or("");
+  out.taught_at = at.value_or("");
+  return OkStatus();
+}
+
+StatusOr<const Json*> RequireArray(const Json& v, std::string_view key) {
+  const Json* a = api::Find(v, key);
+  if (a == nullptr) return static_cast<const Json*>(nullptr);
+  if (!a->is_array()) {
+    return api::FieldError(api::Child("", key), "expected an array");
+  }
+  return a;
+}
+
+}  // namespace
+
+KnowledgeService::KnowledgeService(storage::KnowledgeStore* store,
+                                   ServiceOptions options)
+    : store_(store),
+      options_(std::move(options)),
+      categories_(options_.category),
+      affordances_(options_.affordance) {}
+
+StatusOr<std::unique_ptr<KnowledgeService>> KnowledgeService::Open(
+    storage::KnowledgeStore* store, const ServiceOptions& options) {
+  RETURN_IF_ERROR(models::ValidateParams(options.category));
+  RETURN_IF_ERROR(models::ValidateParams(options.affordance));
+  RETURN_IF_ERROR(models::ValidateParams(options.grasp));
+  ServiceOptions effective = options;
+  // The knowledge base's own GOOD parameters win over the configured ones.
+  ASSIGN_OR_RETURN(std::optional<std::string> bins,
+                   store->GetSetting("good.bins"));
+  ASSIGN_OR_RETURN(std::optional<std::string> sign,
+                   store->GetSetting("good.sign_rule"));
+  if (bins && sign) {
+    char* end = nullptr;
+    const long b = std::strtol(bins->c_str(), &end, 10);
+    if (end == bins->c_str() || *end != '\0' || b < 1 || b > 100) {
+      return DataLossError("stored setting good.bins '" + *bins +
+                           "' is not a bin count");
+    }
+    StatusOr<perception::SignRule> rule = perception::ParseSignRule(*sign);
+    if (!rule.ok()) {
+      return DataLossError("stored setting good.sign_rule: " +
+                           rule.status().message());
+    }
+    effective.good.bins = static_cast<int>(b);
+    effective.good.sign_rule = *rule;
+  } else {
+    RETURN_IF_ERROR(store->PutSetting(
+        "good.bins", std::to_string(options.good.bins), kSystemActor));
+    RETURN_IF_ERROR(store->PutSetting(
+        "good.sign_rule",
+        std::string(perception::SignRuleName(options.good.sign_rule)),
+        kSystemActor));
+  }
+  std::unique_ptr<KnowledgeService> service(
+      new KnowledgeService(store, effective));
+  RETURN_IF_ERROR(service->Rebuild());
+  return service;
+}
+
+Status KnowledgeService::Rebuild() {
+  ASSIGN_OR_RETURN(std::vector<storage::ViewRecord> views,
+                   store_->LoadViews(/*with_clouds=*/false));
+  for (const storage::ViewRecord& v : views) {
+    Status s = categories_.Teach(v.category, v.descriptor, v.points_used);
+    if (!s.ok()) {
+      return DataLossError("stored view " + std::to_string(v.id) + ": " +
+                           s.message());
+    }
+    if (v.correction) {
+      ++corrections_[v.category];
+      ++total_corrections_;
+    }
+  }
+  ASSIGN_OR_RETURN(std::vector<storage::AffordanceRecord> instances,
+                   store_->LoadAffordanceInstances(/*with_clouds=*/false));
+  for (const storage::AffordanceRecord& a : instances) {
+    Status s = affordances_.Teach(a.id, a.affordance, a.descriptor);
+    if (!s.ok()) {
+      return DataLossError("stored affordance instance " +
+                           std::to_string(a.id) + ": " + s.message());
+    }
+  }
+  ASSIGN_OR_RETURN(std::vector<storage::GraspRecord> grasps,
+                   store_->LoadGraspTemplates(/*with_clouds=*/true));
+  for (const storage::GraspRecord& g : grasps) {
+    perception::Pose X_WG;
+    X_WG.position = g.p_WG;
+    X_WG.orientation = g.R_WG.normalized();
+    StatusOr<models::GraspTemplate> t = MakeTemplate(
+        g.cloud, g.table_normal, X_WG, g.affordance, options_.grasp, "stored");
+    Status s = t.ok() ? grasps_.Add(g.id, *std::move(t)) : t.status();
+    if (!s.ok()) {
+      return DataLossError("stored grasp template " + std::to_string(g.id) +
+                           ": " + s.message());
+    }
+  }
+  return OkStatus();
+}
+
+StatusOr<api::TeachViewResponse> KnowledgeService::TeachView(
+    const std::string& category, const perception::PointCloud& cloud,
+    const std::string& frame, bool correction, const std::string& actor) {
+  RETURN_IF_ERROR(api::ValidateName(category, "/name"));
+  ASSIGN_OR_RETURN(perception::GoodDescriptor d,
+                   ObjectGood(cloud, options_.good, "/cloud"));
+  storage::NewView view;
+  view.category = category;
+  view.cloud = cloud;
+  view.descriptor = d.histogram;
+  view.points_used = d.points_used;
+  view.frame = frame;
+  view.correction = correction;
+
+  std::lock_guard<std::mutex> write(write_mu_);
+  ASSIGN_OR_RETURN(storage::AddViewResult added, store_->AddView(view, actor));
+  api::TeachViewResponse r;
+  {
+    std::unique_lock<std::shared_mutex> lock(mu_);
+    const Status s = categories_.Teach(category, d.histogram, d.points_used);
+    KS_CHECK(s.ok()) << "committed view rejected by the model: "
+                     << s.ToString();
+    if (correction) {
+      ++corrections_[category];
+      ++total_corrections_;
+    }
+    r.category_views = categories_.ViewCount(category);
+  }
+  r.view_id = added.view_id;
+  r.category = category;
+  r.correction = correction;
+  r.created_category = added.created_category;
+  return r;
+}
+
+StatusOr<api::RecognizeResponse> KnowledgeService::Recognize(
+    const perception::PointCloud& cloud, const std::string& frame,
+    const Eigen::Vector3d& table_normal, int top) const {
+  ASSIGN_OR_RETURN(perception::GoodDescriptor d,
+                   ObjectGood(cloud, options_.good, "/cloud"));
+  ASSIGN_OR_RETURN(perception::GoodDescriptor t,
+                   TableGood(cloud, table_normal, options_.good, "/cloud"));
+  api::RecognizeResponse r;
+  r.frame = frame;
+  r.object.box_center = ToArray(d.box_center);
+  r.object.box_dimensions = ToArray(d.box_dimensions);
+  r.object.points = cloud.size();
+  std::shared_lock<std::shared_mutex> lock(mu_);
+  if (categories_.TotalViews() == 0) {
+    r.reason = "no category has been taught yet";
+  } else {
+    ASSIGN_OR_RETURN(models::Classification c,
+                     categories_.Classify(d.histogram, d.points_used));
+    r.category = c.category;
+    const size_t n = std::min(c.scores.size(), static_cast<size_t>(top));
+    for (size_t i = 0; i < n; ++i) {
+      r.scores.push_back({c.scores[i].category, c.scores[i].posterior,
+                          c.scores[i].log_likelihood});
+    }
+  }
+  if (affordances_.size() > 0) {
+    ASSIGN_OR_RETURN(models::AffordanceAnswer a,
+                     affordances_.Recognize(t.histogram));
+    r.affordance.name = a.affordance;
+    r.affordance.known = a.known;
+    r.affordance.distance = a.distance;
+    r.affordance.nearest_instance = a.nearest_instance;
+  }
+  return r;
+}
+
+api::CategoryList KnowledgeService::ListCategories() const {
+  std::shared_lock<std::shared_mutex> lock(mu_);
+  api::CategoryList list;
+  for (const std::string& name : categories_.Categories()) {
+    auto it = corrections_.find(name);
+    list.categories.push_back({name, categories_.ViewCount(name),
+                               it == corrections_.end() ? 0u : it->second});
+  }
+  list.total_views = categories_.TotalViews();
+  return list;
+}
+
+StatusOr<Json> KnowledgeService::GetCategory(const std::string& name) const {
+  RETURN_IF_ERROR(api::ValidateName(name, "/name"));
+  ASSIGN_OR_RETURN(std::vector<storage::ViewRecord> views,
+                   store_->LoadViews(/*with_clouds=*/false, name));
+  if (views.empty()) return NotFoundError("no category named '" + name + "'");
+  Json list = Json::array();
+  size_t corrections = 0;
+  for (const storage::ViewRecord& v : views) {
+    corrections += v.correction ? 1 : 0;
+    list.push_back({{"id", v.id},
+                    {"points", v.point_count},
+                    {"points_used", v.points_used},
+                    {"frame", v.frame},
+                    {"correction", v.correction},
+                    {"taught_by", v.provenance.taught_by},
+                    {"taught_at", v.provenance.taught_at}});
+  }
+  return Json{{"name", name},
+              {"views", views.size()},
+              {"corrections", corrections},
+              {"view_list", std::move(list)}};
+}
+
+StatusOr<size_t> KnowledgeService::DeleteCategory(const std::string& name,
+                                                  const std::string& actor) {
+  RETURN_IF_ERROR(api::ValidateName(name, "/name"));
+  std::lock_guard<std::mutex> write(write_mu_);
+  ASSIGN_OR_RETURN(const size_t removed, store_->DeleteCategory(name, actor));
+  std::unique_lock<std::shared_mutex> lock(mu_);
+  const Status s = categories_.Forget(name);
+  KS_CHECK(s.ok()) << "deleted category unknown to the model: " << s.ToString();
+  auto it = corrections_.find(name);
+  if (it != corrections_.end()) {
+    total_corrections_ -= it->second;
+    corrections_.erase(it);
+  }
+  return removed;
+}
+
+StatusOr<api::TeachAffordanceResponse> KnowledgeService::TeachAffordance(
+    const std::string& affordance, const perception::PointCloud& cloud,
+    const std::string& frame, const Eigen::Vector3d& table_normal,
+    const std::string& actor) {
+  RETURN_IF_ERROR(api::ValidateName(affordance, "/name"));
+  if (affordance == api::kUnknown) {
+    return api::FieldError("/name", "\"Unknown\" is not an affordance");
+  }
+  ASSIGN_OR_RETURN(perception::GoodDescriptor t,
+                   TableGood(cloud, table_normal, options_.good, "/cloud"));
+  storage::NewAffordanceInstance instance;
+  instance.affordance = affordance;
+  instance.cloud = cloud;
+  instance.table_normal = table_normal;
+  instance.descriptor = t.histogram;
+  instance.frame = frame;
+
+  std::lock_guard<std::mutex> write(write_mu_);
+  ASSIGN_OR_RETURN(const int64_t id,
+                   store_->AddAffordanceInstance(instance, actor));
+  api::TeachAffordanceResponse r;
+  {
+    std::unique_lock<std::shared_mutex> lock(mu_);
+    const Status s = affordances_.Teach(id, affordance, t.histogram);
+    KS_CHECK(s.ok()) << "committed instance rejected by the memory: "
+                     << s.ToString();
+    for (const auto& [name, count] : affordances_.Affordances()) {
+      if (name == affordance) r.affordance_instances = count;
+    }
+  }
+  r.instance_id = id;
+  r.affordance = affordance;
+  return r;
+}
+
+Json KnowledgeService::ListAffordances() const {
+  std::shared_lock<std::shared_mutex> lock(mu_);
+  Json list = Json::array();
+  for (const auto& [name, count] : affordances_.Affordances()) {
+    size_t templates = 0;
+    for (const auto& [id, t] : grasps_.List()) {
+      templates += t.affordance == name ? 1 : 0;
+    }
+    list.push_back(
+        {{"name", name}, {"instances", count}, {"grasp_templates", templates}});
+  }
+  return Json{{"affordances", std::move(list)},
+              {"instances", affordances_.size()},
+              {"unknown_threshold", affordances_.params().unknown_threshold}};
+}
+
+StatusOr<api::TeachGraspResponse> KnowledgeService::TeachGrasp(
+    const std::string& affordance, const perception::PointCloud& cloud,
+    const std::string& frame, const Eigen::Vector3d& table_normal,
+    const perception::Pose& X_WG, const std::string& actor) {
+  RETURN_IF_ERROR(api::ValidateName(affordance, "/affordance"));
+  ASSIGN_OR_RETURN(models::GraspTemplate t,
+                   MakeTemplate(cloud, table_normal, X_WG, affordance,
+                                options_.grasp, "/pose"));
+  ASSIGN_OR_RETURN(
+      perception::GoodDescriptor frame_good,
+      TableGood(cloud, table_normal, options_.grasp.good, "/cloud"));
+  Eigen::Isometry3d X_TW = Eigen::Isometry3d::Identity();
+  X_TW.matrix() = frame_good.transform;
+  const Eigen::Vector3d key_point_W =
+      X_TW.inverse(Eigen::Isometry) * t.key_point_T;
+
+  storage::NewGraspTemplate grasp;
+  grasp.affordance = affordance;
+  grasp.cloud = cloud;
+  grasp.table_normal = table_normal;
+  grasp.p_WG = X_WG.position;
+  grasp.R_WG = X_WG.orientation;
+  grasp.frame = frame;
+
+  api::TeachGraspResponse r;
+  r.affordance = affordance;
+  r.key_point = ToArray(key_point_W);
+  r.radius = t.radius;
+  std::lock_guard<std::mutex> write(write_mu_);
+  ASSIGN_OR_RETURN(r.template_id, store_->AddGraspTemplate(grasp, actor));
+  std::unique_lock<std::shared_mutex> lock(mu_);
+  const Status s = grasps_.Add(r.template_id, std::move(t));
+  KS_CHECK(s.ok()) << "committed template rejected by the memory: "
+                   << s.ToString();
+  return r;
+}
+
+StatusOr<Json> KnowledgeService::ListGrasps() const {
+  ASSIGN_OR_RETURN(std::vector<storage::GraspRecord> grasps,
+                   store_->LoadGraspTemplates(/*with_clouds=*/false));
+  Json list = Json::array();
+  for (const storage::GraspRecord& g : grasps) {
+    perception::Pose X_WG;
+    X_WG.position = g.p_WG;
+    X_WG.orientation = g.R_WG;
+    list.push_back({{"id", g.id},
+                    {"affordance", g.affordance},
+                    {"points", g.point_count},
+                    {"frame", g.frame},
+                    {"pose", api::ToJson(ToWire(X_WG))},
+                    {"table_normal", Vec(g.table_normal)},
+                    {"taught_by", g.provenance.taught_by},
+                    {"taught_at", g.provenance.taught_at}});
+  }
+  return Json{{"grasps", std::move(list)}};
+}
+
+StatusOr<api::PlanGraspResponse> KnowledgeService::PlanGrasp(
+    const perception::PointCloud& cloud, const std::string& frame,
+    const Eigen::Vector3d& table_normal,
+    const std::optional<std::string>& affordance,
+    const std::optional<models::Workspace>& workspace) const {
+  ASSIGN_OR_RETURN(perception::GoodDescriptor t,
+                   TableGood(cloud, table_normal, options_.good, "/cloud"));
+  api::PlanGraspResponse r;
+  r.frame = frame;
+  std::shared_lock<std::shared_mutex> lock(mu_);
+  if (affordance) {
+    r.affordance.name = *affordance;
+    r.affordance.known = true;
+  } else if (affordances_.size() > 0) {
+    ASSIGN_OR_RETURN(models::AffordanceAnswer a,
+                     affordances_.Recognize(t.histogram));
+    r.affordance.name = a.affordance;
+    r.affordance.known = a.known;
+    r.affordance.distance = a.distance;
+    r.affordance.nearest_instance = a.nearest_instance;
+  }
+  StatusOr<models::GraspPlan> plan = grasps_.Plan(
+      cloud, table_normal, r.affordance.name, workspace, options_.grasp);
+  if (!plan.ok()) return plan.status().WithContext("/cloud");
+  r.found = plan->found;
+  r.reason = plan->reason;
+  if (!r.found && r.reason.empty()) r.reason = "no grasp found";
+  if (plan->found) {
+    r.grasp = ToWire(plan->best);
+    for (const models::GraspCandidate& c : plan->alternatives) {
+      r.alternatives.push_back(ToWire(c));
+    }
+  }
+  return r;
+}
+
+StatusOr<Json> KnowledgeService::Export() const {
+  std::lock_guard<std::mutex> write(write_mu_);
+  ASSIGN_OR_RETURN(std::vector<storage::ViewRecord> views,
+                   store_->LoadViews(/*with_clouds=*/true));
+  ASSIGN_OR_RETURN(std::vector<storage::AffordanceRecord> instances,
+                   store_->LoadAffordanceInstances(/*with_clouds=*/true));
+  ASSIGN_OR_RETURN(std::vector<storage::GraspRecord> grasps,
+                   store_->LoadGraspTemplates(/*with_clouds=*/true));
+  auto encode = [](const perception::PointCloud& cloud,
+                   const std::string& frame) {
+    return api::EncodeCloud(ToWireCloud(cloud, frame),
+                            cloud.has_colors() ? api::CloudEncoding::kXyzRgb32
+                                               : api::CloudEncoding::kXyz32);
+  };
+  Json jviews = Json::array();
+  for (const storage::ViewRecord& v : views) {
+    jviews.push_back({{"category", v.category},
+                      {"correction", v.correction},
+                      {"taught_by", v.provenance.taught_by},
+                      {"taught_at", v.provenance.taught_at},
+                      {"cloud", encode(v.cloud, v.frame)}});
+  }
+  Json jinstances = Json::array();
+  for (const storage::AffordanceRecord& a : instances) {
+    jinstances.push_back({{"affordance", a.affordance},
+                          {"table_normal", Vec(a.table_normal)},
+                          {"taught_by", a.provenance.taught_by},
+                          {"taught_at", a.provenance.taught_at},
+                          {"cloud", encode(a.cloud, a.frame)}});
+  }
+  Json jgrasps = Json::array();
+  for (const storage::GraspRecord& g : grasps) {
+    perception::Pose X_WG;
+    X_WG.position = g.p_WG;
+    X_WG.orientation = g.R_WG;
+    jgrasps.push_back({{"affordance", g.affordance},
+                       {"table_normal", Vec(g.table_normal)},
+                       {"pose", api::ToJson(ToWire(X_WG))},
+                       {"taught_by", g.provenance.taught_by},
+                       {"taught_at", g.provenance.taught_at},
+                       {"cloud", encode(g.cloud, g.frame)}});
+  }
+  return Json{
+      {"format", kBundleFormat},
+      {"version", kBundleVersion},
+      {"exported_at", storage::UtcNowIso8601()},
+      {"good",
+       {{"bins", options_.good.bins},
+        {"sign_rule", perception::SignRuleName(options_.good.sign_rule)}}},
+      {"views", std::move(jviews)},
+      {"affordance_instances", std::move(jinstances)},
+      {"grasp_templates", std::move(jgrasps)}};
+}
+
+StatusOr<Json> KnowledgeService::Import(const Json& bundle,
+                                        const std::string& actor) {
+  RETURN_IF_ERROR(
+      api::ExpectObject(bundle, "",
+                        {"format", "version", "exported_at", "good", "views",
+                         "affordance_instances", "grasp_templates"}));
+  ASSIGN_OR_RETURN(const std::string format,
+                   api::GetString(bundle, "format", ""));
+  if (format != kBundleFormat) {
+    return api::FieldError("/format", "expected \"engram-knowledge\"");
+  }
+  ASSIGN_OR_RETURN(const int64_t version,
+                   api::GetInt(bundle, "version", "", 1, 1000000));
+  if (version != kBundleVersion) {
+    return api::FieldError("/version", "this server reads version 1 bundles");
+  }
+  // The bundle's own GOOD parameters are informative only: descriptors are
+  // recomputed from the raw views with this knowledge base's.
+  storage::ImportBatch batch;
+  struct TeachLater {
+    std::vector<float> histogram;
+    size_t points_used;
+  };
+  std::vector<TeachLater> view_models;
+  std::vector<models::GraspTemplate> templates;
+
+  ASSIGN_OR_RETURN(const Json* views, RequireArray(bundle, "views"));
+  for (size_t i = 0; views != nullptr && i < views->size(); ++i) {
+    const Json& v = (*views)[i];
+    const std::string p = api::Child("/views", i);
+    RETURN_IF_ERROR(api::ExpectObject(
+        v, p, {"category", "correction", "taught_by", "taught_at", "cloud"}));
+    storage::NewView nv;
+    ASSIGN_OR_RETURN(nv.category, api::GetString(v, "category", p));
+    RETURN_IF_ERROR(api::ValidateName(nv.category, api::Child(p, "category")));
+    ASSIGN_OR_RETURN(std::optional<bool> corr,
+                     api::GetOptionalBool(v, "correction", p));
+    nv.correction = corr.value_or(false);
+    RETURN_IF_ERROR(CheckProvenance(v, p, nv.provenance));
+    const Json* cloud = api::Find(v, "cloud");
+    if (cloud == nullptr)
+      return api::FieldError(api::Child(p, "cloud"), "required");
+    ASSIGN_OR_RETURN(
+        api::WireCloud wire,
+        api::DecodeCloud(*cloud, api::Child(p, "cloud"), options_.limits));
+    ASSIGN_OR_RETURN(
+        nv.cloud, ToPointCloud(wire, api::Child(p, "cloud"), options_.limits));
+    nv.frame = wire.frame;
+    ASSIGN_OR_RETURN(
+        perception::GoodDescriptor d,
+        ObjectGood(nv.cloud, options_.good, api::Child(p, "cloud")));
+    nv.descriptor = d.histogram;
+    nv.points_used = d.points_used;
+    view_models.push_back({d.histogram, d.points_used});
+    batch.views.push_back(std::move(nv));
+  }
+  ASSIGN_OR_RETURN(const Json* instances,
+                   RequireArray(bundle, "affordance_instances"));
+  for (size_t i = 0; instances != nullptr && i < instances->size(); ++i) {
+    const Json& v = (*instances)[i];
+    const std::string p = api::Child("/affordance_instances", i);
+    RETURN_IF_ERROR(api::ExpectObject(
+        v, p,
+        {"affordance", "table_normal", "taught_by", "taught_at", "cloud"}));
+    storage::NewAffordanceInstance a;
+    ASSIGN_OR_RETURN(a.affordance, api::GetString(v, "affordance", p));
+    RETURN_IF_ERROR(
+        api::ValidateName(a.affordance, api::Child(p, "affordance")));
+    if (a.affordance == api::kUnknown) {
+      return api::FieldError(api::Child(p, "affordance"),
+                             "\"Unknown\" is not an affordance");
+    }
+    ASSIGN_OR_RETURN(std::optional<api::Vec3> n,
+                     api::ParseOptionalNormal(v, "table_normal", p));
+    a.table_normal = n ? ToEigen(*n) : Eigen::Vector3d::UnitZ();
+    RETURN_IF_ERROR(CheckProvenance(v, p, a.provenance));
+    const Json* cloud = api::Find(v, "cloud");
+    if (cloud == nullptr)
+      return api::FieldError(api::Child(p, "cloud"), "required");
+    ASSIGN_OR_RETURN(
+        api::WireCloud wire,
+        api::DecodeCloud(*cloud, api::Child(p, "cloud"), options_.limits));
+    ASSIGN_OR_RETURN(
+        a.cloud, ToPointCloud(wire, api::Child(p, "cloud"), options_.limits));
+    a.frame = wire.frame;
+    ASSIGN_OR_RETURN(perception::GoodDescriptor t,
+                     TableGood(a.cloud, a.table_normal, options_.good,
+                               api::Child(p, "cloud")));
+    a.descriptor = t.histogram;
+    batch.affordance_instances.push_back(std::move(a));
+  }
+  ASSIGN_OR_RETURN(const Json* grasps, RequireArray(bundle, "grasp_templates"));
+  for (size_t i = 0; grasps != nullptr && i < grasps->size(); ++i) {
+    const Json& v = (*grasps)[i];
+    const std::string p = api::Child("/grasp_templates", i);
+    RETURN_IF_ERROR(api::ExpectObject(v, p,
+                                      {"affordance", "table_normal", "pose",
+                                       "taught_by", "taught_at", "cloud"}));
+    storage::NewGraspTemplate g;
+    ASSIGN_OR_RETURN(g.affordance, api::GetString(v, "affordance", p));
+    RETURN_IF_ERROR(
+        api::ValidateName(g.affordance, api::Child(p, "affordance")));
+    ASSIGN_OR_RETURN(std::optional<api::Vec3> n,
+                     api::ParseOptionalNormal(v, "table_normal", p));
+    g.table_normal = n ? ToEigen(*n) : Eigen::Vector3d::UnitZ();
+    const Json* pose = api::Find(v, "pose");
+    if (pose == nullptr)
+      return api::FieldError(api::Child(p, "pose"), "required");
+    ASSIGN_OR_RETURN(api::WirePose wp,
+                     api::ParsePose(*pose, api::Child(p, "pose")));
+    ASSIGN_OR_RETURN(Eigen::Quaterniond q,
+                     perception::QuaternionFromXyzw(wp.orientation));
+    perception::Pose X_WG;
+    X_WG.position = ToEigen(wp.position);
+    X_WG.orientation = q;
+    g.p_WG = X_WG.position;
+    g.R_WG = X_WG.orientation;
+    RETURN_IF_ERROR(CheckProvenance(v, p, g.provenance));
+    const Json* cloud = api::Find(v, "cloud");
+    if (cloud == nullptr)
+      return api::FieldError(api::Child(p, "cloud"), "required");
+    ASSIGN_OR_RETURN(
+        api::WireCloud wire,
+        api::DecodeCloud(*cloud, api::Child(p, "cloud"), options_.limits));
+    ASSIGN_OR_RETURN(
+        g.cloud, ToPointCloud(wire, api::Child(p, "cloud"), options_.limits));
+    g.frame = wire.frame;
+    ASSIGN_OR_RETURN(models::GraspTemplate t,
+                     MakeTemplate(g.cloud, g.table_normal, X_WG, g.affordance,
+                                  options_.grasp, p));
+    templates.push_back(std::move(t));
+    batch.grasp_templates.push_back(std::move(g));
+  }
+
+  std::lock_guard<std::mutex> write(write_mu_);
+  ASSIGN_OR_RETURN(storage::ImportIds ids, store_->Import(batch, actor));
+  std::unique_lock<std::shared_mutex> lock(mu_);
+  size_t new_categories = 0;
+  for (size_t i = 0; i < batch.views.size(); ++i) {
+    const std::string& name = batch.views[i].category;
+    if (categories_.ViewCount(name) == 0) ++new_categories;
+    const Status s = categories_.Teach(name, view_models[i].histogram,
+                                       view_models[i].points_used);
+    KS_CHECK(s.ok()) << "imported view rejected by the model: " << s.ToString();
+    if (batch.views[i].correction) {
+      ++corrections_[name];
+      ++total_corrections_;
+    }
+  }
+  for (size_t i = 0; i < batch.affordance_instances.size(); ++i) {
+    const Status s =
+        affordances_.Teach(ids.affordance_instance_ids[i],
+                           batch.affordance_instances[i].affordance,
+                           batch.affordance_instances[i].descriptor);
+    KS_CHECK(s.ok()) << "imported instance rejected: " << s.ToString();
+  }
+  for (size_t i = 0; i < templates.size(); ++i) {
+    const Status s =
+        grasps_.Add(ids.grasp_template_ids[i], std::move(templates[i]));
+    KS_CHECK(s.ok()) << "imported template rejected: " << s.ToString();
+  }
+  return Json{{"views", batch.views.size()},
+              {"new_categories", new_categories},
+              {"affordance_instances", batch.affordance_instances.size()},
+              {"grasp_templates", batch.grasp_templates.size()}};
+}
+
+KnowledgeSummary KnowledgeService::Summary() const {
+  std::shared_lock<std::shared_mutex> lock(mu_);
+  KnowledgeSummary s;
+  s.categories = categories_.Categories().size();
+  s.views = categories_.TotalViews();
+  s.corrections = total_corrections_;
+  s.affordance_instances = affordances_.size();
+  s.grasp_templates = grasps_.size();
+  return s;
+}
+
+Json KnowledgeService::Parameters() const {
+  const models::GraspParams& g = options_.grasp;
+  return Json{
+      {"good",
+       {{"bins", options_.good.bins},
+        {"sign_rule", perception::SignRuleName(options_.good.sign_rule)},
+        {"length", 3 * options_.good.bins * options_.good.bins}}},
+      {"category_model",
+       {{"count_mode", models::CountModeName(options_.category.count_mode)},
+        {"scaled_mass", options_.category.scaled_mass}}},
+      {"affordance",
+       {{"unknown_threshold", options_.affordance.unknown_threshold}}},
+      {"grasp",
+       {{"spin_image_width", g.spin_image.image_width},
+        {"support_length", g.spin_image.support_length},
+        {"normal_radius", g.normal_radius},
+        {"selection", models::GraspSelectionName(g.selection)},
+        {"max_alternatives", g.max_alternatives}}},
+      {"limits",
+       {{"max_points", options_.limits.max_points},
+        {"min_points", options_.limits.min_points}}}};
+}
+
+}  // namespace engram::server
