@@ -22,6 +22,7 @@ struct Command {
 int RunDescribe(const std::vector<std::string>& args);
 int RunSynth(const std::vector<std::string>& args);
 int RunDatagen(const std::vector<std::string>& args);
+int RunEval(const std::vector<std::string>& args);
 
 /// Every subcommand, in the order `engram help` lists them.
 const std::vector<Command>& AllCommands();

@@ -15,6 +15,7 @@ const std::vector<Command>& AllCommands() {
       {"synth", "write a seeded synthetic object view as PCD", &RunSynth},
       {"datagen", "generate a seeded synthetic dataset (views or scenes)",
        &RunDatagen},
+      {"eval", "run the simulated-teacher evaluation on a dataset", &RunEval},
   };
   return commands;
 }

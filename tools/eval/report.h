@@ -1,0 +1,50 @@
+// Reports of the simulated-teacher evaluation: per-run JSON, the summary
+// table in the paper's columns (Markdown), and SVG plots of protocol
+// accuracy and of learned categories against iterations.
+//
+// Pure functions from results to text; the caller writes the files.
+// Thread-safe.
+#ifndef ENGRAM_TOOLS_EVAL_REPORT_H_
+#define ENGRAM_TOOLS_EVAL_REPORT_H_
+
+#include <string>
+#include <vector>
+
+#include "tools/eval/simulated_teacher.h"
+
+namespace engram::eval {
+
+/// One evaluated configuration (descriptor + learner) over several runs.
+struct ConfigResult {
+  std::string descriptor;
+  std::string learner;
+  std::vector<ExperimentResult> runs;
+  /// Wall time of the protocol runs (descriptors excluded), seconds.
+  double protocol_seconds = 0;
+};
+
+/// Every iteration of one run as JSON (`view_paths` maps view ids to the
+/// file names written beside them; may be empty).
+std::string ExperimentJson(const ExperimentResult& run,
+                           const ConfigResult& config,
+                           const std::vector<std::string>& view_paths);
+
+/// The paper's columns (QCI, ALC, AIC, GCA, APA, stop reason), mean ± sample
+/// standard deviation over the runs, one row per configuration.
+std::string SummaryMarkdown(const std::vector<ConfigResult>& configs);
+
+/// Machine-readable form of the same summary.
+std::string SummaryJson(const std::vector<ConfigResult>& configs);
+
+/// Protocol accuracy against iterations for one run, the threshold dashed,
+/// each category introduction a vertical line labelled with its name.
+std::string AccuracyPlotSvg(const ExperimentResult& run,
+                            const std::string& title, double threshold);
+
+/// Categories learned against iterations, one line per run.
+std::string LearnedCategoriesPlotSvg(const std::vector<ExperimentResult>& runs,
+                                     const std::string& title);
+
+}  // namespace engram::eval
+
+#endif  // ENGRAM_TOOLS_EVAL_REPORT_H_

@@ -1,0 +1,287 @@
+// `engram eval DATASET ...`: the simulated-teacher evaluation (SPEC section
+// 8) of descriptor + learner configurations on a dataset directory, and
+// (--task affordance) the measurement behind the affordance Unknown
+// threshold. docs/evaluation.md shows the results and the commands.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "common/flags.h"
+#include "tools/commands.h"
+#include "tools/eval/affordance_threshold.h"
+#include "tools/eval/features.h"
+#include "tools/eval/learners.h"
+#include "tools/eval/progress_bar.h"
+#include "tools/eval/report.h"
+#include "tools/eval/simulated_teacher.h"
+#include "tools/eval/view_index.h"
+
+namespace engram::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kEvalUsage =
+    "usage: engram eval DATASET [--runs N] [--seed S] [--out DIR]\n"
+    "         [--descriptors SPEC,...] [--learners SPEC,...] [--threads N]\n"
+    "         [--cache DIR] [--initial-views N] [--threshold T]\n"
+    "         [--breakpoint N] [--task category|affordance]\n"
+    "Runs the simulated teacher (SPEC 8) N times (--runs 10, seeds S..S+N-1)\n"
+    "for every descriptor x learner pair and writes to DIR (default\n"
+    "out/eval): summary.md (the paper's columns), summary.json, and per\n"
+    "configuration run_<seed>.json (every iteration), accuracy_<seed>.svg\n"
+    "and learned.svg.\n"
+    "DATASET: one folder per category (Washington / engram datagen layout)\n"
+    "  or a flat folder of CATEGORY_INSTANCE_SEQ_FRAME.pcd files.\n"
+    "descriptors: good[:BINS[:SIGN_RULE]] (sign rules third_moment,\n"
+    "  per_axis_count, published), esf, vfh. Default: good.\n"
+    "learners: nb (default count mode), nb-point_counts, nb-scaled_mass,\n"
+    "  nb-normalized, nn (nearest neighbour). Default: nb.\n"
+    "--task affordance: needs engram datagen ground truth; measures\n"
+    "  table-frame GOOD nearest-neighbour distances and sweeps the Unknown\n"
+    "  threshold (writes affordance.md / affordance.json).\n";
+
+std::vector<std::string> SplitCommas(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+int Usage(const std::string& message) {
+  std::fprintf(stderr, "engram eval: %s\n%s", message.c_str(), kEvalUsage);
+  return kExitUsage;
+}
+
+int Fail(const Status& status) {
+  std::fprintf(stderr, "engram eval: %s\n", status.ToString().c_str());
+  return kExitFailure;
+}
+
+Status WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.close();
+  if (!out) return InternalError(path.string() + ": cannot write");
+  return OkStatus();
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+}  // namespace
+
+int RunEval(const std::vector<std::string>& args) {
+  auto flags = Flags::Parse(
+      args,
+      {"runs", "seed", "out", "descriptors", "learners", "threads", "cache",
+       "initial-views", "threshold", "breakpoint", "task"},
+      {"help"});
+  if (!flags.ok()) return Usage(flags.status().message());
+  if (flags->Has("help")) {
+    std::fputs(kEvalUsage, stdout);
+    return kExitOk;
+  }
+  if (flags->positional().size() != 1) return Usage("give exactly one DATASET");
+  const std::string root = flags->positional()[0];
+  auto runs = flags->GetInt("runs", 10);
+  auto seed = flags->GetInt("seed", 1);
+  auto threads = flags->GetInt("threads", 1);
+  if (!runs.ok() || *runs < 1 || *runs > 10000) {
+    return Usage("--runs must be an integer in 1..10000");
+  }
+  if (!seed.ok() || *seed < 0) return Usage("--seed must be an integer >= 0");
+  if (!threads.ok() || *threads < 1 || *threads > 64) {
+    return Usage("--threads must be an integer in 1..64");
+  }
+  eval::TeacherParams teacher;
+  auto initial = flags->GetInt("initial-views", teacher.initial_views);
+  auto threshold = flags->GetDouble("threshold", teacher.threshold);
+  auto breakpoint = flags->GetInt("breakpoint", teacher.breakpoint);
+  if (!initial.ok() || !threshold.ok() || !breakpoint.ok()) {
+    return Usage("--initial-views, --threshold and --breakpoint take numbers");
+  }
+  teacher.initial_views = static_cast<int>(*initial);
+  teacher.threshold = *threshold;
+  teacher.breakpoint = static_cast<int>(*breakpoint);
+  if (Status s = eval::ValidateParams(teacher); !s.ok()) {
+    return Usage(s.message());
+  }
+  const fs::path out = flags->GetOr("out", "out/eval");
+  const std::string task = flags->GetOr("task", "category");
+
+  std::vector<eval::DescriptorSpec> descriptors;
+  for (const auto& d : SplitCommas(flags->GetOr("descriptors", "good"))) {
+    auto spec = eval::ParseDescriptorSpec(d);
+    if (!spec.ok()) return Usage(spec.status().message());
+    descriptors.push_back(*spec);
+  }
+  std::vector<eval::LearnerSpec> learners;
+  for (const auto& l : SplitCommas(flags->GetOr("learners", "nb"))) {
+    auto spec = eval::ParseLearnerSpec(l);
+    if (!spec.ok()) return Usage(spec.status().message());
+    learners.push_back(*spec);
+  }
+  if (descriptors.empty() || learners.empty()) {
+    return Usage("--descriptors and --learners need at least one entry");
+  }
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) return Fail(InternalError(out.string() + ": " + ec.message()));
+
+  const auto start = std::chrono::steady_clock::now();
+  if (task == "affordance") {
+    eval::AffordanceStudyParams params;
+    params.seed = static_cast<uint64_t>(*seed);
+    params.splits = static_cast<int>(*runs);
+    params.threads = static_cast<int>(*threads);
+    ProgressBar bar("table-frame GOOD");
+    params.progress = [&bar](size_t done, size_t total) {
+      bar.Update(static_cast<long>(done), static_cast<long>(total));
+    };
+    auto study = eval::RunAffordanceStudy(root, params);
+    bar.Finish();
+    if (!study.ok()) return Fail(study.status());
+    if (Status s = WriteText(out / "affordance.md", study->markdown); !s.ok()) {
+      return Fail(s);
+    }
+    if (Status s = WriteText(out / "affordance.json", study->json); !s.ok()) {
+      return Fail(s);
+    }
+    std::fputs(study->markdown.c_str(), stdout);
+    std::printf("\ntotal %.1f s; wrote %s\n", SecondsSince(start),
+                (out / "affordance.md").c_str());
+    return kExitOk;
+  }
+  if (task != "category") return Usage("--task must be category or affordance");
+
+  auto index = eval::IndexViews(root);
+  if (!index.ok()) return Fail(index.status());
+  std::fprintf(stderr, "engram eval: %zu views of %zu categories (%s layout)\n",
+               index->paths.size(), index->categories.size(),
+               index->layout.c_str());
+
+  eval::FeatureOptions options;
+  options.threads = static_cast<int>(*threads);
+  options.cache_dir = flags->GetOr("cache", "");
+  ProgressBar feature_bar("descriptors");
+  options.progress = [&feature_bar](size_t done, size_t total) {
+    feature_bar.Update(static_cast<long>(done), static_cast<long>(total));
+  };
+  const auto feature_start = std::chrono::steady_clock::now();
+  auto features = eval::ComputeFeatures(index->paths, descriptors, options);
+  feature_bar.Finish();
+  if (!features.ok()) return Fail(features.status());
+  const double feature_seconds = SecondsSince(feature_start);
+
+  // Every configuration sees the same views: those every descriptor could
+  // describe.
+  eval::TeacherDataset dataset;
+  dataset.categories = index->categories;
+  dataset.views.resize(index->categories.size());
+  size_t dropped = 0;
+  for (size_t v = 0; v < index->paths.size(); ++v) {
+    bool ok = true;
+    for (const auto& store : *features) ok = ok && store[v].status.ok();
+    if (ok) {
+      dataset.views[index->category_of[v]].push_back(v);
+    } else {
+      ++dropped;
+    }
+  }
+  if (dropped > 0) {
+    std::fprintf(stderr,
+                 "engram eval: %zu views left out (no descriptor: too few "
+                 "points or unreadable)\n",
+                 dropped);
+  }
+  for (size_t c = dataset.categories.size(); c-- > 0;) {
+    if (dataset.views[c].empty()) {
+      dataset.categories.erase(dataset.categories.begin() +
+                               static_cast<long>(c));
+      dataset.views.erase(dataset.views.begin() + static_cast<long>(c));
+    }
+  }
+
+  std::vector<std::string> relative_paths;
+  for (const auto& p : index->paths) {
+    relative_paths.push_back(fs::path(p).lexically_relative(root).string());
+  }
+  std::vector<eval::ConfigResult> configs;
+  const long total_runs =
+      static_cast<long>(descriptors.size() * learners.size()) * *runs;
+  long runs_done = 0;
+  ProgressBar run_bar("simulated teacher");
+  for (size_t d = 0; d < descriptors.size(); ++d) {
+    for (const auto& learner_spec : learners) {
+      eval::ConfigResult config;
+      config.descriptor = descriptors[d].Label();
+      config.learner = learner_spec.name;
+      const auto protocol_start = std::chrono::steady_clock::now();
+      for (long r = 0; r < *runs; ++r) {
+        eval::TeacherParams p = teacher;
+        p.seed = static_cast<uint64_t>(*seed + r);
+        auto learner = eval::MakeLearner(learner_spec, (*features)[d]);
+        auto result = eval::RunSimulatedTeacher(dataset, *learner, p);
+        if (!result.ok()) {
+          run_bar.Finish();
+          return Fail(result.status().WithContext(config.descriptor + " + " +
+                                                  config.learner));
+        }
+        config.runs.push_back(*std::move(result));
+        run_bar.Update(++runs_done, total_runs,
+                       config.descriptor + " + " + config.learner);
+      }
+      config.protocol_seconds = SecondsSince(protocol_start);
+      const fs::path dir = out / (config.descriptor + "_" + config.learner);
+      fs::create_directories(dir, ec);
+      if (ec) return Fail(InternalError(dir.string() + ": " + ec.message()));
+      const std::string title = config.descriptor + " + " + config.learner;
+      for (const auto& run : config.runs) {
+        const std::string s = std::to_string(run.seed);
+        Status st =
+            WriteText(dir / ("run_" + s + ".json"),
+                      eval::ExperimentJson(run, config, relative_paths));
+        if (st.ok()) {
+          st = WriteText(dir / ("accuracy_" + s + ".svg"),
+                         eval::AccuracyPlotSvg(run, title + ", seed " + s,
+                                               teacher.threshold));
+        }
+        if (!st.ok()) return Fail(st);
+      }
+      if (Status st =
+              WriteText(dir / "learned.svg",
+                        eval::LearnedCategoriesPlotSvg(
+                            config.runs, title + ": categories learned"));
+          !st.ok()) {
+        return Fail(st);
+      }
+      configs.push_back(std::move(config));
+    }
+  }
+  run_bar.Finish();
+  const std::string markdown = eval::SummaryMarkdown(configs);
+  if (Status s = WriteText(out / "summary.md", markdown); !s.ok()) {
+    return Fail(s);
+  }
+  if (Status s = WriteText(out / "summary.json", eval::SummaryJson(configs));
+      !s.ok()) {
+    return Fail(s);
+  }
+  std::fputs(markdown.c_str(), stdout);
+  std::printf(
+      "\n%zu categories, %zu views; descriptors %.1f s (%d threads), total "
+      "%.1f s; wrote %s\n",
+      dataset.categories.size(), index->paths.size() - dropped, feature_seconds,
+      options.threads, SecondsSince(start), (out / "summary.md").c_str());
+  return kExitOk;
+}
+
+}  // namespace engram::tools
