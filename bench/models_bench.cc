@@ -2,6 +2,7 @@
 // instances, plan a grasp on a 5,000-point object.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -118,6 +119,63 @@ BENCHMARK(BM_AffordanceRecognizeFloat)
     ->Arg(10000)
     ->Arg(100000)
     ->Unit(benchmark::kMillisecond);
+
+// Planning on a 5,000-point object against the templates of one
+// affordance (normals, candidate spin images, matching, transfer).
+void BM_GraspPlan(benchmark::State& state) {
+  const int templates = static_cast<int>(state.range(0));
+  Rng rng(4);
+  const perception::PointCloud object = synthetic::SampleAsymmetric(5000, rng);
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  models::GraspMemory memory;
+  for (int k = 0; k < templates; ++k) {
+    // Grasps around the object, approaching horizontally at two heights.
+    const double angle = 2.0 * M_PI * k / templates;
+    const Eigen::Vector3d approach(-std::cos(angle), -std::sin(angle), 0.0);
+    perception::Pose X_WG;
+    Eigen::Matrix3d R;
+    R.col(2) = approach;
+    R.col(0) = up;
+    R.col(1) = R.col(2).cross(R.col(0));
+    X_WG.orientation = Eigen::Quaterniond(R);
+    X_WG.position =
+        Eigen::Vector3d(0.0, 0.0, k % 2 ? 0.02 : 0.03) - 0.12 * approach;
+    auto t = models::MakeGraspTemplate(object, up, X_WG, "side");
+    KS_CHECK(t.ok()) << t.status().ToString();
+    KS_CHECK(memory.Add(k, *t).ok());
+  }
+  Rng move(5);
+  const perception::PointCloud target =
+      synthetic::Transformed(synthetic::WithNoise(object, 0.001, move),
+                             Eigen::AngleAxisd(1.0, up).toRotationMatrix(),
+                             Eigen::Vector3d(0.4, 0.1, 0.0));
+  size_t scored = 0;
+  for (auto _ : state) {
+    auto plan = memory.Plan(target, up, "side");
+    KS_CHECK(plan.ok() && plan->found);
+    scored = plan->candidates_scored;
+    benchmark::DoNotOptimize(plan);
+  }
+  state.counters["candidates"] = static_cast<double>(scored);
+}
+BENCHMARK(BM_GraspPlan)->Arg(1)->Arg(8)->Unit(benchmark::kMillisecond);
+
+// Building one template (normals, key point, spin images for the variance).
+void BM_GraspTeach(benchmark::State& state) {
+  Rng rng(4);
+  const perception::PointCloud object = synthetic::SampleAsymmetric(5000, rng);
+  perception::Pose X_WG;
+  X_WG.orientation = Eigen::Quaterniond(
+      Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()));
+  X_WG.position = Eigen::Vector3d(0.12, -0.01, 0.065);
+  for (auto _ : state) {
+    auto t = models::MakeGraspTemplate(object, Eigen::Vector3d::UnitZ(), X_WG,
+                                       "side");
+    KS_CHECK(t.ok()) << t.status().ToString();
+    benchmark::DoNotOptimize(t);
+  }
+}
+BENCHMARK(BM_GraspTeach)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace engram::bench

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <sstream>
 #include <tuple>
 
@@ -62,16 +63,6 @@ std::vector<double> Features(const std::vector<float>& spin_image,
 // Elevation of a unit normal: the angle it makes with the table's up axis.
 double Elevation(const Eigen::Vector3d& n_T) {
   return std::acos(std::clamp(n_T.z(), -1.0, 1.0));
-}
-
-// Indices of the points with a usable normal.
-std::vector<int> WithNormals(const std::vector<Eigen::Vector3d>& normals) {
-  std::vector<int> out;
-  out.reserve(normals.size());
-  for (size_t i = 0; i < normals.size(); ++i) {
-    if (normals[i].allFinite()) out.push_back(static_cast<int>(i));
-  }
-  return out;
 }
 
 // One point per occupied voxel of side `spacing` (the point nearest the
@@ -276,52 +267,66 @@ StatusOr<GraspTemplate> MakeGraspTemplate(const PointCloud& object,
   const PointCloud cloud = perception::DropNonFinite(object);
   ASSIGN_OR_RETURN(TableFrame frame,
                    ComputeTableFrame(cloud, table_normal, params.good));
-  perception::NormalParams normal_params;
-  normal_params.radius = params.normal_radius;
-  ASSIGN_OR_RETURN(std::vector<Eigen::Vector3d> normals,
-                   perception::EstimateNormals(cloud, normal_params));
-
   // The grasp line: through the end-effector centre along its approach.
   const Eigen::Vector3d p_WG = X_WG.position;
   const Eigen::Vector3d a_W =
       (X_WG.orientation.normalized() * params.approach_axis_G).normalized();
-  int key = -1;
-  double key_distance = std::numeric_limits<double>::infinity();
-  size_t facing = 0;
+  std::vector<double> line_distance(cloud.size());
+  std::vector<int> near;
+  double nearest_any = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < cloud.size(); ++i) {
-    const Eigen::Vector3d& n = normals[i];
-    // Faces the arm: the outward normal points back against the approach.
-    if (!n.allFinite() || n.dot(a_W) >= 0.0) continue;
-    ++facing;
     const Eigen::Vector3d v = cloud.points[i] - p_WG;
-    const double distance = (v - v.dot(a_W) * a_W).norm();
-    if (distance < key_distance) {
-      key_distance = distance;
-      key = static_cast<int>(i);
+    line_distance[i] = (v - v.dot(a_W) * a_W).norm();
+    nearest_any = std::min(nearest_any, line_distance[i]);
+    if (line_distance[i] <= params.max_line_distance) {
+      near.push_back(static_cast<int>(i));
     }
   }
-  if (facing == 0) {
+  if (near.empty()) {
     return FailedPreconditionError(
-        "no point of the object faces the end effector (its approach axis "
-        "points away from every surface)");
-  }
-  if (key_distance > params.max_line_distance) {
-    return FailedPreconditionError(
-        "the grasp line misses the object: the nearest point facing the arm "
-        "is " +
-        FormatDouble(key_distance) + " m from it (max_line_distance " +
+        "the grasp line misses the object: its nearest point is " +
+        FormatDouble(nearest_any) + " m from the line (max_line_distance " +
         FormatDouble(params.max_line_distance) + " m)");
   }
-
-  // Spin images at the key point and at evenly spread sample points (the
-  // latter only for the per-feature variance).
-  const std::vector<int> usable = WithNormals(normals);
-  std::vector<int> indices{key};
-  const size_t samples =
-      std::min(usable.size(), static_cast<size_t>(params.variance_samples));
-  for (size_t s = 0; s < samples; ++s) {
-    indices.push_back(usable[s * usable.size() / samples]);
+  // Normals only where they are needed: near the line, and at evenly spread
+  // sample points whose spin images estimate the per-feature variance.
+  std::vector<int> samples;
+  const size_t sample_count =
+      std::min(cloud.size(), static_cast<size_t>(params.variance_samples));
+  for (size_t s = 0; s < sample_count; ++s) {
+    samples.push_back(static_cast<int>(s * cloud.size() / sample_count));
   }
+  std::vector<int> wanted = near;
+  wanted.insert(wanted.end(), samples.begin(), samples.end());
+  std::sort(wanted.begin(), wanted.end());
+  wanted.erase(std::unique(wanted.begin(), wanted.end()), wanted.end());
+  perception::NormalParams normal_params;
+  normal_params.radius = params.normal_radius;
+  ASSIGN_OR_RETURN(std::vector<Eigen::Vector3d> normals,
+                   perception::EstimateNormalsAt(cloud, wanted, normal_params));
+
+  int key = -1;
+  for (int i : near) {
+    const Eigen::Vector3d& n = normals[static_cast<size_t>(i)];
+    // Faces the arm: the outward normal points back against the approach.
+    if (!n.allFinite() || n.dot(a_W) >= 0.0) continue;
+    if (key < 0 || line_distance[static_cast<size_t>(i)] <
+                       line_distance[static_cast<size_t>(key)]) {
+      key = i;
+    }
+  }
+  if (key < 0) {
+    return FailedPreconditionError(
+        "no point within max_line_distance (" +
+        FormatDouble(params.max_line_distance) +
+        " m) of the grasp line faces the end effector: the approach axis "
+        "points along or away from the surface there");
+  }
+  std::vector<int> indices{key};
+  for (int i : samples) {
+    if (normals[static_cast<size_t>(i)].allFinite()) indices.push_back(i);
+  }
+  const size_t samples_used = indices.size() - 1;
   ASSIGN_OR_RETURN(std::vector<std::vector<float>> images,
                    perception::ComputeSpinImages(cloud, normals, indices,
                                                  params.spin_image));
@@ -355,9 +360,9 @@ StatusOr<GraspTemplate> MakeGraspTemplate(const PointCloud& object,
     }
   }
   t.feature_variance.assign(dims, 0.0);
-  if (samples >= 2) {
+  if (samples_used >= 2) {
     for (size_t j = 0; j < dims; ++j) {
-      t.feature_variance[j] = m2[j] / static_cast<double>(samples - 1);
+      t.feature_variance[j] = m2[j] / static_cast<double>(samples_used - 1);
     }
   }
   return t;
@@ -502,18 +507,6 @@ StatusOr<GraspPlan> GraspMemory::Plan(const PointCloud& object,
   }
   plan.templates_used = chosen.size();
 
-  perception::NormalParams normal_params;
-  normal_params.radius = params.normal_radius;
-  ASSIGN_OR_RETURN(std::vector<Eigen::Vector3d> normals,
-                   perception::EstimateNormals(cloud, normal_params));
-  const std::vector<int> usable = WithNormals(normals);
-  if (usable.empty()) {
-    plan.reason =
-        "no point of the object has a surface normal (too sparse "
-        "for the normal radius)";
-    return plan;
-  }
-
   // The Mahalanobis metric: per-feature variances pooled over the chosen
   // templates, shrunk towards their mean (a scaled identity), plus a floor.
   const size_t dims = chosen.front().second->feature_variance.size();
@@ -542,32 +535,54 @@ StatusOr<GraspPlan> GraspMemory::Plan(const PointCloud& object,
   }
 
   const Eigen::Matrix3d R_TW = frame.X_TW.linear();
+  perception::NormalParams normal_params;
+  normal_params.radius = params.normal_radius;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Eigen::Vector3d> normals(cloud.size(),
+                                       Eigen::Vector3d::Constant(nan));
   std::vector<Match> matches;
-  std::vector<bool> scored(cloud.size(), false);
+  std::vector<bool> tried(cloud.size(), false);
   // Scores `points` against every chosen template whose surface orientation
-  // they share.
+  // they share; normals first (cheap), spin images only for the points that
+  // pass the orientation gate.
   auto score_points = [&](const std::vector<int>& points) -> Status {
-    ASSIGN_OR_RETURN(std::vector<std::vector<float>> images,
-                     perception::ComputeSpinImages(cloud, normals, points,
-                                                   params.spin_image));
-    for (size_t c = 0; c < points.size(); ++c) {
-      const size_t i = static_cast<size_t>(points[c]);
-      scored[i] = true;
-      ++plan.candidates_scored;
+    ASSIGN_OR_RETURN(
+        std::vector<Eigen::Vector3d> fresh,
+        perception::EstimateNormalsAt(cloud, points, normal_params));
+    std::vector<int> gated;
+    std::vector<std::vector<size_t>> gated_templates;
+    for (int p : points) {
+      const size_t i = static_cast<size_t>(p);
+      tried[i] = true;
+      if (!fresh[i].allFinite()) continue;
+      normals[i] = fresh[i];
       const double elevation = Elevation(R_TW * normals[i]);
+      std::vector<size_t> fits;
+      for (size_t k = 0; k < chosen.size(); ++k) {
+        if (std::abs(elevation - template_elevation[k]) <=
+            params.max_elevation_difference) {
+          fits.push_back(k);
+        }
+      }
+      if (fits.empty()) continue;
+      gated.push_back(p);
+      gated_templates.push_back(std::move(fits));
+    }
+    ASSIGN_OR_RETURN(std::vector<std::vector<float>> images,
+                     perception::ComputeSpinImages(cloud, normals, gated,
+                                                   params.spin_image));
+    for (size_t c = 0; c < gated.size(); ++c) {
+      const size_t i = static_cast<size_t>(gated[c]);
+      ++plan.candidates_scored;
       const std::vector<double> f =
           Features(images[c], (cloud.points[i] - frame.good.box_center).norm());
-      for (size_t k = 0; k < chosen.size(); ++k) {
-        if (std::abs(elevation - template_elevation[k]) >
-            params.max_elevation_difference) {
-          continue;
-        }
+      for (size_t k : gated_templates[c]) {
         double d2 = 0.0;
         for (size_t j = 0; j < dims; ++j) {
           const double diff = f[j] - template_features[k][j];
           d2 += diff * diff * inverse_variance[j];
         }
-        matches.push_back({std::sqrt(d2), chosen[k].first, points[c]});
+        matches.push_back({std::sqrt(d2), chosen[k].first, gated[c]});
       }
     }
     return OkStatus();
@@ -577,8 +592,10 @@ StatusOr<GraspPlan> GraspMemory::Plan(const PointCloud& object,
            std::tie(b.score, b.template_id, b.point);
   };
 
+  std::vector<int> all(cloud.size());
+  std::iota(all.begin(), all.end(), 0);
   RETURN_IF_ERROR(
-      score_points(CoarseCandidates(cloud, usable, params.candidate_spacing)));
+      score_points(CoarseCandidates(cloud, all, params.candidate_spacing)));
   if (matches.empty()) {
     plan.reason =
         "no point of the object has the surface orientation of the "
@@ -591,13 +608,13 @@ StatusOr<GraspPlan> GraspMemory::Plan(const PointCloud& object,
   std::vector<int> refine;
   const size_t seeds =
       std::min(matches.size(), static_cast<size_t>(params.refine_count));
-  for (int i : usable) {
-    if (scored[static_cast<size_t>(i)]) continue;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    if (tried[i]) continue;
     for (size_t s = 0; s < seeds; ++s) {
-      if ((cloud.points[static_cast<size_t>(i)] -
+      if ((cloud.points[i] -
            cloud.points[static_cast<size_t>(matches[s].point)])
               .norm() <= params.refine_radius) {
-        refine.push_back(i);
+        refine.push_back(static_cast<int>(i));
         break;
       }
     }

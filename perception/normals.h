@@ -33,6 +33,14 @@ struct NormalParams {
 StatusOr<std::vector<Eigen::Vector3d>> EstimateNormals(
     const PointCloud& cloud, const NormalParams& params = {});
 
+/// As EstimateNormals, but only at `indices` (the whole cloud is still the
+/// neighbourhood, and the centroid is still the whole cloud's): one normal
+/// per point of `cloud`, NaN everywhere else. Far cheaper when few points
+/// need one. InvalidArgument also for an index outside the cloud.
+StatusOr<std::vector<Eigen::Vector3d>> EstimateNormalsAt(
+    const PointCloud& cloud, const std::vector<int>& indices,
+    const NormalParams& params = {});
+
 }  // namespace engram::perception
 
 #endif  // ENGRAM_PERCEPTION_NORMALS_H_

@@ -26,8 +26,10 @@ std::vector<std::vector<float>> Estimate(
   estimation.setInputNormals(normals);
   estimation.setIndices(
       std::make_shared<pcl::Indices>(indices.begin(), indices.end()));
+  // Unsorted neighbours: the image is a sum, and sorting every support
+  // (thousands of points) dominated the cost.
   estimation.setSearchMethod(
-      std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+      std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>(false));
   estimation.setRadiusSearch(params.support_length);
   pcl::PointCloud<SpinHistogram<N>> out;
   estimation.compute(out);

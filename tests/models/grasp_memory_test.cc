@@ -1,0 +1,241 @@
+#include "models/grasp_memory.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/random.h"
+#include "models/affordance_memory.h"
+#include "perception/good.h"
+#include "tests/testing/status_matchers.h"
+#include "tools/synthetic_shapes.h"
+
+namespace engram::models {
+namespace {
+
+using ::engram::testing::StatusIs;
+using perception::PointCloud;
+using perception::Pose;
+using ::testing::HasSubstr;
+
+const Eigen::Vector3d kUp = Eigen::Vector3d::UnitZ();
+
+// A pose whose approach axis (+z of G) is `approach`, with G's x axis as
+// close to `x_hint` as possible.
+Pose Gripper(const Eigen::Vector3d& position, const Eigen::Vector3d& approach,
+             const Eigen::Vector3d& x_hint) {
+  const Eigen::Vector3d z = approach.normalized();
+  const Eigen::Vector3d x = (x_hint - x_hint.dot(z) * z).normalized();
+  Eigen::Matrix3d R;
+  R.col(0) = x;
+  R.col(1) = z.cross(x);
+  R.col(2) = z;
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = R;
+  X.translation() = position;
+  return Pose::FromIsometry(X);
+}
+
+// The moved copy of a pose: X_W'G = X_motion * X_WG.
+Pose Moved(const Eigen::Isometry3d& motion, const Pose& X_WG) {
+  return Pose::FromIsometry(motion * X_WG.ToIsometry());
+}
+
+Eigen::Isometry3d TableMotion(double angle, const Eigen::Vector3d& shift) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(angle, kUp).toRotationMatrix();
+  X.translation() = shift;
+  return X;
+}
+
+PointCloud Apply(const Eigen::Isometry3d& X, const PointCloud& cloud) {
+  return synthetic::Transformed(cloud, X.linear(), X.translation());
+}
+
+double PositionError(const Pose& a, const Pose& b) {
+  return (a.position - b.position).norm();
+}
+double AngleErrorDegrees(const Pose& a, const Pose& b) {
+  return perception::AngleBetween(a.orientation, b.orientation) * 180.0 / M_PI;
+}
+
+// A bottle: body and neck, base on z = 0.
+PointCloud SampleBottle(Rng& rng) {
+  PointCloud body = synthetic::SampleCylinder(0.035, 0.16, 4000, rng);
+  PointCloud neck = synthetic::SampleCylinder(0.013, 0.06, 800, rng);
+  for (auto& p : neck.points) {
+    p.z() += 0.16;
+    body.points.push_back(p);
+  }
+  body.width = static_cast<uint32_t>(body.points.size());
+  return body;
+}
+
+// The bottle lying on its side along x, resting on z = 0.
+PointCloud Toppled(const PointCloud& bottle) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  X.translation() = Eigen::Vector3d(0, 0, 0.035);
+  return Apply(X, bottle);
+}
+
+class GraspMemoryTest : public ::testing::Test {
+ protected:
+  GraspMemoryTest() : rng_(21) {
+    // An object without any symmetry, so that the corresponding grasp is
+    // unique (on a mirror-symmetric object the mirrored grasp is as good).
+    object_ = synthetic::SampleAsymmetric(5000, rng_);
+    // Side grasp on the tower's +x face, approaching along -x.
+    grasp_ = Gripper({0.12, -0.01, 0.065}, -Eigen::Vector3d::UnitX(),
+                     Eigen::Vector3d::UnitZ());
+  }
+  Rng rng_;
+  PointCloud object_;
+  Pose grasp_;
+};
+
+TEST_F(GraspMemoryTest, TemplateKeyPointLiesOnTheGraspLineFacingTheArm) {
+  auto t = MakeGraspTemplate(object_, kUp, grasp_, "side_grasp");
+  ASSERT_OK(t);
+  EXPECT_EQ(t->affordance, "side_grasp");
+  EXPECT_EQ(t->spin_image.size(), 153u);
+  EXPECT_EQ(t->feature_variance.size(), 154u);
+  EXPECT_EQ(t->view_descriptor.size(), 675u);
+  EXPECT_OK(ValidateTemplate(*t));
+  // Back in W, the key point is on the +x face where the line meets it.
+  auto good = perception::ComputeTableGood(object_, kUp);
+  ASSERT_OK(good);
+  Eigen::Isometry3d X_TW;
+  X_TW.matrix() = good->transform;
+  const Eigen::Vector3d p_WK = X_TW.inverse() * t->key_point_T;
+  EXPECT_NEAR(p_WK.x(), 0.08, 0.004);
+  EXPECT_NEAR(p_WK.y(), -0.01, 0.004);
+  EXPECT_NEAR(p_WK.z(), 0.065, 0.004);
+  const Eigen::Vector3d n_WK = X_TW.linear().transpose() * t->key_normal_T;
+  EXPECT_GT(n_WK.dot(Eigen::Vector3d::UnitX()), 0.95);
+  // The radius is the distance to the box centre.
+  EXPECT_NEAR(t->radius, (p_WK - good->box_center).norm(), 1e-9);
+  // And X_TG maps back to the taught pose.
+  const Pose back = Pose::FromIsometry(X_TW.inverse() * t->X_TG.ToIsometry());
+  EXPECT_LT(PositionError(back, grasp_), 1e-9);
+  EXPECT_LT(AngleErrorDegrees(back, grasp_), 1e-6);
+}
+
+TEST_F(GraspMemoryTest, GraspTransfersToTheMovedObject) {
+  auto t = MakeGraspTemplate(object_, kUp, grasp_, "side_grasp");
+  ASSERT_OK(t);
+  GraspMemory memory;
+  ASSERT_OK(memory.Add(7, *t));
+  for (int trial = 0; trial < 4; ++trial) {
+    const Eigen::Isometry3d motion =
+        TableMotion(0.3 + 1.4 * trial, {0.5 - 0.2 * trial, -0.3, 0.0});
+    auto plan = memory.Plan(Apply(motion, object_), kUp, "side_grasp");
+    ASSERT_OK(plan);
+    ASSERT_TRUE(plan->found) << plan->reason;
+    EXPECT_EQ(plan->best.template_id, 7);
+    const Pose expected = Moved(motion, grasp_);
+    EXPECT_LT(PositionError(plan->best.X_WG, expected), 0.005)
+        << "trial " << trial;
+    EXPECT_LT(AngleErrorDegrees(plan->best.X_WG, expected), 3.0)
+        << "trial " << trial;
+  }
+}
+
+TEST_F(GraspMemoryTest, GraspTransfersToAnotherSampleOfTheObject) {
+  auto t = MakeGraspTemplate(object_, kUp, grasp_, "side_grasp");
+  ASSERT_OK(t);
+  GraspMemory memory;
+  ASSERT_OK(memory.Add(1, *t));
+  // Another sampling of the same object with 1 mm sensor noise, moved.
+  Rng rng(99);
+  const PointCloud other =
+      synthetic::WithNoise(synthetic::SampleAsymmetric(5000, rng), 0.001, rng);
+  const Eigen::Isometry3d motion = TableMotion(2.0, {-0.2, 0.4, 0.0});
+  auto plan = memory.Plan(Apply(motion, other), kUp, "side_grasp");
+  ASSERT_OK(plan);
+  ASSERT_TRUE(plan->found) << plan->reason;
+  const Pose expected = Moved(motion, grasp_);
+  EXPECT_LT(PositionError(plan->best.X_WG, expected), 0.005);
+  EXPECT_LT(AngleErrorDegrees(plan->best.X_WG, expected), 3.0);
+}
+
+// SPEC 5's example: an upright bottle is grasped from the side, a toppled one
+// from the top; each pose gets its own affordance and template.
+TEST(GraspTwoAffordancesTest, EachPoseGetsItsOwnTemplate) {
+  Rng rng(5);
+  const PointCloud upright = SampleBottle(rng);
+  const PointCloud toppled = Toppled(upright);
+  // Side: approach along -x at 8 cm height, fingers closing horizontally.
+  const Pose side = Gripper({0.075, 0.0, 0.08}, -Eigen::Vector3d::UnitX(),
+                            Eigen::Vector3d::UnitZ());
+  // Top: straight down onto the lying body, 8 cm from its base.
+  const Pose top = Gripper({0.08, 0.0, 0.11}, -kUp, Eigen::Vector3d::UnitY());
+
+  AffordanceMemory affordances;
+  auto upright_good = perception::ComputeTableGood(upright, kUp);
+  auto toppled_good = perception::ComputeTableGood(toppled, kUp);
+  ASSERT_OK(upright_good);
+  ASSERT_OK(toppled_good);
+  ASSERT_OK(affordances.Teach(1, "side_grasp", upright_good->histogram));
+  ASSERT_OK(affordances.Teach(2, "top_grasp", toppled_good->histogram));
+  GraspMemory grasps;
+  auto side_template = MakeGraspTemplate(upright, kUp, side, "side_grasp");
+  auto top_template = MakeGraspTemplate(toppled, kUp, top, "top_grasp");
+  ASSERT_OK(side_template);
+  ASSERT_OK(top_template);
+  ASSERT_OK(grasps.Add(10, *side_template));
+  ASSERT_OK(grasps.Add(20, *top_template));
+
+  const Eigen::Isometry3d motion = TableMotion(2.4, {0.3, -0.4, 0.0});
+  {
+    // The toppled bottle, moved: its table frame is well defined (the axis
+    // and the neck), so the plan must be the moved taught pose.
+    const PointCloud target = Apply(motion, toppled);
+    auto good = perception::ComputeTableGood(target, kUp);
+    ASSERT_OK(good);
+    auto affordance = affordances.Recognize(good->histogram);
+    ASSERT_OK(affordance);
+    EXPECT_EQ(affordance->affordance, "top_grasp");
+    auto plan = grasps.Plan(target, kUp, affordance->affordance);
+    ASSERT_OK(plan);
+    ASSERT_TRUE(plan->found) << plan->reason;
+    EXPECT_EQ(plan->best.template_id, 20);
+    const Pose expected = Moved(motion, top);
+    EXPECT_LT(PositionError(plan->best.X_WG, expected), 0.005);
+    EXPECT_LT(AngleErrorDegrees(plan->best.X_WG, expected), 3.0);
+  }
+  {
+    // The upright bottle, moved: it is symmetric about its axis, so any
+    // azimuth is as good; the plan must keep the taught height, stand-off
+    // and tilt of every gripper axis, and approach the axis head on.
+    const PointCloud target = Apply(motion, upright);
+    auto good = perception::ComputeTableGood(target, kUp);
+    ASSERT_OK(good);
+    auto affordance = affordances.Recognize(good->histogram);
+    ASSERT_OK(affordance);
+    EXPECT_EQ(affordance->affordance, "side_grasp");
+    auto plan = grasps.Plan(target, kUp, affordance->affordance);
+    ASSERT_OK(plan);
+    ASSERT_TRUE(plan->found) << plan->reason;
+    EXPECT_EQ(plan->best.template_id, 10);
+    const Eigen::Vector3d axis_point = motion.translation();
+    const Eigen::Vector3d p = plan->best.X_WG.position;
+    EXPECT_NEAR(p.z(), 0.08, 0.005);
+    const Eigen::Vector2d radial = (p - axis_point).head<2>();
+    EXPECT_NEAR(radial.norm(), 0.075, 0.005);
+    const Eigen::Matrix3d R = plan->best.X_WG.orientation.toRotationMatrix();
+    const Eigen::Matrix3d R_taught = side.orientation.toRotationMatrix();
+    for (int axis = 0; axis < 3; ++axis) {
+      EXPECT_NEAR(std::asin(std::clamp(R(2, axis), -1.0, 1.0)),
+                  std::asin(std::clamp(R_taught(2, axis), -1.0, 1.0)),
+                  3.0 * M_PI / 180.0);
+    }
+    const Eigen::Vector2d approach = R.col(2).head<2>().normalized();
+    EXPECT_GT(approach.dot(-radial.normalized()), std::cos(3.0 * M_PI / 180.0));
+  }
+}
+
+}  // namespace
+}  // namespace engram::models
