@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <set>
 #include <sstream>
 #include <tuple>
 
@@ -604,16 +605,26 @@ StatusOr<GraspPlan> GraspMemory::Plan(const PointCloud& object,
   }
   // Refinement: every point near the best coarse matches, so the key point
   // is not limited to the coarse spacing.
+  // Seeds: the refine_count best matches overall, and the best of every
+  // template (so that each template is refined where it fits best).
   std::sort(matches.begin(), matches.end(), by_score);
+  std::vector<int> seeds;
+  std::set<int64_t> seeded_templates;
+  for (size_t m = 0; m < matches.size(); ++m) {
+    const bool overall = m < static_cast<size_t>(params.refine_count);
+    if (overall || seeded_templates.insert(matches[m].template_id).second) {
+      seeded_templates.insert(matches[m].template_id);
+      seeds.push_back(matches[m].point);
+    }
+  }
+  std::sort(seeds.begin(), seeds.end());
+  seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
   std::vector<int> refine;
-  const size_t seeds =
-      std::min(matches.size(), static_cast<size_t>(params.refine_count));
   for (size_t i = 0; i < cloud.size(); ++i) {
     if (tried[i]) continue;
-    for (size_t s = 0; s < seeds; ++s) {
-      if ((cloud.points[i] -
-           cloud.points[static_cast<size_t>(matches[s].point)])
-              .norm() <= params.refine_radius) {
+    for (int seed : seeds) {
+      if ((cloud.points[i] - cloud.points[static_cast<size_t>(seed)]).norm() <=
+          params.refine_radius) {
         refine.push_back(static_cast<int>(i));
         break;
       }

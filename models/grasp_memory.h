@@ -77,7 +77,8 @@ struct GraspParams {
   /// Plan: spacing of the coarse candidate key points, metres.
   double candidate_spacing = 0.01;
   /// Plan: every point within this distance of one of the `refine_count`
-  /// best coarse matches is tried as well, metres.
+  /// best coarse matches, or of any template's best coarse match, is tried
+  /// as well, metres.
   double refine_radius = 0.012;
   int refine_count = 3;
   /// Plan: shrinkage weight lambda of the covariance towards a scaled

@@ -161,6 +161,214 @@ TEST_F(GraspMemoryTest, GraspTransfersToAnotherSampleOfTheObject) {
   EXPECT_LT(AngleErrorDegrees(plan->best.X_WG, expected), 3.0);
 }
 
+TEST_F(GraspMemoryTest,
+       UnknownAffordanceAndMissingTemplatesAreAnswersNotErrors) {
+  GraspMemory memory;
+  auto empty = memory.Plan(object_, kUp, "side_grasp");
+  ASSERT_OK(empty);
+  EXPECT_FALSE(empty->found);
+  EXPECT_THAT(empty->reason, HasSubstr("no grasp template for affordance "
+                                       "'side_grasp'"));
+  auto t = MakeGraspTemplate(object_, kUp, grasp_, "side_grasp");
+  ASSERT_OK(t);
+  ASSERT_OK(memory.Add(1, *t));
+  auto unknown = memory.Plan(object_, kUp, kUnknownAffordance);
+  ASSERT_OK(unknown);
+  EXPECT_FALSE(unknown->found);
+  EXPECT_THAT(unknown->reason, HasSubstr("Unknown"));
+  auto other = memory.Plan(object_, kUp, "top_grasp");
+  ASSERT_OK(other);
+  EXPECT_FALSE(other->found);
+  EXPECT_THAT(other->reason, HasSubstr("'top_grasp'"));
+  GraspParams all;
+  all.selection = GraspSelection::kAllTemplates;
+  auto any = GraspMemory().Plan(object_, kUp, "x", std::nullopt, all);
+  ASSERT_OK(any);
+  EXPECT_FALSE(any->found);
+  EXPECT_THAT(any->reason, HasSubstr("no grasp template has been taught"));
+}
+
+TEST_F(GraspMemoryTest,
+       WorkspaceFiltersUnreachablePosesAndAlternativesAreRanked) {
+  GraspMemory memory;
+  // Grasps from four sides: +x face of the tower, -x end of the base, the
+  // tower's -y face and the -y side of the base. (Not on the 1.5 cm fin:
+  // features thinner than the 3 cm normal radius get unstable normals.)
+  const std::vector<Pose> grasps = {
+      grasp_, Gripper({-0.12, 0.0, 0.02}, Eigen::Vector3d::UnitX(), kUp),
+      Gripper({0.05, -0.07, 0.065}, Eigen::Vector3d::UnitY(), kUp),
+      Gripper({-0.02, -0.07, 0.02}, Eigen::Vector3d::UnitY(), kUp)};
+  for (size_t k = 0; k < grasps.size(); ++k) {
+    auto t = MakeGraspTemplate(object_, kUp, grasps[k], "side");
+    ASSERT_OK(t) << "grasp " << k;
+    ASSERT_OK(memory.Add(static_cast<int64_t>(100 + k), *t));
+  }
+  GraspParams many;
+  many.max_alternatives = 12;
+  auto free_plan = memory.Plan(object_, kUp, "side", std::nullopt, many);
+  ASSERT_OK(free_plan);
+  ASSERT_TRUE(free_plan->found) << free_plan->reason;
+  EXPECT_EQ(free_plan->templates_used, 4u);
+  ASSERT_GE(free_plan->alternatives.size(), 3u);
+  double previous = free_plan->best.score;
+  std::vector<Eigen::Vector3d> keys{free_plan->best.key_point_W};
+  for (const GraspCandidate& c : free_plan->alternatives) {
+    EXPECT_GE(c.score, previous);
+    previous = c.score;
+    for (const Eigen::Vector3d& k : keys) {
+      EXPECT_GE((c.key_point_W - k).norm(),
+                GraspParams().alternative_separation);
+    }
+    keys.push_back(c.key_point_W);
+  }
+  // On the taught object itself every template finds its own grasp.
+  for (size_t k = 0; k < grasps.size(); ++k) {
+    bool seen = false;
+    for (const GraspCandidate& c : free_plan->alternatives) {
+      seen = seen || (c.template_id == static_cast<int64_t>(100 + k) &&
+                      PositionError(c.X_WG, grasps[k]) < 0.005);
+    }
+    seen =
+        seen || (free_plan->best.template_id == static_cast<int64_t>(100 + k) &&
+                 PositionError(free_plan->best.X_WG, grasps[k]) < 0.005);
+    EXPECT_TRUE(seen) << "grasp " << k;
+  }
+
+  // An arm standing at -x that reaches 0.2 m: only the -x grasp is in reach.
+  Workspace reach;
+  reach.base_position = Eigen::Vector3d(-0.3, 0.0, 0.02);
+  reach.max_reach = 0.2;
+  auto reachable = memory.Plan(object_, kUp, "side", reach);
+  ASSERT_OK(reachable);
+  ASSERT_TRUE(reachable->found) << reachable->reason;
+  EXPECT_EQ(reachable->best.template_id, 101);
+  EXPECT_LT(PositionError(reachable->best.X_WG, grasps[1]), 0.005);
+  EXPECT_GT(reachable->unreachable, 0u);
+  for (const GraspCandidate& c : reachable->alternatives) {
+    EXPECT_TRUE(reach.Contains(c.X_WG.position));
+  }
+  // A box far from the object: nothing reachable, a plain answer.
+  Workspace box;
+  box.box_min = Eigen::Vector3d(1.0, 1.0, 1.0);
+  box.box_max = Eigen::Vector3d(2.0, 2.0, 2.0);
+  auto none = memory.Plan(object_, kUp, "side", box);
+  ASSERT_OK(none);
+  EXPECT_FALSE(none->found);
+  EXPECT_THAT(none->reason, HasSubstr("reachable"));
+}
+
+TEST_F(GraspMemoryTest, SelectionModesChooseTheirTemplates) {
+  GraspMemory memory;
+  auto side = MakeGraspTemplate(object_, kUp, grasp_, "side_grasp");
+  ASSERT_OK(side);
+  ASSERT_OK(memory.Add(1, *side));
+  // A second object (a box) with a top grasp.
+  Rng rng(8);
+  const PointCloud box = synthetic::SampleBox({0.06, 0.06, 0.12}, 4000, rng);
+  auto top = MakeGraspTemplate(
+      box, kUp, Gripper({0, 0, 0.16}, -kUp, Eigen::Vector3d::UnitX()),
+      "top_grasp");
+  ASSERT_OK(top);
+  ASSERT_OK(memory.Add(2, *top));
+
+  GraspParams similar;
+  similar.selection = GraspSelection::kMostSimilarView;
+  const Eigen::Isometry3d motion = TableMotion(0.7, {0.2, 0.2, 0.0});
+  auto plan =
+      memory.Plan(Apply(motion, box), kUp, "ignored", std::nullopt, similar);
+  ASSERT_OK(plan);
+  ASSERT_TRUE(plan->found) << plan->reason;
+  EXPECT_EQ(plan->affordance, "top_grasp");
+  EXPECT_EQ(plan->best.template_id, 2);
+  EXPECT_EQ(plan->templates_used, 1u);
+
+  GraspParams all;
+  all.selection = GraspSelection::kAllTemplates;
+  auto both =
+      memory.Plan(Apply(motion, object_), kUp, "ignored", std::nullopt, all);
+  ASSERT_OK(both);
+  ASSERT_TRUE(both->found) << both->reason;
+  EXPECT_EQ(both->affordance, "*");
+  EXPECT_EQ(both->templates_used, 2u);
+  for (GraspSelection s :
+       {GraspSelection::kByAffordance, GraspSelection::kAllTemplates,
+        GraspSelection::kMostSimilarView}) {
+    auto parsed = ParseGraspSelection(GraspSelectionName(s));
+    ASSERT_OK(parsed);
+    EXPECT_EQ(*parsed, s);
+  }
+  EXPECT_THAT(ParseGraspSelection("best"),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("best")));
+}
+
+TEST_F(GraspMemoryTest, BadTeachingIsAnErrorWithAClearMessage) {
+  // Pointing away from the object.
+  const Pose away = Gripper({0.3, 0.3, 0.05}, Eigen::Vector3d::UnitX(), kUp);
+  EXPECT_THAT(MakeGraspTemplate(object_, kUp, away, "side"),
+              StatusIs(StatusCode::kFailedPrecondition,
+                       HasSubstr("grasp line misses the object")));
+  // Behind a partial view (half a cylinder's side, seen from +x),
+  // approaching along +x: every surface near the line faces away.
+  PointCloud half;
+  Rng rng(3);
+  for (int i = 0; i < 2000; ++i) {
+    const double azimuth = rng.Uniform(-1.0, 1.0);
+    half.points.emplace_back(0.04 * std::cos(azimuth), 0.04 * std::sin(azimuth),
+                             rng.Uniform(0.0, 0.1));
+  }
+  const Pose behind = Gripper({-0.1, 0.0, 0.05}, Eigen::Vector3d::UnitX(), kUp);
+  EXPECT_THAT(MakeGraspTemplate(half, kUp, behind, "side"),
+              StatusIs(StatusCode::kFailedPrecondition,
+                       HasSubstr("faces the end effector")));
+  Pose bad = grasp_;
+  bad.orientation.coeffs() << 0, 0, 0, 2;
+  EXPECT_THAT(MakeGraspTemplate(object_, kUp, bad, "side"),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("X_WG")));
+  EXPECT_THAT(MakeGraspTemplate(object_, kUp, grasp_, ""),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("affordance")));
+  EXPECT_THAT(MakeGraspTemplate(object_, kUp, grasp_, kUnknownAffordance),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("reserved")));
+  EXPECT_THAT(
+      MakeGraspTemplate(object_, Eigen::Vector3d::Zero(), grasp_, "s"),
+      StatusIs(StatusCode::kInvalidArgument, HasSubstr("table_normal")));
+  EXPECT_THAT(MakeGraspTemplate(PointCloud{}, kUp, grasp_, "s"),
+              StatusIs(StatusCode::kInvalidArgument));
+  GraspParams params;
+  params.covariance_shrinkage = 2.0;
+  EXPECT_THAT(MakeGraspTemplate(object_, kUp, grasp_, "s", params),
+              StatusIs(StatusCode::kInvalidArgument,
+                       HasSubstr("covariance_shrinkage")));
+  Workspace half_box;
+  half_box.box_min = Eigen::Vector3d::Zero();
+  EXPECT_THAT(GraspMemory().Plan(object_, kUp, "s", half_box),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("box_max")));
+}
+
+TEST_F(GraspMemoryTest, AddRemoveAndValidateTemplates) {
+  auto t = MakeGraspTemplate(object_, kUp, grasp_, "side");
+  ASSERT_OK(t);
+  GraspMemory memory;
+  ASSERT_OK(memory.Add(3, *t));
+  EXPECT_THAT(memory.Add(3, *t), StatusIs(StatusCode::kAlreadyExists));
+  ASSERT_EQ(memory.List().size(), 1u);
+  EXPECT_EQ(memory.List()[0].first, 3);
+  GraspTemplate broken = *t;
+  broken.spin_image.pop_back();
+  EXPECT_THAT(memory.Add(4, broken),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("spin_image")));
+  broken = *t;
+  broken.X_TG.orientation.coeffs() << 0, 0, 0, 0;
+  EXPECT_THAT(memory.Add(4, broken),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("X_TG")));
+  broken = *t;
+  broken.feature_variance[5] = -1.0;
+  EXPECT_THAT(memory.Add(4, broken), StatusIs(StatusCode::kInvalidArgument,
+                                              HasSubstr("feature_variance")));
+  ASSERT_OK(memory.Remove(3));
+  EXPECT_THAT(memory.Remove(3), StatusIs(StatusCode::kNotFound));
+  EXPECT_EQ(memory.size(), 0u);
+}
+
 // SPEC 5's example: an upright bottle is grasped from the side, a toppled one
 // from the top; each pose gets its own affordance and template.
 TEST(GraspTwoAffordancesTest, EachPoseGetsItsOwnTemplate) {
