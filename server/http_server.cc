@@ -91,7 +91,9 @@ class HttpServer::Impl {
     server_.set_payload_max_length(options_.max_body_bytes);
     server_.set_keep_alive_max_count(
         static_cast<size_t>(options_.keep_alive_max));
-    server_.set_keep_alive_timeout(5);
+    // Short, because Stop() waits for idle keep-alive connections to time
+    // out: a graceful stop takes at most this long.
+    server_.set_keep_alive_timeout(2);
     server_.set_read_timeout(10, 0);
     server_.set_write_timeout(10, 0);
     server_.set_exception_handler([this](const httplib::Request& req,

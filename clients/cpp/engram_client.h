@@ -1,0 +1,104 @@
+// engram::client::Client: the C++ client of engramd's HTTP/JSON API.
+//
+// One method per operation of docs/api.md, taking and returning the wire
+// types of api/messages.h. Errors come back as the Status the server sent
+// (its JSON error body decoded: same code, same message), or Unavailable
+// when the server cannot be reached. Clouds are sent in the encoding of
+// ClientOptions (xyz32 by default: compact and exact for float32 sensors).
+//
+// Links only engram_api and cpp-httplib. A Client keeps one keep-alive
+// connection and is not thread-safe: use one per thread (they are cheap).
+#ifndef ENGRAM_CLIENTS_CPP_ENGRAM_CLIENT_H_
+#define ENGRAM_CLIENTS_CPP_ENGRAM_CLIENT_H_
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "api/cloud.h"
+#include "api/json_fields.h"
+#include "api/messages.h"
+#include "common/status.h"
+
+namespace engram::client {
+
+struct ClientOptions {
+  std::string host = "127.0.0.1";
+  int port = 8080;
+  /// The bearer token; empty sends no Authorization header.
+  std::string token;
+  int timeout_ms = 30000;
+  api::CloudEncoding encoding = api::CloudEncoding::kXyz32;
+};
+
+/// An HTTP answer as it came, for callers (and tests) that need the status
+/// line and body themselves.
+struct RawResponse {
+  int status = 0;
+  std::string body;
+  std::string content_type;
+};
+
+class Client {
+ public:
+  explicit Client(ClientOptions options);
+  ~Client();
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+
+  StatusOr<api::Json> Health();
+  StatusOr<api::Json> Info();
+  /// The Prometheus text of /metrics.
+  StatusOr<std::string> Metrics();
+
+  /// ask-category.
+  StatusOr<api::RecognizeResponse> Recognize(const api::RecognizeRequest& r);
+  /// teach-category; correct-category when r.correction.
+  StatusOr<api::TeachViewResponse> TeachView(const std::string& category,
+                                             const api::TeachViewRequest& r);
+  StatusOr<api::CategoryList> ListCategories();
+  StatusOr<api::Json> GetCategory(const std::string& name);
+  StatusOr<api::Json> DeleteCategory(const std::string& name);
+
+  /// teach-affordance.
+  StatusOr<api::TeachAffordanceResponse> TeachAffordance(
+      const std::string& affordance, const api::TeachAffordanceRequest& r);
+  StatusOr<api::Json> ListAffordances();
+
+  /// teach-grasp.
+  StatusOr<api::TeachGraspResponse> TeachGrasp(const api::TeachGraspRequest& r);
+  StatusOr<api::Json> ListGrasps();
+  /// grasp.
+  StatusOr<api::PlanGraspResponse> PlanGrasp(const api::PlanGraspRequest& r);
+
+  StatusOr<api::Json> Export();
+  StatusOr<api::Json> Import(const api::Json& bundle);
+
+  /// Admin: creates a token and returns {"name", "role", "token"}.
+  StatusOr<api::Json> CreateToken(const std::string& name,
+                                  const std::string& role);
+
+  /// Sends any request as is. `token` overrides the client's (an empty
+  /// string sends none). Unavailable when there is no answer at all.
+  StatusOr<RawResponse> Send(
+      const std::string& method, const std::string& path,
+      const std::string& body = "",
+      const std::string& content_type = "application/json",
+      const std::optional<std::string>& token = std::nullopt);
+
+ private:
+  // 2xx: the parsed JSON body; otherwise the server's error as a Status.
+  StatusOr<api::Json> Call(const std::string& method, const std::string& path,
+                           const api::Json* body);
+
+  class Impl;
+  ClientOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Percent-encodes a path segment (RFC 3986 unreserved characters stay).
+std::string EncodePathSegment(const std::string& segment);
+
+}  // namespace engram::client
+
+#endif  // ENGRAM_CLIENTS_CPP_ENGRAM_CLIENT_H_

@@ -1,0 +1,9 @@
+# Every *_test.cc here joins server_tests: service tests in process, and
+# end-to-end tests that run the real engramd (built first).
+find_package(SQLite3 REQUIRED)
+file(GLOB ENGRAM_SERVER_TESTS CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+engram_test(server_tests
+  SOURCES ${ENGRAM_SERVER_TESTS}
+  LIBS engram_server engram_client engram_synthetic SQLite::SQLite3)
+add_dependencies(server_tests engramd)

@@ -1,0 +1,246 @@
+// The real engramd over loopback, driven through the C++ client: teach three
+// categories, ask, correct, teach an affordance and a grasp, plan it; then
+// restart the server on the same database and get identical answers.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "clients/cpp/engram_client.h"
+#include "tests/server/engramd_testing.h"
+#include "tests/testing/status_matchers.h"
+
+namespace engram::testing {
+namespace {
+
+using ::testing::HasSubstr;
+
+client::Client MakeClient(int port, const std::string& token) {
+  client::ClientOptions o;
+  o.port = port;
+  o.token = token;
+  return client::Client(o);
+}
+
+const std::vector<std::string> kKinds = {"box", "can", "mug"};
+
+// Everything the robot asks, recorded as JSON text so that two runs compare
+// bit for bit.
+std::vector<std::string> AskEverything(client::Client& robot) {
+  std::vector<std::string> answers;
+  for (const std::string& kind : kKinds) {
+    for (uint64_t seed = 100; seed < 103; ++seed) {
+      api::RecognizeRequest ask;
+      ask.cloud = ToWire(SyntheticView(kind, seed));
+      StatusOr<api::RecognizeResponse> r = robot.Recognize(ask);
+      KS_CHECK(r.ok()) << r.status().ToString();
+      answers.push_back(api::ToJson(*r).dump());
+    }
+  }
+  api::PlanGraspRequest plan;
+  Rng rng(5);
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  plan.cloud = ToWire(
+      synthetic::Transformed(GraspObject(), R, Eigen::Vector3d(0.3, 0.1, 0.0)));
+  StatusOr<api::PlanGraspResponse> p = robot.PlanGrasp(plan);
+  KS_CHECK(p.ok()) << p.status().ToString();
+  answers.push_back(api::ToJson(*p).dump());
+  return answers;
+}
+
+TEST(EndToEndTest, TeachAskCorrectGraspAndRestartGivesIdenticalAnswers) {
+  TempDir dir;
+  const std::string db = dir.File("engram.db");
+  const std::string tokens = WriteTokensFile(dir);
+  StatusOr<std::unique_ptr<EngramdProcess>> server =
+      EngramdProcess::Start(db, dir.path(), {"--tokens", tokens});
+  ASSERT_OK(server);
+  client::Client teacher = MakeClient((*server)->port(), kTeacherToken);
+  client::Client robot = MakeClient((*server)->port(), kRobotToken);
+
+  ASSERT_OK(teacher.Health());
+  // Before any teaching the answer says so plainly.
+  api::RecognizeRequest first;
+  first.cloud = ToWire(SyntheticView("mug", 1));
+  StatusOr<api::RecognizeResponse> empty = robot.Recognize(first);
+  ASSERT_OK(empty);
+  EXPECT_FALSE(empty->category.has_value());
+  EXPECT_THAT(empty->reason, HasSubstr("no category"));
+  EXPECT_EQ(empty->affordance.name, "Unknown");
+
+  // teach-category: three views of each of three categories.
+  for (const std::string& kind : kKinds) {
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
+      api::TeachViewRequest teach;
+      teach.cloud = ToWire(SyntheticView(kind, seed));
+      StatusOr<api::TeachViewResponse> r = teacher.TeachView(kind, teach);
+      ASSERT_OK(r);
+      EXPECT_EQ(r->category, kind);
+      EXPECT_EQ(r->created_category, seed == 1);
+      EXPECT_EQ(r->category_views, seed);
+    }
+  }
+  StatusOr<api::CategoryList> list = robot.ListCategories();
+  ASSERT_OK(list);
+  ASSERT_EQ(list->categories.size(), 3u);
+  EXPECT_EQ(list->total_views, 9u);
+
+  // ask-category: held-out views are recognised.
+  int right = 0;
+  for (const std::string& kind : kKinds) {
+    for (uint64_t seed = 50; seed < 54; ++seed) {
+      api::RecognizeRequest ask;
+      ask.cloud = ToWire(SyntheticView(kind, seed));
+      StatusOr<api::RecognizeResponse> r = robot.Recognize(ask);
+      ASSERT_OK(r);
+      ASSERT_TRUE(r->category.has_value());
+      ASSERT_EQ(r->scores.size(), 3u);
+      double sum = 0;
+      for (const api::ScoreWire& s : r->scores) sum += s.posterior;
+      EXPECT_NEAR(sum, 1.0, 1e-9);
+      EXPECT_EQ(r->frame, "camera");
+      right += *r->category == kind ? 1 : 0;
+    }
+  }
+  EXPECT_GE(right, 10) << "of 12 held-out views";
+
+  // correct-category: the teacher marks a view as a correction.
+  api::TeachViewRequest correct;
+  correct.cloud = ToWire(SyntheticView("can", 60));
+  correct.correction = true;
+  StatusOr<api::TeachViewResponse> corrected =
+      teacher.TeachView("can", correct);
+  ASSERT_OK(corrected);
+  EXPECT_TRUE(corrected->correction);
+  EXPECT_EQ(corrected->category_views, 4u);
+  StatusOr<api::Json> can = robot.GetCategory("can");
+  ASSERT_OK(can);
+  EXPECT_EQ((*can)["views"], 4);
+  EXPECT_EQ((*can)["corrections"], 1);
+  EXPECT_EQ((*can)["view_list"][3]["taught_by"], "tom");
+
+  // teach-affordance and teach-grasp on the asymmetric object.
+  api::TeachAffordanceRequest aff;
+  aff.cloud = ToWire(GraspObject());
+  ASSERT_OK(teacher.TeachAffordance("side_grasp", aff));
+  api::TeachGraspRequest grasp;
+  grasp.cloud = ToWire(GraspObject());
+  grasp.affordance = "side_grasp";
+  const perception::Pose X_WG = SideGrasp();
+  grasp.pose.position = {X_WG.position.x(), X_WG.position.y(),
+                         X_WG.position.z()};
+  grasp.pose.orientation = perception::QuaternionXyzw(X_WG.orientation);
+  StatusOr<api::TeachGraspResponse> taught = teacher.TeachGrasp(grasp);
+  ASSERT_OK(taught);
+  EXPECT_NEAR(taught->key_point[0], 0.08, 0.005);
+  EXPECT_NEAR(taught->key_point[1], -0.01, 0.005);
+  EXPECT_NEAR(taught->key_point[2], 0.065, 0.005);
+
+  // grasp: the same object moved and turned on the table gets the taught
+  // grasp moved with it.
+  api::PlanGraspRequest plan;
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d t(0.3, 0.1, 0.0);
+  plan.cloud = ToWire(synthetic::Transformed(GraspObject(), R, t));
+  StatusOr<api::PlanGraspResponse> planned = robot.PlanGrasp(plan);
+  ASSERT_OK(planned);
+  ASSERT_TRUE(planned->found) << planned->reason;
+  EXPECT_EQ(planned->affordance.name, "side_grasp");
+  EXPECT_EQ(planned->grasp->template_id, taught->template_id);
+  const Eigen::Vector3d expected = R * X_WG.position + t;
+  const api::Vec3& got = planned->grasp->pose.position;
+  EXPECT_LT((Eigen::Vector3d(got[0], got[1], got[2]) - expected).norm(), 0.02);
+  // A workspace that excludes the object gives a plain reason, not an error.
+  plan.workspace = api::WireWorkspace{api::Vec3{-5, -5, 0}, 0.5, {}, {}};
+  StatusOr<api::PlanGraspResponse> unreachable = robot.PlanGrasp(plan);
+  ASSERT_OK(unreachable);
+  EXPECT_FALSE(unreachable->found);
+  EXPECT_FALSE(unreachable->reason.empty());
+
+  const std::vector<std::string> before = AskEverything(robot);
+  StatusOr<api::Json> info = robot.Info();
+  ASSERT_OK(info);
+  EXPECT_EQ((*info)["counts"]["views"], 10);
+  EXPECT_EQ((*info)["counts"]["grasp_templates"], 1);
+
+  // A graceful stop, then a restart on the same file: identical answers.
+  EXPECT_EQ((*server)->Terminate(), 0) << (*server)->Log();
+  StatusOr<std::unique_ptr<EngramdProcess>> again =
+      EngramdProcess::Start(db, dir.path(), {"--tokens", tokens});
+  ASSERT_OK(again);
+  client::Client robot2 = MakeClient((*again)->port(), kRobotToken);
+  const std::vector<std::string> after = AskEverything(robot2);
+  EXPECT_EQ(before, after);
+  StatusOr<api::CategoryList> list2 = robot2.ListCategories();
+  ASSERT_OK(list2);
+  EXPECT_EQ(list2->total_views, 10u);
+}
+
+TEST(EndToEndTest, ExportImportMovesKnowledgeToAnotherServer) {
+  TempDir dir;
+  const std::string tokens = WriteTokensFile(dir);
+  StatusOr<std::unique_ptr<EngramdProcess>> a =
+      EngramdProcess::Start(dir.File("a.db"), dir.path(), {"--tokens", tokens});
+  ASSERT_OK(a);
+  StatusOr<std::unique_ptr<EngramdProcess>> b =
+      EngramdProcess::Start(dir.File("b.db"), dir.path(), {"--tokens", tokens});
+  ASSERT_OK(b);
+  client::Client ta = MakeClient((*a)->port(), kTeacherToken);
+  client::Client tb = MakeClient((*b)->port(), kTeacherToken);
+  for (const std::string& kind : kKinds) {
+    for (uint64_t seed = 1; seed <= 2; ++seed) {
+      api::TeachViewRequest teach;
+      teach.cloud = ToWire(SyntheticView(kind, seed));
+      teach.correction = seed == 2;
+      ASSERT_OK(ta.TeachView(kind, teach));
+    }
+  }
+  api::TeachAffordanceRequest aff;
+  aff.cloud = ToWire(GraspObject());
+  ASSERT_OK(ta.TeachAffordance("side_grasp", aff));
+  api::TeachGraspRequest grasp;
+  grasp.cloud = ToWire(GraspObject());
+  grasp.affordance = "side_grasp";
+  const perception::Pose X_WG = SideGrasp();
+  grasp.pose.position = {X_WG.position.x(), X_WG.position.y(),
+                         X_WG.position.z()};
+  grasp.pose.orientation = perception::QuaternionXyzw(X_WG.orientation);
+  ASSERT_OK(ta.TeachGrasp(grasp));
+
+  StatusOr<api::Json> bundle = ta.Export();
+  ASSERT_OK(bundle);
+  EXPECT_EQ((*bundle)["format"], "engram-knowledge");
+  EXPECT_EQ((*bundle)["views"].size(), 6u);
+  StatusOr<api::Json> imported = tb.Import(*bundle);
+  ASSERT_OK(imported);
+  EXPECT_EQ((*imported)["views"], 6);
+  EXPECT_EQ((*imported)["new_categories"], 3);
+  EXPECT_EQ((*imported)["grasp_templates"], 1);
+
+  // Both servers now answer alike.
+  for (const std::string& kind : kKinds) {
+    api::RecognizeRequest ask;
+    ask.cloud = ToWire(SyntheticView(kind, 40));
+    StatusOr<api::RecognizeResponse> ra = ta.Recognize(ask);
+    StatusOr<api::RecognizeResponse> rb = tb.Recognize(ask);
+    ASSERT_OK(ra);
+    ASSERT_OK(rb);
+    EXPECT_EQ(api::ToJson(*ra).dump(), api::ToJson(*rb).dump());
+  }
+  StatusOr<api::Json> mug = tb.GetCategory("mug");
+  ASSERT_OK(mug);
+  EXPECT_EQ((*mug)["corrections"], 1);
+  // The original teacher is kept; the import itself is audited to "tom".
+  EXPECT_EQ((*mug)["view_list"][0]["taught_by"], "tom");
+
+  // A robot may not import, a reader may not plan.
+  client::Client rb = MakeClient((*b)->port(), kRobotToken);
+  EXPECT_THAT(rb.Import(*bundle), StatusIs(StatusCode::kPermissionDenied));
+  client::Client reader = MakeClient((*b)->port(), kReaderToken);
+  api::PlanGraspRequest plan;
+  plan.cloud = ToWire(GraspObject());
+  EXPECT_THAT(reader.PlanGrasp(plan), StatusIs(StatusCode::kPermissionDenied));
+}
+
+}  // namespace
+}  // namespace engram::testing
