@@ -1,4 +1,9 @@
+# Every *_test.cc here joins tools_tests; the CLI tests run the real
+# `engram` binary, so it is built first.
+file(GLOB ENGRAM_TOOLS_TESTS CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 engram_test(tools_tests
-  SOURCES describe_cli_test.cc
-  LIBS engram_perception engram_synthetic nlohmann_json::nlohmann_json)
+  SOURCES ${ENGRAM_TOOLS_TESTS}
+  LIBS engram_perception engram_synthetic engram_datagen engram_eval
+       engram_models nlohmann_json::nlohmann_json)
 add_dependencies(tools_tests engram)
