@@ -119,6 +119,14 @@ TEST(SpecTest, ParsesDescriptorsAndLearners) {
   EXPECT_EQ(ParseLearnerSpec("nb-normalized")->params.count_mode,
             models::CountMode::kNormalized);
   EXPECT_EQ(ParseLearnerSpec("nb")->name.rfind("nb-", 0), 0u);
+  auto mass = ParseLearnerSpec("nb-scaled_mass:300");
+  ASSERT_OK(mass);
+  EXPECT_EQ(mass->params.scaled_mass, 300.0);
+  EXPECT_THAT(
+      ParseLearnerSpec("nb-point_counts:300"),
+      testing::StatusIs(StatusCode::kInvalidArgument, HasSubstr("MASS")));
+  EXPECT_THAT(ParseLearnerSpec("nb-scaled_mass:-1"),
+              testing::StatusIs(StatusCode::kInvalidArgument));
   EXPECT_THAT(ParseLearnerSpec("svm"),
               testing::StatusIs(StatusCode::kInvalidArgument));
 }

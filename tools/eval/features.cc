@@ -1,7 +1,5 @@
 #include "tools/eval/features.h"
 
-#include <sys/stat.h>
-
 #include <atomic>
 #include <cstdio>
 #include <cstring>
@@ -28,17 +26,17 @@ uint64_t Fnv1a(const std::string& s) {
   return h;
 }
 
-// The key of one file's entry in the cache: its absolute path, size and
-// modification time, so an edited file is recomputed.
+// The key of one file's entry in the cache: a hash of its bytes and its
+// size, so a copy of a dataset shares the cache and an edited file is
+// recomputed. Empty if the file cannot be read (then nothing is cached).
 std::string FileKey(const std::string& path) {
-  struct stat st;
-  if (stat(path.c_str(), &st) != 0) return "";
-  std::error_code ec;
-  const std::string abs = fs::absolute(path, ec).lexically_normal().string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  const std::string data = bytes.str();
   std::ostringstream key;
-  key << abs << '\n'
-      << st.st_size << '\n'
-      << st.st_mtim.tv_sec << '.' << st.st_mtim.tv_nsec;
+  key << "fnv1a64 " << Fnv1a(data) << " size " << data.size();
   return key.str();
 }
 

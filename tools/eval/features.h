@@ -5,7 +5,7 @@
 // reads every view file once and computes every requested spec for it, on
 // a few threads, so that ten experiments (and several learners) share one
 // pass over the data; with a cache directory the results also persist on
-// disk, keyed by the spec, the file's path, size and modification time.
+// disk, keyed by the spec and a hash of the file's bytes.
 // GOOD results do not depend on the thread count. (PCL's ESF seeds its own
 // sampler from the clock, so ESF is not reproducible run to run.)
 // Thread-safe: no shared state.

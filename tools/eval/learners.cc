@@ -1,6 +1,8 @@
 #include "tools/eval/learners.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <limits>
 
 namespace engram::eval {
@@ -100,17 +102,36 @@ StatusOr<LearnerSpec> ParseLearnerSpec(const std::string& text) {
     return spec;
   }
   if (text.rfind("nb-", 0) == 0) {
-    auto mode = models::ParseCountMode(text.substr(3));
+    std::string mode_name = text.substr(3);
+    const size_t colon = mode_name.find(':');
+    std::string mass;
+    if (colon != std::string::npos) {
+      mass = mode_name.substr(colon + 1);
+      mode_name = mode_name.substr(0, colon);
+    }
+    auto mode = models::ParseCountMode(mode_name);
     if (!mode.ok()) {
       return InvalidArgumentError("learner '" + text +
                                   "': " + mode.status().message());
     }
     spec.params.count_mode = *mode;
+    if (!mass.empty()) {
+      char* end = nullptr;
+      const double m = std::strtod(mass.c_str(), &end);
+      if (*mode != models::CountMode::kScaledMass || *end != '\0' || !(m > 0) ||
+          !std::isfinite(m)) {
+        return InvalidArgumentError(
+            "learner '" + text +
+            "': only nb-scaled_mass takes :MASS, a positive number");
+      }
+      spec.params.scaled_mass = m;
+    }
     return spec;
   }
   return InvalidArgumentError(
       "learner '" + text +
-      "': expected nb, nb-point_counts, nb-scaled_mass, nb-normalized or nn");
+      "': expected nb, nb-point_counts, nb-scaled_mass[:MASS], nb-normalized "
+      "or nn");
 }
 
 std::unique_ptr<Learner> MakeLearner(const LearnerSpec& spec,

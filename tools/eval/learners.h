@@ -48,7 +48,8 @@ class NearestNeighbourLearner : public Learner {
 };
 
 /// A learner configuration by name: "nb" (the model's default count mode),
-/// "nb-point_counts", "nb-scaled_mass", "nb-normalized", or "nn".
+/// "nb-point_counts", "nb-scaled_mass" (the model's default mass) or
+/// "nb-scaled_mass:MASS", "nb-normalized", or "nn".
 struct LearnerSpec {
   std::string name;
   bool nearest_neighbour = false;
