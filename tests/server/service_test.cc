@@ -1,0 +1,313 @@
+// KnowledgeService, auth, config and metrics in process: rebuilding from the
+// store, fault injection (a failed commit changes nothing), roles, tokens.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "server/auth.h"
+#include "server/config.h"
+#include "server/knowledge_service.h"
+#include "server/metrics.h"
+#include "storage/sqlite_store.h"
+#include "tests/server/engramd_testing.h"
+#include "tests/testing/status_matchers.h"
+
+namespace engram::server {
+namespace {
+
+using ::engram::testing::StatusIs;
+using ::engram::testing::SyntheticView;
+using ::testing::HasSubstr;
+
+// A store whose writes fail on demand; reads pass through.
+class FailingStore : public storage::KnowledgeStore {
+ public:
+  explicit FailingStore(std::unique_ptr<storage::KnowledgeStore> inner)
+      : inner_(std::move(inner)) {}
+  bool fail_writes = false;
+
+  StatusOr<storage::AddViewResult> AddView(const storage::NewView& v,
+                                           const std::string& a) override {
+    if (fail_writes) return UnavailableError("disk unplugged");
+    return inner_->AddView(v, a);
+  }
+  StatusOr<size_t> DeleteCategory(const std::string& n,
+                                  const std::string& a) override {
+    if (fail_writes) return UnavailableError("disk unplugged");
+    return inner_->DeleteCategory(n, a);
+  }
+  StatusOr<int64_t> AddAffordanceInstance(
+      const storage::NewAffordanceInstance& i, const std::string& a) override {
+    if (fail_writes) return UnavailableError("disk unplugged");
+    return inner_->AddAffordanceInstance(i, a);
+  }
+  StatusOr<int64_t> AddGraspTemplate(const storage::NewGraspTemplate& g,
+                                     const std::string& a) override {
+    if (fail_writes) return UnavailableError("disk unplugged");
+    return inner_->AddGraspTemplate(g, a);
+  }
+  StatusOr<storage::ImportIds> Import(const storage::ImportBatch& b,
+                                      const std::string& a) override {
+    if (fail_writes) return UnavailableError("disk unplugged");
+    return inner_->Import(b, a);
+  }
+  StatusOr<std::vector<storage::ViewRecord>> LoadViews(
+      bool c, const std::optional<std::string>& n) const override {
+    return inner_->LoadViews(c, n);
+  }
+  StatusOr<std::vector<storage::AffordanceRecord>> LoadAffordanceInstances(
+      bool c) const override {
+    return inner_->LoadAffordanceInstances(c);
+  }
+  StatusOr<std::vector<storage::GraspRecord>> LoadGraspTemplates(
+      bool c) const override {
+    return inner_->LoadGraspTemplates(c);
+  }
+  Status PutToken(const storage::TokenRecord& t,
+                  const std::string& a) override {
+    return inner_->PutToken(t, a);
+  }
+  Status DeleteToken(const std::string& n, const std::string& a) override {
+    return inner_->DeleteToken(n, a);
+  }
+  StatusOr<std::vector<storage::TokenRecord>> LoadTokens() const override {
+    return inner_->LoadTokens();
+  }
+  StatusOr<std::optional<std::string>> GetSetting(
+      const std::string& k) const override {
+    return inner_->GetSetting(k);
+  }
+  Status PutSetting(const std::string& k, const std::string& v,
+                    const std::string& a) override {
+    return inner_->PutSetting(k, v, a);
+  }
+  StatusOr<std::vector<storage::AuditEntry>> LoadAudit(
+      int64_t after, size_t limit) const override {
+    return inner_->LoadAudit(after, limit);
+  }
+  StatusOr<storage::KnowledgeCounts> Counts() const override {
+    return inner_->Counts();
+  }
+  StatusOr<std::string> IntegrityCheck() const override {
+    return inner_->IntegrityCheck();
+  }
+
+ private:
+  std::unique_ptr<storage::KnowledgeStore> inner_;
+};
+
+std::unique_ptr<storage::KnowledgeStore> Memory() {
+  auto s = storage::OpenSqliteStore(":memory:");
+  KS_CHECK(s.ok()) << s.status().ToString();
+  return *std::move(s);
+}
+
+const Eigen::Vector3d kUp = Eigen::Vector3d::UnitZ();
+
+TEST(KnowledgeServiceTest, FailedCommitChangesNeitherStoreNorModel) {
+  FailingStore store(Memory());
+  auto service = KnowledgeService::Open(&store, {});
+  ASSERT_OK(service);
+  ASSERT_OK(
+      (*service)->TeachView("box", SyntheticView("box", 1), "cam", false, "t"));
+  ASSERT_OK(
+      (*service)->TeachView("can", SyntheticView("can", 1), "cam", false, "t"));
+  const perception::PointCloud probe = SyntheticView("mug", 9);
+  auto before = (*service)->Recognize(probe, "cam", kUp, 5);
+  ASSERT_OK(before);
+
+  store.fail_writes = true;
+  EXPECT_THAT((*service)->TeachView("mug", probe, "cam", false, "t"),
+              StatusIs(StatusCode::kUnavailable));
+  EXPECT_THAT((*service)->DeleteCategory("box", "t"),
+              StatusIs(StatusCode::kUnavailable));
+  EXPECT_THAT((*service)->TeachAffordance("lift", probe, "cam", kUp, "t"),
+              StatusIs(StatusCode::kUnavailable));
+  auto after = (*service)->Recognize(probe, "cam", kUp, 5);
+  ASSERT_OK(after);
+  EXPECT_EQ(api::ToJson(*after), api::ToJson(*before));
+  EXPECT_EQ((*service)->Summary().views, 2u);
+  EXPECT_EQ((*service)->Summary().affordance_instances, 0u);
+  EXPECT_EQ(store.Counts()->views, 2u);
+}
+
+TEST(KnowledgeServiceTest, ReopeningRebuildsIdenticalAnswers) {
+  testing::TempDir dir;
+  const std::string path = dir.File("k.db");
+  std::vector<std::string> answers;
+  for (int run = 0; run < 2; ++run) {
+    auto store = storage::OpenSqliteStore(path);
+    ASSERT_OK(store);
+    auto service = KnowledgeService::Open(store->get(), {});
+    ASSERT_OK(service);
+    if (run == 0) {
+      for (const char* kind : {"box", "can", "mug"}) {
+        for (uint64_t seed = 1; seed <= 3; ++seed) {
+          ASSERT_OK((*service)->TeachView(kind, SyntheticView(kind, seed),
+                                          "cam", seed == 3, "t"));
+        }
+        ASSERT_OK((*service)->TeachAffordance(std::string("grip_") + kind,
+                                              SyntheticView(kind, 4), "cam",
+                                              kUp, "t"));
+      }
+    }
+    std::string all;
+    for (const char* kind : {"box", "can", "mug"}) {
+      auto r = (*service)->Recognize(SyntheticView(kind, 30), "cam", kUp, 3);
+      ASSERT_OK(r);
+      all += api::ToJson(*r).dump();
+    }
+    all += api::ToJson((*service)->ListCategories()).dump();
+    answers.push_back(all);
+  }
+  EXPECT_EQ(answers[0], answers[1]);
+}
+
+TEST(KnowledgeServiceTest, StoredGoodParametersWinOverConfiguredOnes) {
+  testing::TempDir dir;
+  const std::string path = dir.File("k.db");
+  ServiceOptions eight;
+  eight.good.bins = 8;
+  {
+    auto store = storage::OpenSqliteStore(path);
+    ASSERT_OK(store);
+    ASSERT_OK(KnowledgeService::Open(store->get(), eight));
+  }
+  auto store = storage::OpenSqliteStore(path);
+  ASSERT_OK(store);
+  auto service = KnowledgeService::Open(store->get(), {});
+  ASSERT_OK(service);
+  EXPECT_EQ((*service)->Parameters()["good"]["bins"], 8);
+  EXPECT_EQ((*service)->Parameters()["good"]["length"], 192);
+}
+
+TEST(KnowledgeServiceTest, DeleteAndNotFound) {
+  auto store = Memory();
+  auto service = KnowledgeService::Open(store.get(), {});
+  ASSERT_OK(service);
+  ASSERT_OK(
+      (*service)->TeachView("box", SyntheticView("box", 1), "cam", true, "t"));
+  EXPECT_THAT((*service)->GetCategory("can"), StatusIs(StatusCode::kNotFound));
+  EXPECT_THAT((*service)->DeleteCategory("can", "admin"),
+              StatusIs(StatusCode::kNotFound));
+  auto removed = (*service)->DeleteCategory("box", "admin");
+  ASSERT_OK(removed);
+  EXPECT_EQ(*removed, 1u);
+  EXPECT_EQ((*service)->Summary().views, 0u);
+  EXPECT_EQ((*service)->Summary().corrections, 0u);
+  auto r = (*service)->Recognize(SyntheticView("box", 2), "cam", kUp, 5);
+  ASSERT_OK(r);
+  EXPECT_FALSE(r->category.has_value());
+}
+
+TEST(AuthTest, Sha256KnownVectors) {
+  EXPECT_EQ(Sha256Hex(""),
+            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(Sha256Hex("abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+}
+
+TEST(AuthTest, RolesAllowWhatTheyShould) {
+  for (bool robots_teach : {false, true}) {
+    EXPECT_TRUE(Allows(Role::kReader, Permission::kAsk, robots_teach));
+    EXPECT_FALSE(Allows(Role::kReader, Permission::kPlan, robots_teach));
+    EXPECT_FALSE(Allows(Role::kReader, Permission::kTeach, robots_teach));
+    EXPECT_TRUE(Allows(Role::kRobot, Permission::kPlan, robots_teach));
+    EXPECT_EQ(Allows(Role::kRobot, Permission::kTeach, robots_teach),
+              robots_teach);
+    EXPECT_FALSE(Allows(Role::kRobot, Permission::kTransfer, robots_teach));
+    EXPECT_TRUE(Allows(Role::kTeacher, Permission::kTeach, robots_teach));
+    EXPECT_TRUE(Allows(Role::kTeacher, Permission::kTransfer, robots_teach));
+    EXPECT_FALSE(Allows(Role::kTeacher, Permission::kAdmin, robots_teach));
+    EXPECT_TRUE(Allows(Role::kAdmin, Permission::kAdmin, robots_teach));
+  }
+}
+
+TEST(AuthTest, TokensFileIsCheckedLineByLine) {
+  auto ok = ParseTokensFile(
+      "# comment\n\nada admin 0123456789abcdef  # trailing\nr2 robot "
+      "fedcba9876543210\n");
+  ASSERT_OK(ok);
+  ASSERT_EQ(ok->size(), 2u);
+  EXPECT_EQ((*ok)[1].role, Role::kRobot);
+  EXPECT_THAT(ParseTokensFile("ada admin short\n"),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("line 1")));
+  EXPECT_THAT(ParseTokensFile("ada root 0123456789abcdef\n"),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("role")));
+  EXPECT_THAT(
+      ParseTokensFile("a admin 0123456789abcdef\nb admin 0123456789abcdef\n"),
+      StatusIs(StatusCode::kInvalidArgument, HasSubstr("line 2")));
+  EXPECT_THAT(ParseTokensFile("a admin\n"),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("NAME ROLE")));
+}
+
+TEST(AuthTest, RegistryKeepsOnlyHashes) {
+  auto store = Memory();
+  auto registry = TokenRegistry::Load(store.get());
+  ASSERT_OK(registry);
+  auto secret = (*registry)->Issue("r2", Role::kRobot, "ada");
+  ASSERT_OK(secret);
+  EXPECT_THAT(*secret, HasSubstr("egt_"));
+  auto who = (*registry)->Authenticate(*secret);
+  ASSERT_OK(who);
+  EXPECT_EQ(who->name, "r2");
+  EXPECT_EQ(who->role, Role::kRobot);
+  EXPECT_THAT((*registry)->Authenticate("guess"),
+              StatusIs(StatusCode::kUnauthenticated));
+  auto stored = store->LoadTokens();
+  ASSERT_OK(stored);
+  EXPECT_EQ((*stored)[0].token_sha256, Sha256Hex(*secret));
+  EXPECT_EQ((*stored)[0].token_sha256.find(*secret), std::string::npos);
+  ASSERT_OK((*registry)->Remove("r2", "ada"));
+  EXPECT_THAT((*registry)->Authenticate(*secret),
+              StatusIs(StatusCode::kUnauthenticated));
+  auto audit = store->LoadAudit(0, 10);
+  ASSERT_OK(audit);
+  EXPECT_EQ(audit->back().actor, "ada");
+}
+
+TEST(ConfigTest, DefaultsAndNoAuthOnlyOnLoopback) {
+  auto c = ParseServerFlags({});
+  ASSERT_OK(c);
+  EXPECT_EQ(c->db_path, "var/engram.db");
+  EXPECT_EQ(c->host, "127.0.0.1");
+  EXPECT_EQ(c->port, 8080);
+  EXPECT_EQ(c->synchronous, storage::Synchronous::kFull);
+  EXPECT_OK(ParseServerFlags({"--no-auth", "--listen", "127.0.0.2:9000"}));
+  EXPECT_OK(ParseServerFlags({"--no-auth", "--listen", "[::1]:9000"}));
+  EXPECT_THAT(ParseServerFlags({"--no-auth", "--listen", "0.0.0.0:8080"}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("--no-auth")));
+  EXPECT_THAT(ParseServerFlags({"--no-auth", "--listen", "192.168.1.5:80"}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("loopback")));
+  EXPECT_THAT(ParseServerFlags({"--listen", "8080"}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("--listen")));
+  EXPECT_THAT(
+      ParseServerFlags({"--synchronous", "sometimes"}),
+      StatusIs(StatusCode::kInvalidArgument, HasSubstr("--synchronous")));
+  EXPECT_THAT(ParseServerFlags({"--thread", "4"}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("thread")));
+  EXPECT_TRUE(IsLoopback("localhost"));
+  EXPECT_FALSE(IsLoopback("10.0.0.1"));
+}
+
+TEST(MetricsTest, PrometheusTextWithHistogramsAndCounts) {
+  Metrics m;
+  m.Record("POST", "/v1/recognize", 200, "", 0.0007);
+  m.Record("POST", "/v1/recognize", 400, "INVALID_ARGUMENT", 0.003);
+  KnowledgeSummary k;
+  k.categories = 3;
+  k.views = 10;
+  const std::string text = m.Render(k, 4, 12.5);
+  EXPECT_THAT(text, HasSubstr("engram_http_requests_total{method=\"POST\","
+                              "route=\"/v1/recognize\",status=\"200\"} 1"));
+  EXPECT_THAT(text, HasSubstr("engram_http_request_duration_seconds_bucket{"
+                              "method=\"POST\",route=\"/v1/recognize\",le="
+                              "\"0.001\"} 1"));
+  EXPECT_THAT(text, HasSubstr("le=\"+Inf\"} 2"));
+  EXPECT_THAT(text, HasSubstr("engram_http_errors_total{code="
+                              "\"INVALID_ARGUMENT\"} 1"));
+  EXPECT_THAT(text, HasSubstr("engram_knowledge_views 10"));
+  EXPECT_THAT(text, HasSubstr("# TYPE engram_knowledge_categories gauge"));
+}
+
+}  // namespace
+}  // namespace engram::server
