@@ -1,0 +1,8 @@
+# Every *_test.cc here joins clients_tests: the C++ client and the curl
+# walkthrough against a live engramd (built first).
+file(GLOB ENGRAM_CLIENTS_TESTS CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+engram_test(clients_tests
+  SOURCES ${ENGRAM_CLIENTS_TESTS}
+  LIBS engram_client engram_synthetic)
+add_dependencies(clients_tests engramd)
