@@ -12,6 +12,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   zlib1g-dev
   libembree-dev libtinyobjloader-dev
+  libmujoco-dev
   python3
 )
 

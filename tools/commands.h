@@ -21,6 +21,7 @@ struct Command {
 
 int RunDescribe(const std::vector<std::string>& args);
 int RunSynth(const std::vector<std::string>& args);
+int RunGraspBench(const std::vector<std::string>& args);
 int RunDatagen(const std::vector<std::string>& args);
 int RunEval(const std::vector<std::string>& args);
 
