@@ -58,34 +58,43 @@ Status DecodeJsonPoints(const Json& points, const std::string& pointer,
   size_t width = 0;
   for (size_t i = 0; i < points.size(); ++i) {
     const Json& row = points[i];
-    const std::string row_ptr = Child(pointer, i);
+    // Pointers are built only on failure: this loop runs per point.
     if (!row.is_array() || (row.size() != 3 && row.size() != 6)) {
-      return FieldError(row_ptr, row.is_array()
-                                     ? "expected 3 (x, y, z) or 6 (x, y, z, "
-                                       "r, g, b) numbers, got " +
-                                           std::to_string(row.size())
-                                     : "expected an array, got " +
-                                           std::string(TypeName(row)));
+      return FieldError(
+          Child(pointer, i),
+          row.is_array()
+              ? "expected 3 (x, y, z) or 6 (x, y, z, r, g, b) "
+                "numbers, got " +
+                    std::to_string(row.size())
+              : "expected an array, got " + std::string(TypeName(row)));
     }
     if (i == 0) width = row.size();
     if (row.size() != width) {
-      return FieldError(row_ptr, "has " + std::to_string(row.size()) +
-                                     " values but the first row has " +
-                                     std::to_string(width));
+      return FieldError(Child(pointer, i),
+                        "has " + std::to_string(row.size()) +
+                            " values but the first row has " +
+                            std::to_string(width));
     }
     std::array<double, 3> p{};
     for (size_t k = 0; k < 3; ++k) {
-      ASSIGN_OR_RETURN(p[k], AsNumber(row[k], Child(row_ptr, k)));
+      const Json& v = row[k];
+      if (v.is_number_float()) {
+        p[k] = v.get_ref<const Json::number_float_t&>();
+        if (!std::isfinite(p[k])) {
+          return FieldError(Child(Child(pointer, i), k), "not a finite number");
+        }
+      } else {
+        ASSIGN_OR_RETURN(p[k], AsNumber(v, Child(Child(pointer, i), k)));
+      }
     }
     out.points.push_back(p);
     if (width == 6) {
       std::array<uint8_t, 3> c{};
       for (size_t k = 0; k < 3; ++k) {
-        ASSIGN_OR_RETURN(const double v,
-                         AsNumber(row[3 + k], Child(row_ptr, 3 + k)));
+        const std::string where = Child(Child(pointer, i), 3 + k);
+        ASSIGN_OR_RETURN(const double v, AsNumber(row[3 + k], where));
         if (v < 0 || v > 255 || v != std::floor(v)) {
-          return FieldError(Child(row_ptr, 3 + k),
-                            "a colour must be an integer in 0..255");
+          return FieldError(where, "a colour must be an integer in 0..255");
         }
         c[k] = static_cast<uint8_t>(v);
       }
