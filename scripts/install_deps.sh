@@ -11,6 +11,7 @@ PACKAGES=(
   libcpp-httplib-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   zlib1g-dev
+  nettle-dev curl wrk
   libembree-dev libtinyobjloader-dev
   libmujoco-dev
   python3

@@ -1,25 +1,34 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds in Release, and runs engram. Until the
-# knowledge server lands this runs the descriptor demo: it writes a
-# synthetic view and prints its GOOD descriptor.
+# Installs what is missing, builds in Release, and starts the knowledge
+# server engramd on var/engram.db at http://127.0.0.1:8080 (ENGRAM_LISTEN
+# overrides), printing how to reach it. The first run writes
+# var/tokens.txt with a fresh secret per role; later runs reuse it.
+# Ctrl-C (SIGINT) or SIGTERM stops the server gracefully.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
 scripts/build.sh build Release
 mkdir -p var
-build/tools/engram synth var/demo_mug.pcd --shape mug --seed 1
-build/tools/engram describe var/demo_mug.pcd > var/demo_mug.json
-echo "GOOD of var/demo_mug.pcd written to var/demo_mug.json:"
-python3 - <<'PY'
-import json
-d = json.load(open("var/demo_mug.json"))
-print("  box_dimensions  ", ["%.4f" % v for v in d["box_dimensions"]])
-print("  projection_order", d["projection_order"])
-print("  descriptor      ", len(d["descriptor"]), "values, sum %.3f" % sum(d["descriptor"]))
-PY
-if [[ -f ../shared/data/views/good/milk.pcd ]]; then
-  echo "and of a real view, ../shared/data/views/good/milk.pcd:"
-  build/tools/engram describe ../shared/data/views/good/milk.pcd |
-    python3 -c 'import json,sys; d=json.load(sys.stdin); print("  box_dimensions  ", ["%.4f" % v for v in d["box_dimensions"]])'
+if [[ ! -f var/tokens.txt ]]; then
+  umask 077
+  {
+    echo "# name role secret (engramd --tokens); keep this file private"
+    for role in admin teacher robot reader; do
+      echo "$role $role egt_$(od -An -N32 -tx1 /dev/urandom | tr -d ' \n')"
+    done
+  } > var/tokens.txt
 fi
-echo "try: build/tools/engram describe FILE.pcd [--bins N] [--table-normal 0,0,1]"
+LISTEN=${ENGRAM_LISTEN:-127.0.0.1:8080}
+URL="http://${LISTEN}"
+token() { awk -v r="$1" '$2 == r { print $3 }' var/tokens.txt; }
+cat <<MSG
+
+engramd: knowledge base var/engram.db, listening on ${URL}
+  health:   curl ${URL}/healthz
+  info:     curl -H "Authorization: Bearer $(token reader)" ${URL}/v1/info
+  teacher:  export ENGRAM_URL=${URL} ENGRAM_TOKEN=$(token teacher)
+            clients/curl/walkthrough.sh     (every teaching action, with curl)
+  tokens:   var/tokens.txt (admin, teacher, robot, reader); API: docs/api.md
+  stop:     Ctrl-C
+MSG
+exec build/server/engramd --db var/engram.db --listen "${LISTEN}" --tokens var/tokens.txt
