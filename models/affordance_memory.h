@@ -36,8 +36,10 @@ inline constexpr const char* kUnknownAffordance = "Unknown";
 struct AffordanceParams {
   /// Euclidean distance (on table-frame GOOD, 675 bins summing to 3) above
   /// which the nearest instance does not count. Chosen by measurement on
-  /// generated views; docs/models.md gives the figures.
-  double unknown_threshold = 0.5;
+  /// two generated datasets (`engram eval --task affordance`): within 0.002
+  /// of the best decision accuracy on both; docs/models.md gives the
+  /// figures.
+  double unknown_threshold = 0.2;
   /// Score rows from the half-precision copy when the CPU has AVX2, FMA and
   /// F16C (the answer is exact either way; this only changes the speed).
   /// False forces the float matrix-vector product.

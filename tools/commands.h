@@ -21,6 +21,14 @@ struct Command {
 
 int RunDescribe(const std::vector<std::string>& args);
 int RunSynth(const std::vector<std::string>& args);
+int RunTeach(const std::vector<std::string>& args);
+int RunCorrect(const std::vector<std::string>& args);
+int RunAsk(const std::vector<std::string>& args);
+int RunForget(const std::vector<std::string>& args);
+int RunTeachAffordance(const std::vector<std::string>& args);
+int RunTeachGrasp(const std::vector<std::string>& args);
+int RunGrasp(const std::vector<std::string>& args);
+int RunKnowledge(const std::vector<std::string>& args);
 int RunGraspBench(const std::vector<std::string>& args);
 int RunDatagen(const std::vector<std::string>& args);
 int RunEval(const std::vector<std::string>& args);
