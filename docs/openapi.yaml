@@ -1,0 +1,622 @@
+openapi: 3.0.3
+info:
+  title: engramd
+  version: 0.1.0
+  description: >
+    The engram knowledge server (Kasaei et al., ICRA 2019): open-ended object
+    categories, grasp affordances and grasp templates, taught and asked over
+    HTTP/JSON by many robots. docs/api.md is the prose version of this file.
+servers:
+  - url: http://127.0.0.1:8080
+security:
+  - bearer: []
+tags:
+  - name: service
+  - name: categories
+  - name: affordances
+  - name: grasps
+  - name: knowledge
+  - name: tokens
+paths:
+  /healthz:
+    get:
+      tags: [service]
+      summary: Liveness
+      security: []
+      responses:
+        "200":
+          description: up
+          content:
+            application/json:
+              schema:
+                type: object
+                properties: {status: {type: string, enum: [ok]}}
+  /metrics:
+    get:
+      tags: [service]
+      summary: Prometheus metrics (requests, latencies, errors, knowledge counts)
+      responses:
+        "200":
+          description: exposition format 0.0.4
+          content:
+            text/plain: {schema: {type: string}}
+        "401": {$ref: "#/components/responses/Error"}
+  /v1/info:
+    get:
+      tags: [service]
+      summary: Version, parameters, thresholds, limits, counts
+      responses:
+        "200":
+          description: server information
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Info"}
+        "401": {$ref: "#/components/responses/Error"}
+  /v1/recognize:
+    post:
+      tags: [categories]
+      summary: ask-category (role reader)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/RecognizeRequest"}
+      responses:
+        "200":
+          description: category, top posteriors, affordance
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/RecognizeResponse"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+  /v1/categories:
+    get:
+      tags: [categories]
+      summary: Every category with its view and correction counts (role reader)
+      responses:
+        "200":
+          description: categories
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/CategoryList"}
+  /v1/categories/{name}:
+    parameters:
+      - $ref: "#/components/parameters/Name"
+    get:
+      tags: [categories]
+      summary: One category and its views (role reader)
+      responses:
+        "200":
+          description: the category
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/CategoryDetail"}
+        "404": {$ref: "#/components/responses/Error"}
+    delete:
+      tags: [categories]
+      summary: Delete a category and its views (role admin)
+      responses:
+        "200":
+          description: deleted
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  deleted: {type: string}
+                  views_removed: {type: integer}
+        "403": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
+  /v1/categories/{name}/views:
+    parameters:
+      - $ref: "#/components/parameters/Name"
+    post:
+      tags: [categories]
+      summary: teach-category / correct-category (role teacher)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/TeachViewRequest"}
+      responses:
+        "201":
+          description: stored (durably) and learned
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/TeachViewResponse"}
+        "400": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+  /v1/affordances:
+    get:
+      tags: [affordances]
+      summary: Affordance classes with instance and template counts (role reader)
+      responses:
+        "200":
+          description: affordances
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  affordances:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        name: {type: string}
+                        instances: {type: integer}
+                        grasp_templates: {type: integer}
+                  instances: {type: integer}
+                  unknown_threshold: {type: number}
+  /v1/affordances/{name}/views:
+    parameters:
+      - $ref: "#/components/parameters/Name"
+    post:
+      tags: [affordances]
+      summary: teach-affordance (role teacher)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [cloud]
+              properties:
+                cloud: {$ref: "#/components/schemas/Cloud"}
+                table_normal: {$ref: "#/components/schemas/Vec3"}
+      responses:
+        "201":
+          description: stored and learned
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  instance_id: {type: integer}
+                  affordance: {type: string}
+                  affordance_instances: {type: integer}
+        "400": {$ref: "#/components/responses/Error"}
+  /v1/grasps:
+    get:
+      tags: [grasps]
+      summary: Every grasp template as taught (role reader)
+      responses:
+        "200":
+          description: templates
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  grasps:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        id: {type: integer}
+                        affordance: {type: string}
+                        points: {type: integer}
+                        frame: {type: string}
+                        pose: {$ref: "#/components/schemas/Pose"}
+                        table_normal: {$ref: "#/components/schemas/Vec3"}
+                        taught_by: {type: string}
+                        taught_at: {type: string}
+    post:
+      tags: [grasps]
+      summary: teach-grasp (role teacher)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [cloud, affordance, pose]
+              properties:
+                cloud: {$ref: "#/components/schemas/Cloud"}
+                affordance: {$ref: "#/components/schemas/NameString"}
+                pose: {$ref: "#/components/schemas/Pose"}
+                table_normal: {$ref: "#/components/schemas/Vec3"}
+      responses:
+        "201":
+          description: template stored
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  template_id: {type: integer}
+                  affordance: {type: string}
+                  key_point: {$ref: "#/components/schemas/Vec3"}
+                  radius: {type: number}
+        "400": {$ref: "#/components/responses/Error"}
+  /v1/grasps/plan:
+    post:
+      tags: [grasps]
+      summary: grasp (role robot)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [cloud]
+              properties:
+                cloud: {$ref: "#/components/schemas/Cloud"}
+                table_normal: {$ref: "#/components/schemas/Vec3"}
+                affordance: {$ref: "#/components/schemas/NameString"}
+                workspace: {$ref: "#/components/schemas/Workspace"}
+      responses:
+        "200":
+          description: a grasp, or found=false with a reason
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/PlanResponse"}
+        "400": {$ref: "#/components/responses/Error"}
+  /v1/export:
+    get:
+      tags: [knowledge]
+      summary: The whole knowledge base as one bundle (role teacher)
+      responses:
+        "200":
+          description: bundle
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Bundle"}
+  /v1/import:
+    post:
+      tags: [knowledge]
+      summary: Add a bundle, all or nothing (role teacher)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/Bundle"}
+      responses:
+        "200":
+          description: what was added
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  views: {type: integer}
+                  new_categories: {type: integer}
+                  affordance_instances: {type: integer}
+                  grasp_templates: {type: integer}
+        "400": {$ref: "#/components/responses/Error"}
+  /v1/tokens:
+    get:
+      tags: [tokens]
+      summary: Token names and roles, never secrets (role admin)
+      responses:
+        "200":
+          description: tokens
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  tokens:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        name: {type: string}
+                        role: {$ref: "#/components/schemas/Role"}
+                        created_at: {type: string}
+                        created_by: {type: string}
+    post:
+      tags: [tokens]
+      summary: Create a token; its secret is shown only in this answer (role admin)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [name, role]
+              properties:
+                name: {$ref: "#/components/schemas/NameString"}
+                role: {$ref: "#/components/schemas/Role"}
+      responses:
+        "201":
+          description: created
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  name: {type: string}
+                  role: {$ref: "#/components/schemas/Role"}
+                  token: {type: string}
+  /v1/tokens/{name}:
+    parameters:
+      - $ref: "#/components/parameters/Name"
+    delete:
+      tags: [tokens]
+      summary: Revoke a token (role admin)
+      responses:
+        "200":
+          description: deleted
+        "404": {$ref: "#/components/responses/Error"}
+components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+  parameters:
+    Name:
+      name: name
+      in: path
+      required: true
+      schema: {$ref: "#/components/schemas/NameString"}
+  responses:
+    Error:
+      description: >
+        The error body; the message starts with the JSON pointer of the bad
+        field. Status from the code: INVALID_ARGUMENT, FAILED_PRECONDITION,
+        OUT_OF_RANGE 400; UNAUTHENTICATED 401; PERMISSION_DENIED 403;
+        NOT_FOUND 404; ALREADY_EXISTS, ABORTED 409; RESOURCE_EXHAUSTED 413;
+        UNAVAILABLE 503; INTERNAL, DATA_LOSS, UNKNOWN 500.
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+  schemas:
+    Error:
+      type: object
+      required: [error]
+      properties:
+        error:
+          type: object
+          required: [code, message]
+          properties:
+            code:
+              type: string
+              enum: [CANCELLED, UNKNOWN, INVALID_ARGUMENT, DEADLINE_EXCEEDED,
+                     NOT_FOUND, ALREADY_EXISTS, PERMISSION_DENIED,
+                     RESOURCE_EXHAUSTED, FAILED_PRECONDITION, ABORTED,
+                     OUT_OF_RANGE, UNIMPLEMENTED, INTERNAL, UNAVAILABLE,
+                     DATA_LOSS, UNAUTHENTICATED]
+            message: {type: string}
+    NameString:
+      type: string
+      pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
+    Role:
+      type: string
+      enum: [admin, teacher, robot, reader]
+    Vec3:
+      type: array
+      items: {type: number}
+      minItems: 3
+      maxItems: 3
+    Pose:
+      type: object
+      additionalProperties: false
+      required: [position, orientation]
+      properties:
+        position: {$ref: "#/components/schemas/Vec3"}
+        orientation:
+          description: unit quaternion [qx, qy, qz, qw] (ROS order)
+          type: array
+          items: {type: number}
+          minItems: 4
+          maxItems: 4
+    Cloud:
+      description: >
+        A point cloud in metres, in the frame it names (poses in answers come
+        back in it). Either "points" (rows of x, y, z or x, y, z, r, g, b) or
+        an encoding with base64 "data": xyz32 (LE float32 x y z), xyzrgb32
+        (plus r g b as float32 0..255), pcd (a PCD file).
+      type: object
+      additionalProperties: false
+      properties:
+        frame: {type: string, minLength: 1, maxLength: 256, default: world}
+        encoding: {type: string, enum: [points, xyz32, xyzrgb32, pcd], default: points}
+        points:
+          type: array
+          minItems: 3
+          items:
+            type: array
+            items: {type: number}
+            minItems: 3
+            maxItems: 6
+        data: {type: string, format: byte}
+    TeachViewRequest:
+      type: object
+      additionalProperties: false
+      required: [cloud]
+      properties:
+        cloud: {$ref: "#/components/schemas/Cloud"}
+        correction: {type: boolean, default: false}
+    TeachViewResponse:
+      type: object
+      properties:
+        view_id: {type: integer}
+        category: {type: string}
+        correction: {type: boolean}
+        created_category: {type: boolean}
+        category_views: {type: integer}
+    RecognizeRequest:
+      type: object
+      additionalProperties: false
+      required: [cloud]
+      properties:
+        cloud: {$ref: "#/components/schemas/Cloud"}
+        table_normal: {$ref: "#/components/schemas/Vec3"}
+        top: {type: integer, minimum: 1, maximum: 100, default: 5}
+    Affordance:
+      type: object
+      properties:
+        name: {type: string, description: "the affordance, or Unknown"}
+        known: {type: boolean}
+        distance: {type: number}
+        nearest_instance: {type: integer}
+    RecognizeResponse:
+      type: object
+      properties:
+        category: {type: string, nullable: true}
+        reason: {type: string}
+        scores:
+          type: array
+          items:
+            type: object
+            properties:
+              category: {type: string}
+              posterior: {type: number}
+              log_likelihood: {type: number}
+        affordance: {$ref: "#/components/schemas/Affordance"}
+        object:
+          type: object
+          properties:
+            box_center: {$ref: "#/components/schemas/Vec3"}
+            box_dimensions: {$ref: "#/components/schemas/Vec3"}
+            points: {type: integer}
+        frame: {type: string}
+    CategoryList:
+      type: object
+      properties:
+        categories:
+          type: array
+          items:
+            type: object
+            properties:
+              name: {type: string}
+              views: {type: integer}
+              corrections: {type: integer}
+        total_views: {type: integer}
+    CategoryDetail:
+      type: object
+      properties:
+        name: {type: string}
+        views: {type: integer}
+        corrections: {type: integer}
+        view_list:
+          type: array
+          items:
+            type: object
+            properties:
+              id: {type: integer}
+              points: {type: integer}
+              points_used: {type: integer}
+              frame: {type: string}
+              correction: {type: boolean}
+              taught_by: {type: string}
+              taught_at: {type: string}
+    Workspace:
+      type: object
+      additionalProperties: false
+      properties:
+        base: {$ref: "#/components/schemas/Vec3"}
+        max_reach: {type: number, exclusiveMinimum: true, minimum: 0}
+        box:
+          type: object
+          additionalProperties: false
+          required: [min, max]
+          properties:
+            min: {$ref: "#/components/schemas/Vec3"}
+            max: {$ref: "#/components/schemas/Vec3"}
+    Candidate:
+      type: object
+      properties:
+        pose: {$ref: "#/components/schemas/Pose"}
+        key_point: {$ref: "#/components/schemas/Vec3"}
+        template_id: {type: integer}
+        score: {type: number, description: "Mahalanobis distance, lower is better"}
+    PlanResponse:
+      type: object
+      properties:
+        found: {type: boolean}
+        reason: {type: string}
+        affordance: {$ref: "#/components/schemas/Affordance"}
+        grasp:
+          allOf: [{$ref: "#/components/schemas/Candidate"}]
+          nullable: true
+        alternatives:
+          type: array
+          items: {$ref: "#/components/schemas/Candidate"}
+        frame: {type: string}
+    Bundle:
+      type: object
+      additionalProperties: false
+      required: [format, version]
+      properties:
+        format: {type: string, enum: [engram-knowledge]}
+        version: {type: integer, enum: [1]}
+        exported_at: {type: string}
+        good:
+          type: object
+          properties:
+            bins: {type: integer}
+            sign_rule: {type: string}
+        views:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [category, cloud]
+            properties:
+              category: {$ref: "#/components/schemas/NameString"}
+              correction: {type: boolean}
+              taught_by: {type: string}
+              taught_at: {type: string}
+              cloud: {$ref: "#/components/schemas/Cloud"}
+        affordance_instances:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [affordance, cloud]
+            properties:
+              affordance: {$ref: "#/components/schemas/NameString"}
+              table_normal: {$ref: "#/components/schemas/Vec3"}
+              taught_by: {type: string}
+              taught_at: {type: string}
+              cloud: {$ref: "#/components/schemas/Cloud"}
+        grasp_templates:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [affordance, pose, cloud]
+            properties:
+              affordance: {$ref: "#/components/schemas/NameString"}
+              table_normal: {$ref: "#/components/schemas/Vec3"}
+              pose: {$ref: "#/components/schemas/Pose"}
+              taught_by: {type: string}
+              taught_at: {type: string}
+              cloud: {$ref: "#/components/schemas/Cloud"}
+    Info:
+      type: object
+      properties:
+        name: {type: string}
+        version: {type: string}
+        schema_version: {type: integer}
+        database: {type: string}
+        auth: {type: string, enum: [bearer, none]}
+        robots_may_teach: {type: boolean}
+        principal:
+          type: object
+          properties:
+            name: {type: string}
+            role: {$ref: "#/components/schemas/Role"}
+        parameters: {type: object}
+        limits:
+          type: object
+          properties:
+            max_body_bytes: {type: integer}
+            max_points: {type: integer}
+            min_points: {type: integer}
+        counts:
+          type: object
+          properties:
+            categories: {type: integer}
+            views: {type: integer}
+            corrections: {type: integer}
+            affordance_instances: {type: integer}
+            grasp_templates: {type: integer}
