@@ -2,6 +2,7 @@
 // instances, plan a grasp on a 5,000-point object.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -176,6 +177,91 @@ void BM_GraspTeach(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_GraspTeach)->Unit(benchmark::kMillisecond);
+
+// Not a speed figure: how often a taught grasp transfers to another noisy
+// sample of the same object, moved on the table, within the issue's
+// tolerance (5 mm, 3 degrees), for covariance shrinkage lambda =
+// range(0) / 100. 5 object sizes x 6 grasps, each taught on one sample and
+// planned on another (1 mm noise) moved by a seeded motion about the table
+// normal; counters: success rate and median errors. docs/models.md.
+void BM_GraspTransferStudy(benchmark::State& state) {
+  models::GraspParams params;
+  params.covariance_shrinkage = static_cast<double>(state.range(0)) / 100.0;
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  std::vector<double> position_errors, angle_errors;
+  int successes = 0, trials = 0;
+  for (auto _ : state) {
+    position_errors.clear();
+    angle_errors.clear();
+    successes = trials = 0;
+    Rng rng(77);
+    for (double scale : {0.8, 0.9, 1.0, 1.1, 1.2}) {
+      const perception::PointCloud taught =
+          synthetic::SampleAsymmetric(5000, rng, scale);
+      const perception::PointCloud other = synthetic::WithNoise(
+          synthetic::SampleAsymmetric(5000, rng, scale), 0.001, rng);
+      for (int g = 0; g < 6; ++g) {
+        // A grasp at a random surface point, 4 cm out along its outward
+        // direction from the object's vertical axis through the centroid.
+        // (Not on the bottom face: nothing grasps through the table.)
+        Eigen::Vector3d p = taught.points[rng.Below(taught.size())];
+        while (p.z() < 0.005) p = taught.points[rng.Below(taught.size())];
+        Eigen::Vector3d out(p.x(), p.y(), 0.0);
+        if (out.norm() < 1e-6) out = Eigen::Vector3d::UnitX();
+        out.normalize();
+        Eigen::Matrix3d R;
+        R.col(2) = -out;
+        R.col(0) = up;
+        R.col(1) = R.col(2).cross(R.col(0));
+        perception::Pose X_WG;
+        X_WG.orientation = Eigen::Quaterniond(R);
+        X_WG.position = p + 0.04 * out;
+        auto t = models::MakeGraspTemplate(taught, up, X_WG, "g", params);
+        if (!t.ok()) continue;
+        models::GraspMemory memory;
+        KS_CHECK(memory.Add(1, *t).ok());
+        Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+        motion.linear() =
+            Eigen::AngleAxisd(rng.Uniform(0.0, 6.283), up).toRotationMatrix();
+        motion.translation() =
+            Eigen::Vector3d(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5), 0);
+        auto plan = memory.Plan(synthetic::Transformed(other, motion.linear(),
+                                                       motion.translation()),
+                                up, "g", std::nullopt, params);
+        KS_CHECK(plan.ok());
+        ++trials;
+        if (!plan->found) continue;
+        const perception::Pose expected =
+            perception::Pose::FromIsometry(motion * X_WG.ToIsometry());
+        const double dp = (plan->best.X_WG.position - expected.position).norm();
+        const double da = perception::AngleBetween(plan->best.X_WG.orientation,
+                                                   expected.orientation) *
+                          180.0 / M_PI;
+        position_errors.push_back(dp);
+        angle_errors.push_back(da);
+        if (dp < 0.005 && da < 3.0) ++successes;
+      }
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2),
+                     v.end());
+    return v[v.size() / 2];
+  };
+  state.counters["trials"] = trials;
+  state.counters["success_rate"] =
+      trials > 0 ? static_cast<double>(successes) / trials : 0.0;
+  state.counters["median_mm"] = 1000.0 * median(position_errors);
+  state.counters["median_deg"] = median(angle_errors);
+}
+BENCHMARK(BM_GraspTransferStudy)
+    ->Arg(0)
+    ->Arg(20)
+    ->Arg(50)
+    ->Arg(100)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
 }  // namespace engram::bench

@@ -82,8 +82,10 @@ struct GraspParams {
   double refine_radius = 0.012;
   int refine_count = 3;
   /// Plan: shrinkage weight lambda of the covariance towards a scaled
-  /// identity, in [0, 1], and the floor added to every variance.
-  double covariance_shrinkage = 0.2;
+  /// identity, in [0, 1] (0.5 measured best of 0, 0.2, 0.5, 1 by
+  /// BM_GraspTransferStudy; docs/models.md), and the floor added to every
+  /// variance.
+  double covariance_shrinkage = 0.5;
   double covariance_floor = 1e-8;
   /// Plan: a candidate's normal must make an angle with the table normal
   /// within this of the template key point's, radians (spin images cannot
