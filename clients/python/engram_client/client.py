@@ -1,0 +1,519 @@
+"""engram_client.Client: the Python client of engramd's HTTP/JSON API.
+
+One method per operation of docs/api.md. Requests and answers are plain
+JSON (answers come back as ``dict``); clouds are anything
+:func:`engram_client.as_cloud` accepts, sent as little-endian float32 by
+default; poses are ``(position, quaternion_xyzw)`` pairs or
+:class:`engram_client.Pose`. Every failure raises
+:class:`engram_client.EngramError` with the server's code and message.
+
+Transport: the standard library's ``http.client``, one keep-alive connection
+per Client (with TCP_NODELAY), a timeout on every socket operation, and
+retries with exponential backoff on HTTP 503 only (the server is busy or
+its database is locked); nothing else is retried, so a teach is never sent
+twice. A connection the server closed while idle is reopened before use.
+
+A Client is not thread-safe: use one per thread (they are cheap).
+"""
+
+from __future__ import annotations
+
+import http.client
+import json
+import socket
+import time
+import urllib.parse
+from typing import (Any, Dict, Iterable, List, Mapping, Optional, Sequence,
+                    Tuple)
+
+from engram_client.cloud import CloudLike, as_cloud
+from engram_client.errors import EngramError, code_for_http_status
+from engram_client.pose import PoseLike, as_pose, vector
+
+__all__ = ["Client", "DEFAULT_URL"]
+
+DEFAULT_URL = "http://127.0.0.1:8080"
+
+Json = Dict[str, Any]
+
+
+def _segment(name: str, what: str) -> str:
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"{what}: must be a non-empty string")
+    return urllib.parse.quote(name, safe="")
+
+
+class Client:
+    """A connection to one engramd.
+
+    Args:
+        url: the server, ``http://host:port`` (``https://`` works too); a
+            path after the port is a prefix for every route (a reverse
+            proxy's mount point).
+        token: the bearer token (``Authorization: Bearer <token>``); None
+            sends no token (servers started with ``--no-auth``).
+        timeout: seconds for connecting and for each socket read or write.
+        retries: how many times a request answered with 503 is sent again.
+        retry_backoff: seconds before the first retry; doubled each time
+            (a ``Retry-After`` header from the server takes precedence, up to
+            ``max_retry_delay``).
+        max_retry_delay: upper bound of one wait between retries, seconds.
+        encoding: how clouds given as rows of numbers are sent: ``xyz32``
+            (float32, default) or ``points`` (JSON numbers, exact doubles).
+
+    Raises:
+        ValueError: a URL that is not http(s)://host[:port][/prefix], or a
+            bad option.
+    """
+
+    def __init__(
+        self,
+        url: str = DEFAULT_URL,
+        token: Optional[str] = None,
+        *,
+        timeout: float = 30.0,
+        retries: int = 3,
+        retry_backoff: float = 0.2,
+        max_retry_delay: float = 5.0,
+        encoding: str = "xyz32",
+    ) -> None:
+        parts = urllib.parse.urlsplit(url)
+        if parts.scheme not in ("http", "https") or not parts.hostname:
+            raise ValueError(f"url: {url!r} is not http://host:port")
+        if parts.query or parts.fragment:
+            raise ValueError(f"url: {url!r} must not have a query or fragment")
+        try:
+            port = parts.port
+        except ValueError:
+            raise ValueError(f"url: {url!r} has a bad port") from None
+        if not timeout > 0:
+            raise ValueError("timeout: must be positive")
+        if retries < 0:
+            raise ValueError("retries: must be 0 or more")
+        if encoding not in ("xyz32", "points"):
+            raise ValueError("encoding: must be xyz32 or points")
+        self.url = url.rstrip("/")
+        self.token = token
+        self.timeout = float(timeout)
+        self.retries = int(retries)
+        self.retry_backoff = float(retry_backoff)
+        self.max_retry_delay = float(max_retry_delay)
+        self.encoding = encoding
+        self._https = parts.scheme == "https"
+        self._host = parts.hostname
+        self._port = port or (443 if self._https else 80)
+        self._prefix = parts.path.rstrip("/")
+        self._conn: Optional[http.client.HTTPConnection] = None
+        self._requests_on_conn = 0
+        self._last_used = 0.0
+
+    # ---- lifetime ----
+
+    def close(self) -> None:
+        """Closes the keep-alive connection (a later call reopens one)."""
+        if self._conn is not None:
+            self._conn.close()
+        self._conn = None
+        self._requests_on_conn = 0
+
+    def __del__(self) -> None:
+        try:
+            self.close()
+        except Exception:  # interpreter shutdown: nothing left to close
+            pass
+
+    def __enter__(self) -> "Client":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"Client({self.url!r})"
+
+    # ---- server ----
+
+    def health(self) -> Json:
+        """``GET /healthz``: ``{"status": "ok"}``; needs no token."""
+        return self._call("GET", "/healthz")
+
+    def info(self) -> Json:
+        """``GET /v1/info``: version, descriptor and learner parameters,
+        limits, counts, and who the token belongs to."""
+        return self._call("GET", "/v1/info")
+
+    def metrics(self) -> str:
+        """``GET /metrics``: the Prometheus text."""
+        return self._call("GET", "/metrics", text=True)
+
+    # ---- categories ----
+
+    def recognize(self, cloud: CloudLike, *,
+                  table_normal: Optional[Sequence[float]] = None,
+                  top: int = 5, frame: str = "world") -> Json:
+        """ask-category (``POST /v1/recognize``).
+
+        Returns ``{"category", "scores": [{"category", "posterior",
+        "log_likelihood"}], "affordance": {"name", "known", "distance"},
+        "object": {"box_center", "box_dimensions", "points"}, "frame"}``;
+        with nothing taught yet ``category`` is absent and ``reason`` says
+        why.
+
+        Args:
+            cloud: the object's points (see :func:`as_cloud`).
+            table_normal: the table's up direction in the cloud's frame, for
+                the affordance (default +z).
+            top: how many categories ``scores`` lists (1..100).
+            frame: the frame of ``cloud`` if it is not already a Cloud.
+        """
+        body: Json = {"cloud": self._cloud(cloud, frame), "top": int(top)}
+        if table_normal is not None:
+            body["table_normal"] = list(vector(table_normal, "table_normal"))
+        return self._call("POST", "/v1/recognize", body)
+
+    def teach(self, category: str, cloud: CloudLike, *,
+              frame: str = "world") -> Json:
+        """teach-category: this view is a ``category`` (created if new).
+
+        Returns ``{"view_id", "category", "correction": false,
+        "created_category", "category_views"}``.
+        """
+        return self._teach_view(category, cloud, frame, correction=False)
+
+    def correct(self, category: str, cloud: CloudLike, *,
+                frame: str = "world") -> Json:
+        """correct-category: the answer about this view was wrong, it is a
+        ``category``. The view is added to it, marked as a correction."""
+        return self._teach_view(category, cloud, frame, correction=True)
+
+    def categories(self) -> Json:
+        """``GET /v1/categories``: ``{"categories": [{"name", "views",
+        "corrections"}], "total_views"}``."""
+        return self._call("GET", "/v1/categories")
+
+    def category(self, name: str) -> Json:
+        """``GET /v1/categories/{name}``: ``{"name", "views", "corrections",
+        "view_list": [{"id", "points", "points_used", "frame", "correction",
+        "taught_by", "taught_at"}]}``. NOT_FOUND if unknown."""
+        return self._call("GET", "/v1/categories/" + _segment(name, "name"))
+
+    def delete_category(self, name: str) -> Json:
+        """``DELETE /v1/categories/{name}`` (admin): forgets the category and
+        its views. Returns ``{"deleted", "views_removed"}``."""
+        return self._call("DELETE", "/v1/categories/" + _segment(name, "name"))
+
+    # ---- affordances and grasps ----
+
+    def teach_affordance(self, affordance: str, cloud: CloudLike, *,
+                         table_normal: Optional[Sequence[float]] = None,
+                         frame: str = "world") -> Json:
+        """teach-affordance: this object, in its current pose on the table,
+        affords ``affordance``. Returns ``{"instance_id", "affordance",
+        "affordance_instances"}``."""
+        body: Json = {"cloud": self._cloud(cloud, frame)}
+        if table_normal is not None:
+            body["table_normal"] = list(vector(table_normal, "table_normal"))
+        return self._call(
+            "POST",
+            "/v1/affordances/" + _segment(affordance, "affordance") + "/views",
+            body)
+
+    def affordances(self) -> Json:
+        """``GET /v1/affordances``: ``{"affordances": [{"name", "instances",
+        "grasp_templates"}], "instances", "unknown_threshold"}``."""
+        return self._call("GET", "/v1/affordances")
+
+    def teach_grasp(self, affordance: str, cloud: CloudLike, pose: PoseLike,
+                    *, table_normal: Optional[Sequence[float]] = None,
+                    frame: str = "world") -> Json:
+        """teach-grasp: ``pose`` (X_WG, the end-effector pose in the cloud's
+        frame, approaching along its +z) grasps this object.
+
+        Returns ``{"template_id", "affordance", "key_point", "radius"}``.
+        FAILED_PRECONDITION (400) when the pose does not point at the object.
+        """
+        body: Json = {
+            "cloud": self._cloud(cloud, frame),
+            "affordance": affordance,
+            "pose": as_pose(pose).to_json(),
+        }
+        if table_normal is not None:
+            body["table_normal"] = list(vector(table_normal, "table_normal"))
+        return self._call("POST", "/v1/grasps", body)
+
+    def grasps(self) -> Json:
+        """``GET /v1/grasps``: ``{"grasps": [{"id", "affordance", "points",
+        "frame", "pose", "table_normal", "taught_by", "taught_at"}]}``."""
+        return self._call("GET", "/v1/grasps")
+
+    def plan_grasp(
+        self,
+        cloud: CloudLike,
+        *,
+        table_normal: Optional[Sequence[float]] = None,
+        affordance: Optional[str] = None,
+        base: Optional[Sequence[float]] = None,
+        max_reach: Optional[float] = None,
+        box_min: Optional[Sequence[float]] = None,
+        box_max: Optional[Sequence[float]] = None,
+        frame: str = "world",
+    ) -> Json:
+        """grasp (``POST /v1/grasps/plan``): where should the gripper go?
+
+        Args:
+            cloud: the target object.
+            table_normal: the table's up direction (default +z).
+            affordance: use this affordance's templates instead of
+                recognising it.
+            base, max_reach: reachable = within ``max_reach`` metres of
+                ``base`` (both or neither).
+            box_min, box_max: reachable = inside this box (both or neither).
+
+        Returns ``{"found", "reason", "affordance", "grasp": {"pose",
+        "key_point", "template_id", "score"}, "alternatives", "frame"}``;
+        ``found`` is false, with a plain ``reason``, when there is no
+        template, the affordance is Unknown or nothing is reachable.
+        """
+        body: Json = {"cloud": self._cloud(cloud, frame)}
+        if table_normal is not None:
+            body["table_normal"] = list(vector(table_normal, "table_normal"))
+        if affordance is not None:
+            body["affordance"] = affordance
+        workspace: Json = {}
+        if (base is None) != (max_reach is None):
+            raise ValueError("base and max_reach: give both or neither")
+        if base is not None:
+            workspace["base"] = list(vector(base, "base"))
+            workspace["max_reach"] = float(max_reach)  # type: ignore[arg-type]
+        if (box_min is None) != (box_max is None):
+            raise ValueError("box_min and box_max: give both or neither")
+        if box_min is not None:
+            workspace["box"] = {"min": list(vector(box_min, "box_min")),
+                                "max": list(vector(box_max, "box_max"))}
+        if workspace:
+            body["workspace"] = workspace
+        return self._call("POST", "/v1/grasps/plan", body)
+
+    # ---- the whole knowledge base ----
+
+    def export(self) -> Json:
+        """``GET /v1/export``: the whole knowledge base (raw views included)
+        as one bundle, for :meth:`import_bundle` on another server."""
+        return self._call("GET", "/v1/export")
+
+    def import_bundle(self, bundle: Mapping[str, Any]) -> Json:
+        """``POST /v1/import``: adds a bundle's views, affordance instances
+        and grasp templates (all or nothing). Returns what was added:
+        ``{"views", "new_categories", "affordance_instances",
+        "grasp_templates"}``."""
+        return self._call("POST", "/v1/import", dict(bundle))
+
+    def import_views(self, views: Iterable[Tuple[str, CloudLike]], *,
+                     frame: str = "world",
+                     batch_bytes: int = 8 << 20) -> Json:
+        """Batch import of labelled views (prior knowledge).
+
+        Sends ``(category, cloud)`` pairs as import bundles of at most about
+        ``batch_bytes`` of JSON each (below the server's body limit); each
+        bundle is all or nothing, the whole call is not. Returns the summed
+        counts of :meth:`import_bundle` plus ``"requests"``.
+        """
+        total: Json = {"views": 0, "new_categories": 0,
+                       "affordance_instances": 0, "grasp_templates": 0,
+                       "requests": 0}
+        batch: List[Json] = []
+        size = 0
+
+        def flush() -> None:
+            nonlocal batch, size
+            if not batch:
+                return
+            out = self.import_bundle({"format": "engram-knowledge",
+                                      "version": 1, "views": batch})
+            for key in ("views", "new_categories", "affordance_instances",
+                        "grasp_templates"):
+                total[key] += int(out.get(key, 0))
+            total["requests"] += 1
+            batch, size = [], 0
+
+        for category, cloud in views:
+            item = {"category": category, "cloud": self._cloud(cloud, frame)}
+            item_size = len(json.dumps(item, separators=(",", ":")))
+            if batch and size + item_size > batch_bytes:
+                flush()
+            batch.append(item)
+            size += item_size
+        flush()
+        return total
+
+    # ---- tokens (admin) ----
+
+    def tokens(self) -> Json:
+        """``GET /v1/tokens``: ``{"tokens": [{"name", "role", "created_at",
+        "created_by"}]}`` (never the secrets)."""
+        return self._call("GET", "/v1/tokens")
+
+    def create_token(self, name: str, role: str) -> Json:
+        """``POST /v1/tokens``: issues a token of ``role`` (admin, teacher,
+        robot, reader). Returns ``{"name", "role", "token"}``; the secret is
+        shown only here."""
+        return self._call("POST", "/v1/tokens", {"name": name, "role": role})
+
+    def delete_token(self, name: str) -> Json:
+        """``DELETE /v1/tokens/{name}``: revokes a token at once."""
+        return self._call("DELETE", "/v1/tokens/" + _segment(name, "name"))
+
+    # ---- plumbing ----
+
+    def request(self, method: str, path: str,
+                body: Optional[Mapping[str, Any]] = None) -> Any:
+        """Sends any request to the API and returns the decoded JSON answer
+        (for routes newer than this client). Raises EngramError like every
+        method."""
+        if not path.startswith("/"):
+            raise ValueError("path: must start with '/'")
+        return self._call(method, path, None if body is None else dict(body))
+
+    def _cloud(self, cloud: CloudLike, frame: str) -> Json:
+        return as_cloud(cloud, frame, self.encoding).to_json()
+
+    def _teach_view(self, category: str, cloud: CloudLike, frame: str,
+                    correction: bool) -> Json:
+        body: Json = {"cloud": self._cloud(cloud, frame)}
+        if correction:
+            body["correction"] = True
+        return self._call(
+            "POST", "/v1/categories/" + _segment(category, "category") +
+            "/views", body)
+
+    def _call(self, method: str, path: str, body: Optional[Json] = None,
+              text: bool = False) -> Any:
+        data = None
+        headers = {"Accept": "application/json",
+                   "User-Agent": "engram-python-client"}
+        if self.token:
+            headers["Authorization"] = "Bearer " + self.token
+        if body is not None:
+            data = json.dumps(body, separators=(",", ":"),
+                              allow_nan=False).encode("utf-8")
+            headers["Content-Type"] = "application/json"
+        attempt = 0
+        while True:
+            status, reason, answer_headers, payload = self._exchange(
+                method, path, data, headers)
+            if status != 503 or attempt >= self.retries:
+                break
+            time.sleep(self._retry_delay(attempt,
+                                         answer_headers.get("retry-after")))
+            attempt += 1
+        if 200 <= status < 300:
+            if text:
+                return payload.decode("utf-8", "replace")
+            try:
+                return json.loads(payload.decode("utf-8"))
+            except ValueError as e:
+                raise EngramError(
+                    "DATA_LOSS",
+                    f"the answer to {method} {path} is not JSON: {e}", status,
+                    method, path) from None
+        raise self._error(status, reason, payload, method, path)
+
+    def _retry_delay(self, attempt: int, retry_after: Optional[str]) -> float:
+        delay = self.retry_backoff * (2 ** attempt)
+        if retry_after is not None:
+            try:
+                delay = float(retry_after)
+            except ValueError:
+                pass
+        return max(0.0, min(delay, self.max_retry_delay))
+
+    @staticmethod
+    def _error(status: int, reason: str, payload: bytes, method: str,
+               path: str) -> EngramError:
+        try:
+            error = json.loads(payload.decode("utf-8"))["error"]
+            code, message = error["code"], error.get("message", "")
+            if isinstance(code, str) and isinstance(message, str) and code:
+                return EngramError(code, message, status, method, path)
+        except (ValueError, KeyError, TypeError):
+            pass
+        start = payload[:200].decode("utf-8", "replace")
+        return EngramError(code_for_http_status(status),
+                           f"HTTP {status} {reason}: {start}".rstrip(": "),
+                           status, method, path)
+
+    def _open(self) -> http.client.HTTPConnection:
+        # The server closes idle keep-alive connections after a few seconds;
+        # one idle for longer than this is reopened instead of reused.
+        if (self._conn is not None and self._requests_on_conn > 0 and
+                time.monotonic() - self._last_used > 1.0):
+            self.close()
+        if self._conn is None:
+            cls = (http.client.HTTPSConnection
+                   if self._https else http.client.HTTPConnection)
+            self._conn = cls(self._host, self._port, timeout=self.timeout)
+            self._requests_on_conn = 0
+        if self._conn.sock is None:
+            self._conn.connect()
+            self._conn.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY,
+                                       1)
+            self._requests_on_conn = 0
+        return self._conn
+
+    def _exchange(self, method: str, path: str, data: Optional[bytes],
+                  headers: Dict[str, str]
+                  ) -> Tuple[int, str, Dict[str, str], bytes]:
+        where = f"engramd at {self._host}:{self._port}"
+        for fresh in (False, True):
+            try:
+                conn = self._open()
+            except socket.timeout:
+                self.close()
+                raise EngramError(
+                    "DEADLINE_EXCEEDED",
+                    f"{where}: no connection within {self.timeout:g} s",
+                    None, method, path) from None
+            except OSError as e:
+                self.close()
+                raise EngramError("UNAVAILABLE",
+                                  f"{where}: cannot connect: {e}", None,
+                                  method, path) from None
+            reused = self._requests_on_conn > 0
+            try:
+                try:
+                    conn.request(method, self._prefix + path, body=data,
+                                 headers=headers)
+                except (BrokenPipeError, ConnectionResetError):
+                    # The server may answer (413: body too large) and close
+                    # before reading the whole body: read what it said.
+                    pass
+                response = conn.getresponse()
+                payload = response.read()
+            except socket.timeout:
+                self.close()
+                raise EngramError(
+                    "DEADLINE_EXCEEDED",
+                    f"{where} did not answer {method} {path} within "
+                    f"{self.timeout:g} s", None, method, path) from None
+            except (http.client.RemoteDisconnected, ConnectionError,
+                    http.client.BadStatusLine) as e:
+                self.close()
+                if reused and not fresh:
+                    continue  # a stale keep-alive connection: once, anew
+                raise EngramError(
+                    "UNAVAILABLE",
+                    f"{where} closed the connection during {method} {path}: "
+                    f"{e}", None, method, path) from None
+            except (OSError, http.client.HTTPException) as e:
+                self.close()
+                raise EngramError(
+                    "UNAVAILABLE",
+                    f"{where}: {method} {path} failed: {e}", None, method,
+                    path) from None
+            self._requests_on_conn += 1
+            self._last_used = time.monotonic()
+            if response.will_close:
+                self.close()
+            answer_headers = {k.lower(): v for k, v in response.getheaders()}
+            return response.status, response.reason, answer_headers, payload
+        raise AssertionError("unreachable")
