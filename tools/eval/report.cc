@@ -239,7 +239,7 @@ std::string AccuracyPlotSvg(const ExperimentResult& run,
       << Fixed(f.Y(threshold), 1)
       << "\" stroke=\"#d62728\" stroke-dasharray=\"5,4\"/>\n"
       << "<text x=\"" << f.width - f.right - 4 << "\" y=\""
-      << Fixed(f.Y(threshold) - 4, 1)
+      << Fixed(f.Y(threshold) + 14, 1)
       << "\" text-anchor=\"end\" fill=\"#d62728\">tau = " << Fixed(threshold, 2)
       << "</text>\n";
   svg << "<polyline fill=\"none\" stroke=\"#1f77b4\" stroke-width=\"1.2\" "
@@ -266,7 +266,7 @@ std::string LearnedCategoriesPlotSvg(const std::vector<ExperimentResult>& runs,
   f.x_max = max_qci;
   const double y_step = NiceStep(max_tlc, 6);
   f.y_max = std::ceil(max_tlc / y_step) * y_step;
-  f.right = 110;
+  f.right = 140;
   std::ostringstream svg;
   svg << Header(f);
   Axes(svg, f, title, "question / correction iterations", "categories learned",
@@ -288,9 +288,8 @@ std::string LearnedCategoriesPlotSvg(const std::vector<ExperimentResult>& runs,
         << "\"/>\n";
     svg << "<text x=\"" << f.width - f.right + 8 << "\" y=\""
         << f.top + 12 + 14 * static_cast<double>(r) << "\" fill=\"" << color
-        << "\">seed " << runs[r].seed << " ("
-        << (runs[r].stop == StopReason::kBreakpoint ? "bp" : "lod")
-        << ")</text>\n";
+        << "\">seed " << runs[r].seed << ": " << StopReasonName(runs[r].stop)
+        << "</text>\n";
   }
   svg << "</svg>\n";
   return svg.str();
