@@ -187,6 +187,9 @@ BENCHMARK(BM_GraspTeach)->Unit(benchmark::kMillisecond);
 void BM_GraspTransferStudy(benchmark::State& state) {
   models::GraspParams params;
   params.covariance_shrinkage = static_cast<double>(state.range(0)) / 100.0;
+  // range(1) == 1: plan on the taught cloud itself (moved), not another
+  // sample.
+  const bool same_cloud = state.range(1) == 1;
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   std::vector<double> position_errors, angle_errors;
   int successes = 0, trials = 0;
@@ -198,8 +201,9 @@ void BM_GraspTransferStudy(benchmark::State& state) {
     for (double scale : {0.8, 0.9, 1.0, 1.1, 1.2}) {
       const perception::PointCloud taught =
           synthetic::SampleAsymmetric(5000, rng, scale);
-      const perception::PointCloud other = synthetic::WithNoise(
+      const perception::PointCloud resampled = synthetic::WithNoise(
           synthetic::SampleAsymmetric(5000, rng, scale), 0.001, rng);
+      const perception::PointCloud& other = same_cloud ? taught : resampled;
       for (int g = 0; g < 6; ++g) {
         // A grasp at a random surface point, 4 cm out along its outward
         // direction from the object's vertical axis through the centroid.
@@ -254,12 +258,22 @@ void BM_GraspTransferStudy(benchmark::State& state) {
       trials > 0 ? static_cast<double>(successes) / trials : 0.0;
   state.counters["median_mm"] = 1000.0 * median(position_errors);
   state.counters["median_deg"] = median(angle_errors);
+  state.counters["max_mm"] =
+      position_errors.empty()
+          ? 0.0
+          : 1000.0 * *std::max_element(position_errors.begin(),
+                                       position_errors.end());
+  state.counters["max_deg"] =
+      angle_errors.empty()
+          ? 0.0
+          : *std::max_element(angle_errors.begin(), angle_errors.end());
 }
 BENCHMARK(BM_GraspTransferStudy)
-    ->Arg(0)
-    ->Arg(20)
-    ->Arg(50)
-    ->Arg(100)
+    ->Args({0, 0})
+    ->Args({20, 0})
+    ->Args({50, 0})
+    ->Args({100, 0})
+    ->Args({50, 1})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 
