@@ -20,6 +20,7 @@ constexpr const char* kUsage =
     "usage: engram grasp-bench [--ycb DIR] [--generated-only] [--seed N]\n"
     "         [--trials N] [--rounds 1|2] [--objects 1,2,...]\n"
     "         [--methods engram,shafii2016,no_affordance] [--view-voxel M]\n"
+    "         [--unknown-threshold D]\n"
     "         [--markdown OUT.md] [--json OUT.json] [--svg-dir DIR]\n"
     "         [--quiet]\n"
     "Runs the grasp benchmark: teaches objects 1-6 (and 7-8 in round 2) by\n"
@@ -27,7 +28,9 @@ constexpr const char* kUsage =
     "--trials times per round with each method, and prints the tables.\n"
     "--ycb defaults to ../shared/data/meshes/ycb (objects 25-40); without\n"
     "it, --generated-only runs objects 1-24 only. --svg-dir writes a picture\n"
-    "of the first trial of every object and method in the last round.\n";
+    "of the first trial of every object and method in the last round.\n"
+    "--unknown-threshold overrides the affordance memory's Unknown distance\n"
+    "(for sensitivity studies; the default is engram's).\n";
 
 StatusOr<std::vector<int>> ParseIntList(const std::string& text) {
   std::vector<int> out;
@@ -54,11 +57,11 @@ int Fail(const std::string& message) {
 }  // namespace
 
 int RunGraspBench(const std::vector<std::string>& args) {
-  auto flags =
-      Flags::Parse(args,
-                   {"ycb", "seed", "trials", "rounds", "objects", "methods",
-                    "view-voxel", "markdown", "json", "svg-dir"},
-                   {"help", "generated-only", "quiet"});
+  auto flags = Flags::Parse(
+      args,
+      {"ycb", "seed", "trials", "rounds", "objects", "methods", "view-voxel",
+       "unknown-threshold", "markdown", "json", "svg-dir"},
+      {"help", "generated-only", "quiet"});
   if (!flags.ok() || flags->Has("help") || !flags->positional().empty()) {
     if (!flags.ok()) {
       std::fprintf(stderr, "engram grasp-bench: %s\n",
@@ -73,8 +76,10 @@ int RunGraspBench(const std::vector<std::string>& args) {
   auto trials = flags->GetInt("trials", params.trials_per_object);
   auto rounds = flags->GetInt("rounds", params.rounds);
   auto voxel = flags->GetDouble("view-voxel", params.view_voxel);
-  for (const Status& s :
-       {seed.status(), trials.status(), rounds.status(), voxel.status()}) {
+  auto threshold = flags->GetDouble("unknown-threshold",
+                                    params.affordance.unknown_threshold);
+  for (const Status& s : {seed.status(), trials.status(), rounds.status(),
+                          voxel.status(), threshold.status()}) {
     if (!s.ok()) {
       std::fprintf(stderr, "engram grasp-bench: %s\n", s.message().c_str());
       return kExitUsage;
@@ -88,6 +93,12 @@ int RunGraspBench(const std::vector<std::string>& args) {
   params.trials_per_object = static_cast<int>(*trials);
   params.rounds = static_cast<int>(*rounds);
   params.view_voxel = *voxel;
+  params.affordance.unknown_threshold = *threshold;
+  if (Status valid = models::ValidateParams(params.affordance); !valid.ok()) {
+    std::fprintf(stderr, "engram grasp-bench: --unknown-threshold: %s\n",
+                 valid.message().c_str());
+    return kExitUsage;
+  }
   if (auto methods = flags->Get("methods")) {
     params.methods.clear();
     std::stringstream in(*methods);
@@ -143,7 +154,8 @@ int RunGraspBench(const std::vector<std::string>& args) {
 
   const bool quiet = flags->Has("quiet");
   if (flags->Has("svg-dir")) params.record_frames = true;
-  auto backend = grasp_bench::MakeInProcessBackend(params.grasp);
+  auto backend =
+      grasp_bench::MakeInProcessBackend(params.grasp, params.affordance);
   auto result = grasp_bench::RunGraspBenchmark(
       objects, params, *backend, [&](const std::string& line) {
         if (!quiet) std::fprintf(stderr, "%s\n", line.c_str());

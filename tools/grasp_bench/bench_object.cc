@@ -401,15 +401,18 @@ Status ValidateObject(const BenchObject& object) {
 
 std::vector<BenchObject> GeneratedObjects() {
   std::vector<BenchObject> objects;
-  // 1 to 8: the objects taught in the two rounds (the paper's 1 to 8 are a
-  // cup, a dishwashing-liquid bottle, a spoon, a colander, a plate and a
-  // pentomino among them; these are their counterparts).
+  // 1 to 8: the objects taught in the two rounds. The paper's 1 to 8
+  // include a cup, a dishwashing-liquid bottle, a spoon, a colander, a plate
+  // and a pentomino; these are their counterparts, except that the plate is
+  // number 21 here: a parallel jaw cannot hold a plate by its rim (in the
+  // simulator every rim grasp slips, and a teacher cannot show a grasp that
+  // does not work), so an apple takes its place.
   objects.push_back(Mug(1, "mug", 0.04, 0.095, 0.3));
   objects.push_back(
       FlatBottle(2, "dish_soap_bottle", {0.07, 0.045, 0.17}, 0.013, 0.03, 0.4));
   objects.push_back(Spoon(3));
   objects.push_back(Bowl(4, "colander", 0.05, 0.08, 0.07, 0.25, 20));
-  objects.push_back(Plate(5, "plate", 0.115, 0.06, 0.028, 0.35));
+  objects.push_back(Fruit(5, "apple", {0.037, 0.037, 0.037}, 0.18));
   objects.push_back(
       BoxObject(6, "juice_box", {0.065, 0.04, 0.105}, 0.22, UprightAndLying()));
   objects.push_back(Can(7, "soda_can", 0.033, 0.122, 0.35));
@@ -433,7 +436,7 @@ std::vector<BenchObject> GeneratedObjects() {
   objects.push_back(Bowl(18, "small_bowl", 0.035, 0.06, 0.05, 0.15, 16));
   objects.push_back(Knife(19));
   objects.push_back(Marker(20));
-  objects.push_back(Fruit(21, "apple", {0.037, 0.037, 0.037}, 0.18));
+  objects.push_back(Plate(21, "plate", 0.115, 0.06, 0.028, 0.35));
   objects.push_back(Fruit(22, "orange", {0.035, 0.035, 0.035}, 0.15));
   objects.push_back(Fruit(23, "lemon", {0.036, 0.026, 0.026}, 0.1));
   objects.push_back(

@@ -75,9 +75,9 @@ struct BenchObject {
 Status ValidateObject(const BenchObject& object);
 
 /// The 24 generated household objects, numbered 1 to 24: mugs, cups,
-/// bottles, cans, boxes, bowls, plates, a basket, a spoon, a knife, toy
-/// pieces and fruit. Sizes and masses are those of real household items.
-/// Deterministic.
+/// bottles, cans, boxes, bowls, plates, a basket, a spoon, a knife, a
+/// marker, toy pieces and fruit. Sizes and masses are those of real
+/// household items. Deterministic.
 std::vector<BenchObject> GeneratedObjects();
 
 /// Loads one YCB object from `directory` (holding collision_vhacd.obj and

@@ -114,8 +114,10 @@ struct BenchmarkParams {
   GraspMotion motion;
   DemonstrationParams demonstration;
   /// The grasp memory's parameters: a demonstration is kept only if
-  /// MakeGraspTemplate accepts it with these (as teach-grasp would).
+  /// MakeGraspTemplate accepts it with these (as teach-grasp would). The
+  /// in-process backend is made with these and `affordance`.
   models::GraspParams grasp;
+  models::AffordanceParams affordance;
   /// When the arm cannot reach the best grasp (from under the table, or the
   /// pre-grasp pose in collision), try the plan's alternatives in order:
   /// the paper's "most similar template that is reachable".
