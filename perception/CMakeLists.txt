@@ -4,3 +4,4 @@ add_library(engram_perception point_cloud.cc good.cc cloud_io.cc baselines.cc
 engram_target_options(engram_perception)
 target_link_libraries(engram_perception PUBLIC engram_common Eigen3::Eigen
                       PRIVATE engram_pcl)
+target_sources(engram_perception PRIVATE scene_tracker.cc)
