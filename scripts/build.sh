@@ -3,6 +3,10 @@
 # Configures once, then builds incrementally with both cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# ccache hashes paths relative to the checkout, so a fresh clone in another
+# folder (CI's) reuses what an earlier build compiled.
+export CCACHE_BASEDIR="$PWD"
+export CCACHE_NOHASHDIR=1
 BUILD_DIR=${1:-build}
 BUILD_TYPE=${2:-Release}
 shift $(( $# > 2 ? 2 : $# ))
