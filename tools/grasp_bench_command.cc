@@ -10,6 +10,7 @@
 #include "common/flags.h"
 #include "tools/commands.h"
 #include "tools/grasp_bench/bench_object.h"
+#include "tools/grasp_bench/http_backend.h"
 #include "tools/grasp_bench/protocol.h"
 #include "tools/grasp_bench/report.h"
 
@@ -20,7 +21,7 @@ constexpr const char* kUsage =
     "usage: engram grasp-bench [--ycb DIR] [--generated-only] [--seed N]\n"
     "         [--trials N] [--rounds 1|2] [--objects 1,2,...]\n"
     "         [--methods engram,shafii2016,no_affordance] [--view-voxel M]\n"
-    "         [--unknown-threshold D]\n"
+    "         [--unknown-threshold D] [--server HOST:PORT [--token T]]\n"
     "         [--markdown OUT.md] [--json OUT.json] [--svg-dir DIR]\n"
     "         [--quiet]\n"
     "Runs the grasp benchmark: teaches objects 1-6 (and 7-8 in round 2) by\n"
@@ -30,7 +31,9 @@ constexpr const char* kUsage =
     "it, --generated-only runs objects 1-24 only. --svg-dir writes a picture\n"
     "of the first trial of every object and method in the last round.\n"
     "--unknown-threshold overrides the affordance memory's Unknown distance\n"
-    "(for sensitivity studies; the default is engram's).\n";
+    "(for sensitivity studies; the default is engram's). --server sends\n"
+    "every teach and grasp to a live engramd (a fresh knowledge base; a\n"
+    "teacher token), engram's method only.\n";
 
 StatusOr<std::vector<int>> ParseIntList(const std::string& text) {
   std::vector<int> out;
@@ -60,7 +63,7 @@ int RunGraspBench(const std::vector<std::string>& args) {
   auto flags = Flags::Parse(
       args,
       {"ycb", "seed", "trials", "rounds", "objects", "methods", "view-voxel",
-       "unknown-threshold", "markdown", "json", "svg-dir"},
+       "unknown-threshold", "markdown", "json", "svg-dir", "server", "token"},
       {"help", "generated-only", "quiet"});
   if (!flags.ok() || flags->Has("help") || !flags->positional().empty()) {
     if (!flags.ok()) {
@@ -154,8 +157,33 @@ int RunGraspBench(const std::vector<std::string>& args) {
 
   const bool quiet = flags->Has("quiet");
   if (flags->Has("svg-dir")) params.record_frames = true;
-  auto backend =
-      grasp_bench::MakeInProcessBackend(params.grasp, params.affordance);
+  std::unique_ptr<grasp_bench::EngramBackend> backend;
+  if (auto server = flags->Get("server")) {
+    // engramd keeps its own parameters: --unknown-threshold belongs to its
+    // command line then.
+    grasp_bench::HttpBackendOptions options;
+    const size_t colon = server->rfind(':');
+    auto port = colon == std::string::npos
+                    ? StatusOr<long long>(InvalidArgumentError("no port"))
+                    : ParseInt(server->substr(colon + 1));
+    if (!port.ok() || *port < 1 || *port > 65535) {
+      std::fprintf(stderr,
+                   "engram grasp-bench: --server must be HOST:PORT, not "
+                   "'%s'\n",
+                   server->c_str());
+      return kExitUsage;
+    }
+    options.host = server->substr(0, colon);
+    options.port = static_cast<int>(*port);
+    options.token = flags->GetOr("token", "");
+    if (!flags->Has("methods")) {
+      params.methods = {grasp_bench::GraspMethod::kEngram};
+    }
+    backend = grasp_bench::MakeHttpBackend(options);
+  } else {
+    backend =
+        grasp_bench::MakeInProcessBackend(params.grasp, params.affordance);
+  }
   auto result = grasp_bench::RunGraspBenchmark(
       objects, params, *backend, [&](const std::string& line) {
         if (!quiet) std::fprintf(stderr, "%s\n", line.c_str());

@@ -9,5 +9,6 @@ add_library(engram_grasp_bench ${ENGRAM_GRASP_BENCH_SOURCES})
 engram_target_options(engram_grasp_bench)
 target_link_libraries(engram_grasp_bench
   PUBLIC engram_common engram_perception engram_models engram_datagen
+         engram_client
   PRIVATE mujoco::mujoco tinyobjloader::tinyobjloader
           nlohmann_json::nlohmann_json)

@@ -1,0 +1,99 @@
+// The benchmark's robot talking to a real engramd on a loopback port.
+#include "tools/grasp_bench/http_backend.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "tests/server/engramd_testing.h"
+#include "tests/testing/status_matchers.h"
+
+namespace engram::grasp_bench {
+namespace {
+
+using Eigen::Vector3d;
+using ::engram::testing::EngramdProcess;
+using ::engram::testing::StatusIs;
+using ::engram::testing::TempDir;
+using ::testing::HasSubstr;
+
+std::vector<BenchObject> Can() {
+  for (const BenchObject& o : GeneratedObjects()) {
+    if (o.number == 7) return {o};
+  }
+  return {};
+}
+
+BenchmarkParams OneRound() {
+  BenchmarkParams p;
+  p.round_one_taught = {7};
+  p.rounds = 1;
+  p.trials_per_object = 2;
+  p.methods = {GraspMethod::kEngram};
+  // Brisk motion and 4 mm voxels keep the test short (protocol_test.cc).
+  GraspMotion& m = p.motion;
+  m.approach_time = 0.4;
+  m.close_time = 0.4;
+  m.lift_time = 0.5;
+  m.carry_time = 0.6;
+  m.hold_time = 0.3;
+  p.demonstration.motion = m;
+  p.view_voxel = 0.004;
+  return p;
+}
+
+TEST(HttpBackendTest, ProtocolOverHttpMatchesInProcess) {
+  TempDir dir;
+  auto server =
+      EngramdProcess::Start(dir.File("k.db"), dir.path(), {"--no-auth"});
+  ASSERT_OK(server);
+  HttpBackendOptions options;
+  options.port = (*server)->port();
+  auto http = MakeHttpBackend(options);
+  auto local = MakeInProcessBackend();
+  const BenchmarkParams p = OneRound();
+  auto over_http = RunGraspBenchmark(Can(), p, *http);
+  auto in_process = RunGraspBenchmark(Can(), p, *local);
+  ASSERT_OK(over_http);
+  ASSERT_OK(in_process);
+  ASSERT_EQ(over_http->teaching.size(), 2u);
+  EXPECT_TRUE(over_http->teaching[0].taught);
+  ASSERT_EQ(over_http->trials.size(), in_process->trials.size());
+  for (size_t i = 0; i < over_http->trials.size(); ++i) {
+    // The wire carries float32 points: the same recognition, distances
+    // within float rounding.
+    const TrialRecord& a = over_http->trials[i];
+    const TrialRecord& b = in_process->trials[i];
+    EXPECT_EQ(a.affordance, b.affordance);
+    EXPECT_NEAR(a.affordance_distance, b.affordance_distance, 1e-3);
+    EXPECT_EQ(a.candidate >= 0, b.candidate >= 0);
+  }
+}
+
+TEST(HttpBackendTest, BaselinesAreUnimplementedOverHttp) {
+  TempDir dir;
+  auto server =
+      EngramdProcess::Start(dir.File("k.db"), dir.path(), {"--no-auth"});
+  ASSERT_OK(server);
+  HttpBackendOptions options;
+  options.port = (*server)->port();
+  auto http = MakeHttpBackend(options);
+  perception::PointCloud view;
+  view.points = {{0, 0, 0}, {0.01, 0, 0}, {0, 0.01, 0.01}};
+  EXPECT_THAT(http->Grasp(view, Vector3d::UnitZ(), GraspMethod::kShafii2016,
+                          models::Workspace{}),
+              StatusIs(StatusCode::kUnimplemented, HasSubstr("in process")));
+}
+
+TEST(HttpBackendTest, NoServerIsUnavailable) {
+  HttpBackendOptions options;
+  options.port = 1;  // nothing listens on port 1
+  options.timeout_ms = 2000;
+  auto http = MakeHttpBackend(options);
+  perception::PointCloud view;
+  view.points = {{0, 0, 0}, {0.01, 0, 0}, {0, 0.01, 0.01}};
+  EXPECT_THAT(http->TeachAffordance(view, Vector3d::UnitZ(), "a"),
+              StatusIs(StatusCode::kUnavailable));
+}
+
+}  // namespace
+}  // namespace engram::grasp_bench
