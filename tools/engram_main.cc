@@ -44,6 +44,11 @@ void PrintUsage(FILE* out) {
     std::fprintf(out, "  %-12s %s\n", c.name, c.summary);
   }
   std::fprintf(out, "\n`engram COMMAND --help` describes one command.\n");
+  std::fprintf(out,
+               "`engram --server URL [--token T] [--json] COMMAND ...` runs "
+               "ask, teach,\ncorrect, teach-affordance, teach-grasp, grasp, "
+               "categories, export, import,\neval and more against a live "
+               "engramd (`engram --server URL help`).\n");
 }
 
 }  // namespace
@@ -56,6 +61,9 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
   const std::string name = argv[1];
+  if (IsGlobalRemoteFlag(name)) {
+    return RunRemoteMode(std::vector<std::string>(argv + 1, argv + argc));
+  }
   if (name == "help" || name == "--help" || name == "-h") {
     PrintUsage(stdout);
     return kExitOk;

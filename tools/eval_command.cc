@@ -4,14 +4,17 @@
 // threshold. docs/evaluation.md shows the results and the commands.
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "common/flags.h"
 #include "tools/commands.h"
 #include "tools/eval/affordance_threshold.h"
 #include "tools/eval/features.h"
+#include "tools/eval/http_learner.h"
 #include "tools/eval/learners.h"
 #include "tools/eval/progress_bar.h"
 #include "tools/eval/report.h"
@@ -28,6 +31,7 @@ constexpr const char* kEvalUsage =
     "         [--descriptors SPEC,...] [--learners SPEC,...] [--threads N]\n"
     "         [--cache DIR] [--initial-views N] [--threshold T]\n"
     "         [--breakpoint N] [--task category|affordance]\n"
+    "         [--server URL [--token T] [--timeout S] [--compare]]\n"
     "Runs the simulated teacher (SPEC 8) N times (--runs 10, seeds S..S+N-1)\n"
     "for every descriptor x learner pair and writes to DIR (default\n"
     "out/eval): summary.md (the paper's columns), summary.json, and per\n"
@@ -42,7 +46,14 @@ constexpr const char* kEvalUsage =
     "  nb-normalized, nn (nearest neighbour). Default: nb.\n"
     "--task affordance: needs engram datagen ground truth; measures\n"
     "  table-frame GOOD nearest-neighbour distances and sweeps the Unknown\n"
-    "  threshold (writes affordance.md / affordance.json).\n";
+    "  threshold (writes affordance.md / affordance.json).\n"
+    "--server URL: the learner is a live engramd, driven over HTTP (teach =\n"
+    "  POST /v1/categories/C/views, ask = POST /v1/recognize); its knowledge\n"
+    "  base must be empty and the token an admin's (categories are deleted\n"
+    "  between runs). Descriptor and learner default to the server's;\n"
+    "  others are refused. --compare also runs the in-process learner and\n"
+    "  fails unless every run is identical. Token default $ENGRAM_TOKEN.\n"
+    "  Exit codes: 3 the server answered an error, 4 no answer.\n";
 
 std::vector<std::string> SplitCommas(const std::string& s) {
   std::vector<std::string> out;
@@ -59,9 +70,9 @@ int Usage(const std::string& message) {
   return kExitUsage;
 }
 
-int Fail(const Status& status) {
+int Fail(const Status& status, int exit_code = kExitFailure) {
   std::fprintf(stderr, "engram eval: %s\n", status.ToString().c_str());
-  return kExitFailure;
+  return exit_code;
 }
 
 Status WriteText(const fs::path& path, const std::string& text) {
@@ -80,11 +91,12 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 int RunEval(const std::vector<std::string>& args) {
-  auto flags = Flags::Parse(
-      args,
-      {"runs", "seed", "out", "descriptors", "learners", "threads", "cache",
-       "initial-views", "threshold", "breakpoint", "task"},
-      {"help"});
+  auto flags =
+      Flags::Parse(args,
+                   {"runs", "seed", "out", "descriptors", "learners", "threads",
+                    "cache", "initial-views", "threshold", "breakpoint", "task",
+                    "server", "token", "timeout"},
+                   {"help", "compare"});
   if (!flags.ok()) return Usage(flags.status().message());
   if (flags->Has("help")) {
     std::fputs(kEvalUsage, stdout);
@@ -132,6 +144,56 @@ int RunEval(const std::vector<std::string>& args) {
   }
   if (descriptors.empty() || learners.empty()) {
     return Usage("--descriptors and --learners need at least one entry");
+  }
+  // --server: one configuration, the server's, run over HTTP (and with
+  // --compare in process too); remote[l] says which learners go over HTTP.
+  std::vector<bool> remote(learners.size(), false);
+  std::unique_ptr<client::Client> server;
+  if (flags->Has("compare") && !flags->Has("server")) {
+    return Usage("--compare needs --server URL");
+  }
+  if (flags->Has("server")) {
+    if (task != "category") return Usage("--server runs --task category only");
+    auto address = ParseServerUrl(*flags->Get("server"));
+    if (!address.ok()) return Usage(address.status().message());
+    auto timeout = flags->GetDouble("timeout", 30);
+    if (!timeout.ok() || !(*timeout > 0) || *timeout > 3600) {
+      return Usage("--timeout must be a number of seconds in (0, 3600]");
+    }
+    client::ClientOptions co;
+    co.host = address->host;
+    co.port = address->port;
+    const char* env_token = std::getenv("ENGRAM_TOKEN");
+    co.token = flags->GetOr("token", env_token != nullptr ? env_token : "");
+    co.timeout_ms = static_cast<int>(*timeout * 1000);
+    server = std::make_unique<client::Client>(co);
+    auto config = eval::CheckServerForEvaluation(*server);
+    if (!config.ok()) {
+      const StatusCode code = config.status().code();
+      return Fail(config.status(),
+                  code == StatusCode::kUnavailable          ? kExitUnreachable
+                  : code == StatusCode::kFailedPrecondition ? kExitFailure
+                                                            : kExitServerError);
+    }
+    if (flags->Has("descriptors") || flags->Has("learners")) {
+      if (descriptors.size() != 1 || learners.size() != 1) {
+        return Usage("--server evaluates one descriptor and one learner");
+      }
+      if (Status s = eval::MatchServer(*config, descriptors[0], learners[0]);
+          !s.ok()) {
+        return Fail(s);
+      }
+    }
+    descriptors = {config->descriptor};
+    learners = {config->learner};
+    remote = {true};
+    if (flags->Has("compare")) {
+      learners.push_back(config->learner);
+      remote.push_back(false);
+    }
+    std::fprintf(stderr, "engram eval: learner = engramd at %s:%d (%s + %s)\n",
+                 co.host.c_str(), co.port, config->descriptor.Label().c_str(),
+                 config->learner.name.c_str());
   }
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -221,16 +283,40 @@ int RunEval(const std::vector<std::string>& args) {
   long runs_done = 0;
   ProgressBar run_bar("simulated teacher");
   for (size_t d = 0; d < descriptors.size(); ++d) {
-    for (const auto& learner_spec : learners) {
+    for (size_t l = 0; l < learners.size(); ++l) {
+      const eval::LearnerSpec& learner_spec = learners[l];
       eval::ConfigResult config;
       config.descriptor = descriptors[d].Label();
-      config.learner = learner_spec.name;
+      config.learner = (remote[l] ? "server-" : "") + learner_spec.name;
+      size_t requests = 0;
       const auto protocol_start = std::chrono::steady_clock::now();
       for (long r = 0; r < *runs; ++r) {
         eval::TeacherParams p = teacher;
         p.seed = static_cast<uint64_t>(*seed + r);
-        auto learner = eval::MakeLearner(learner_spec, (*features)[d]);
+        std::unique_ptr<eval::Learner> learner;
+        eval::HttpLearner* http = nullptr;
+        if (remote[l]) {
+          auto h =
+              std::make_unique<eval::HttpLearner>(server.get(), index->paths);
+          http = h.get();
+          learner = std::move(h);
+        } else {
+          learner = eval::MakeLearner(learner_spec, (*features)[d]);
+        }
         auto result = eval::RunSimulatedTeacher(dataset, *learner, p);
+        if (http != nullptr) {
+          // Empty the server for the next run, also after a failure.
+          bool unreachable = http->last_failure_unreachable();
+          Status reset = unreachable ? OkStatus() : http->Reset();
+          requests += http->requests();
+          if (!result.ok() || !reset.ok()) {
+            run_bar.Finish();
+            unreachable = unreachable || http->last_failure_unreachable();
+            const Status s = result.ok() ? reset : result.status();
+            return Fail(s.WithContext("over HTTP"),
+                        unreachable ? kExitUnreachable : kExitServerError);
+          }
+        }
         if (!result.ok()) {
           run_bar.Finish();
           return Fail(result.status().WithContext(config.descriptor + " + " +
@@ -241,6 +327,15 @@ int RunEval(const std::vector<std::string>& args) {
                        config.descriptor + " + " + config.learner);
       }
       config.protocol_seconds = SecondsSince(protocol_start);
+      if (remote[l]) {
+        std::fprintf(stderr,
+                     "engram eval: over HTTP: %zu requests in %.2f s "
+                     "(%.2f ms each)\n",
+                     requests, config.protocol_seconds,
+                     requests > 0 ? 1e3 * config.protocol_seconds /
+                                        static_cast<double>(requests)
+                                  : 0.0);
+      }
       const fs::path dir = out / (config.descriptor + "_" + config.learner);
       fs::create_directories(dir, ec);
       if (ec) return Fail(InternalError(dir.string() + ": " + ec.message()));
@@ -268,6 +363,22 @@ int RunEval(const std::vector<std::string>& args) {
     }
   }
   run_bar.Finish();
+  if (flags->Has("compare")) {
+    // configs[0] ran over HTTP, configs[1] in process, seed by seed.
+    for (size_t r = 0; r < configs[0].runs.size(); ++r) {
+      if (auto diff =
+              eval::FirstDifference(configs[0].runs[r], configs[1].runs[r])) {
+        return Fail(InternalError("over HTTP and in process differ at seed " +
+                                  std::to_string(configs[0].runs[r].seed) +
+                                  ": " + *diff));
+      }
+    }
+    std::printf(
+        "over HTTP and in process: identical results in all %zu runs "
+        "(protocol wall time %.2f s over HTTP, %.2f s in process)\n\n",
+        configs[0].runs.size(), configs[0].protocol_seconds,
+        configs[1].protocol_seconds);
+  }
   const std::string markdown = eval::SummaryMarkdown(configs);
   if (Status s = WriteText(out / "summary.md", markdown); !s.ok()) {
     return Fail(s);

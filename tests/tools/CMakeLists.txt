@@ -6,4 +6,4 @@ engram_test(tools_tests
   SOURCES ${ENGRAM_TOOLS_TESTS}
   LIBS engram_perception engram_synthetic engram_datagen engram_eval
        engram_models nlohmann_json::nlohmann_json)
-add_dependencies(tools_tests engram)
+add_dependencies(tools_tests engram engramd)

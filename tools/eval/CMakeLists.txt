@@ -6,3 +6,5 @@ engram_target_options(engram_eval)
 target_link_libraries(engram_eval
   PUBLIC engram_perception engram_models
   PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+# The HTTP learner (engram eval --server) talks to engramd through the C++ client.
+target_link_libraries(engram_eval PUBLIC engram_client)
