@@ -14,7 +14,7 @@ PACKAGES=(
   nettle-dev curl wrk
   libembree-dev libtinyobjloader-dev
   libmujoco-dev
-  python3
+  python3 python3-pip python3-venv python3-numpy
 )
 
 missing=()
