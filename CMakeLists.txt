@@ -28,7 +28,7 @@ endif()
 # Debian 12: PCL's config drags in VTK, whose MPI target is broken; engram
 # uses no PCL visualisation, so VTK is never looked for.
 set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
-find_package(PCL 1.13 REQUIRED COMPONENTS common io features kdtree search)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io features kdtree search octree segmentation)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(Threads REQUIRED)
@@ -43,6 +43,12 @@ target_link_libraries(engram_pcl INTERFACE ${PCL_LIBRARIES})
 function(engram_target_options target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
                                            -Wconversion -Werror)
+  if(ENGRAM_SANITIZE)
+    # With sanitizers GCC 12 reports maybe-uninitialized inside PCL's
+    # templates (spin_image.hpp) at our instantiation points: false
+    # positives from the instrumentation, not our code.
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
 endfunction()
 
