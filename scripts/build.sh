@@ -10,7 +10,18 @@ export CCACHE_NOHASHDIR=1
 BUILD_DIR=${1:-build}
 BUILD_TYPE=${2:-Release}
 shift $(( $# > 2 ? 2 : $# ))
+# Extra cmake arguments, then optionally `-- TARGET...` to build only those.
+cmake_args=()
+targets=()
+while (($#)); do
+  if [[ "$1" == "--" ]]; then shift; targets=("$@"); break; fi
+  cmake_args+=("$1"); shift
+done
 if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]]; then
-  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" "$@"
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" "${cmake_args[@]}"
 fi
-cmake --build "$BUILD_DIR" -j "${ENGRAM_JOBS:-2}"
+if ((${#targets[@]})); then
+  cmake --build "$BUILD_DIR" -j "${ENGRAM_JOBS:-2}" --target "${targets[@]}"
+else
+  cmake --build "$BUILD_DIR" -j "${ENGRAM_JOBS:-2}"
+fi

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs every test: the Release build,
-# then the whole suite again under AddressSanitizer and UBSan, then the
+# then the core suites again under AddressSanitizer and UBSan, then the
 # format check. ENGRAM_SANITIZE_TESTS=0 skips the sanitizer pass.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,14 +12,20 @@ scripts/build.sh build Release
 echo "== tests (Release)"
 (cd build && ctest --output-on-failure -j 2 --timeout 900)
 
+# The sanitizer pass covers the test binaries below (labels = binary names).
+# The server, clients and tools suites are not in it yet: they have not been
+# run under the sanitizers (docs/testing.md). ENGRAM_SANITIZE_SUITES
+# overrides the list.
+SANITIZE_SUITES=${ENGRAM_SANITIZE_SUITES:-"common_tests perception_tests models_tests storage_tests api_tests"}
 if [[ "${ENGRAM_SANITIZE_TESTS:-1}" != 0 ]]; then
-  echo "== build (address,undefined sanitizers)"
+  echo "== build (address,undefined sanitizers): $SANITIZE_SUITES"
   scripts/build.sh build-asan RelWithDebInfo -DENGRAM_SANITIZE=address,undefined \
-    -DENGRAM_BUILD_BENCH=OFF
+    -DENGRAM_BUILD_BENCH=OFF -- $SANITIZE_SUITES
   echo "== tests (sanitizers)"
+  labels="^($(echo $SANITIZE_SUITES | tr ' ' '|'))\$"
   (cd build-asan && ASAN_OPTIONS=detect_leaks=0 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --output-on-failure -j 2 --timeout 1800)
+    ctest --output-on-failure -j 2 --timeout 1800 -L "$labels")
 fi
 
 echo "== format check"

@@ -12,7 +12,7 @@ function(engram_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock
                         GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "ENGRAM_TEST=1")
+                       PROPERTIES ENVIRONMENT "ENGRAM_TEST=1" LABELS ${name})
 endfunction()
 
 # Every tests/<folder>/ with a CMakeLists.txt joins (sorted, so the order is
