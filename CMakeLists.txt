@@ -22,6 +22,11 @@ endif()
 if(ENGRAM_SANITIZE)
   add_compile_options(-fsanitize=${ENGRAM_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
+  # Under ASan Eigen stops trusting malloc's 16-byte alignment and frees with
+  # its hand-made scheme, but Debian's PCL (not instrumented) allocates with
+  # plain malloc: memory crossing the boundary (pcl::PointCloud) would be
+  # freed wrongly. Keep Eigen's choice the same as PCL's.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=${ENGRAM_SANITIZE})
 endif()
 
