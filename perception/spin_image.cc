@@ -1,11 +1,19 @@
 #include "perception/spin_image.h"
 
+#include <cmath>
+
+// PCL's spin_image.hpp default-constructs a placeholder normal that it never
+// reads; with sanitizers GCC's -Wmaybe-uninitialized flags it through the
+// inlined Eigen code, so the warning is off for this file's PCL code.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <pcl/features/spin_image.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
-#include <cmath>
 #include <pcl/features/impl/spin_image.hpp>
 
 namespace engram::perception {
@@ -102,3 +110,7 @@ StatusOr<std::vector<std::vector<float>>> ComputeSpinImages(
 }
 
 }  // namespace engram::perception
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif

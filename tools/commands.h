@@ -36,6 +36,7 @@ int RunTeachGrasp(const std::vector<std::string>& args);
 int RunGrasp(const std::vector<std::string>& args);
 int RunKnowledge(const std::vector<std::string>& args);
 int RunGraspBench(const std::vector<std::string>& args);
+int RunSegmentEval(const std::vector<std::string>& args);
 int RunDatagen(const std::vector<std::string>& args);
 int RunEval(const std::vector<std::string>& args);
 

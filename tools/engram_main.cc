@@ -32,6 +32,9 @@ const std::vector<Command>& AllCommands() {
       {"datagen", "generate a seeded synthetic dataset (views or scenes)",
        &RunDatagen},
       {"eval", "run the simulated-teacher evaluation on a dataset", &RunEval},
+      {"segment-eval",
+       "score scene segmentation on the mOSD scenes (engram, PCL baselines)",
+       &RunSegmentEval},
   };
   return commands;
 }
