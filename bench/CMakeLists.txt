@@ -11,3 +11,9 @@ foreach(lib engram_models engram_storage engram_server)
     target_link_libraries(engram_bench PRIVATE ${lib})
   endif()
 endforeach()
+# Scene benchmarks render their scenes with the datagen camera.
+if(TARGET engram_datagen)
+  target_sources(engram_bench PRIVATE
+                 ${PROJECT_SOURCE_DIR}/tests/testing/scene_sequences.cc)
+  target_link_libraries(engram_bench PRIVATE engram_datagen)
+endif()

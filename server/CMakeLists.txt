@@ -5,7 +5,8 @@ pkg_check_modules(ENGRAM_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(ENGRAM_NETTLE REQUIRED IMPORTED_TARGET nettle)
 
 add_library(engram_server knowledge_service.cc cloud_decode.cc auth.cc
-            metrics.cc log.cc config.cc http_server.cc)
+            metrics.cc log.cc config.cc http_server.cc working_memory.cc
+            scene_service.cc)
 engram_target_options(engram_server)
 target_compile_definitions(engram_server PRIVATE
     ENGRAM_VERSION="${PROJECT_VERSION}")

@@ -9,6 +9,7 @@
 #include "api/errors.h"
 #include "api/messages.h"
 #include "server/cloud_decode.h"
+#include "server/scene_service.h"
 #include "storage/sqlite_store.h"
 
 // cpp-httplib last: its macros clash with Eigen (../shared/STYLE.md).
@@ -79,6 +80,7 @@ class HttpServer::Impl {
   Impl(KnowledgeService* service, TokenRegistry* tokens, Logger* log,
        HttpOptions options)
       : service_(service),
+        scenes_(service),
         tokens_(tokens),
         log_(log),
         options_(std::move(options)),
@@ -486,9 +488,158 @@ class HttpServer::Impl {
           RETURN_IF_ERROR(tokens_->Remove(name, who.name));
           return JsonReply(200, {{"deleted", name}});
         });
+    RegisterSceneRoutes();
+  }
+
+  // Scenes and tracked objects (docs/api.md "Scenes"): posting a scene is a
+  // robot's act (kPlan), reading the world model anyone's (kAsk), teaching
+  // by TrackID follows the teach endpoints (kTeach), planning kPlan.
+  void RegisterSceneRoutes() {
+    Add("POST", R"(/v1/robots/([^/]+)/scenes)", "/v1/robots/{robot}/scenes",
+        Permission::kPlan,
+        [this](const httplib::Request& req,
+               const Principal&) -> StatusOr<Reply> {
+          if (!HasJsonContentType(req)) RETURN_IF_ERROR(JsonBody(req).status());
+          ASSIGN_OR_RETURN(api::SceneResponse out,
+                           scenes_.PostScene(PathName(req), req.body));
+          return JsonReply(200, api::ToJson(out));
+        });
+    Add("GET", "/v1/robots", "/v1/robots", Permission::kAsk,
+        [this](const httplib::Request&, const Principal&) -> StatusOr<Reply> {
+          return JsonReply(200, api::ToJson(scenes_.ListRobots()));
+        });
+    Add("GET", R"(/v1/robots/([^/]+)/objects)", "/v1/robots/{robot}/objects",
+        Permission::kAsk,
+        [this](const httplib::Request& req,
+               const Principal&) -> StatusOr<Reply> {
+          ASSIGN_OR_RETURN(api::ObjectListResponse out,
+                           scenes_.ListObjects(PathName(req)));
+          return JsonReply(200, api::ToJson(out));
+        });
+    Add("GET", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18}))",
+        "/v1/robots/{robot}/objects/{track_id}", Permission::kAsk,
+        [this](const httplib::Request& req,
+               const Principal&) -> StatusOr<Reply> {
+          ASSIGN_OR_RETURN(api::SceneObjectWire out,
+                           scenes_.GetObject(PathName(req), TrackId(req)));
+          return JsonReply(200, api::ToJson(out));
+        });
+    Add("GET", R"(/v1/robots/([^/]+)/scene)", "/v1/robots/{robot}/scene",
+        Permission::kAsk,
+        [this](const httplib::Request& req,
+               const Principal&) -> StatusOr<Reply> {
+          std::optional<int64_t> after;
+          if (req.has_param("after")) {
+            const std::string a = req.get_param_value("after");
+            if (a.empty() || a.size() > 18 ||
+                a.find_first_not_of("0123456789") != std::string::npos) {
+              return InvalidArgumentError(
+                  "/after: expected a frame number, got '" + a + "'");
+            }
+            after = std::stoll(a);
+          }
+          ASSIGN_OR_RETURN(std::optional<Json> out,
+                           scenes_.LatestScene(PathName(req), after));
+          if (!out) return Reply{204, "", kJson};
+          return JsonReply(200, *out);
+        });
+    Add("POST", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18})/category)",
+        "/v1/robots/{robot}/objects/{track_id}/category", Permission::kTeach,
+        [this](const httplib::Request& req,
+               const Principal& who) -> StatusOr<Reply> {
+          ASSIGN_OR_RETURN(Json body, JsonBody(req));
+          ASSIGN_OR_RETURN(api::TrackCategoryRequest r,
+                           api::ParseTrackCategoryRequest(body));
+          ASSIGN_OR_RETURN(
+              api::TeachViewResponse out,
+              scenes_.TeachCategory(PathName(req), TrackId(req), r.category,
+                                    r.correction, who.name));
+          return JsonReply(201, api::ToJson(out));
+        });
+    Add("POST", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18})/recognize)",
+        "/v1/robots/{robot}/objects/{track_id}/recognize", Permission::kAsk,
+        [this](const httplib::Request& req,
+               const Principal&) -> StatusOr<Reply> {
+          ASSIGN_OR_RETURN(Json body, JsonBody(req));
+          ASSIGN_OR_RETURN(const int top,
+                           api::ParseTrackRecognizeRequest(body));
+          ASSIGN_OR_RETURN(api::RecognizeResponse out,
+                           scenes_.Recognize(PathName(req), TrackId(req), top));
+          return JsonReply(200, api::ToJson(out));
+        });
+    Add("POST", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18})/affordance)",
+        "/v1/robots/{robot}/objects/{track_id}/affordance", Permission::kTeach,
+        [this](const httplib::Request& req,
+               const Principal& who) -> StatusOr<Reply> {
+          ASSIGN_OR_RETURN(Json body, JsonBody(req));
+          ASSIGN_OR_RETURN(std::string affordance,
+                           api::ParseTrackAffordanceRequest(body));
+          ASSIGN_OR_RETURN(api::TeachAffordanceResponse out,
+                           scenes_.TeachAffordance(PathName(req), TrackId(req),
+                                                   affordance, who.name));
+          return JsonReply(201, api::ToJson(out));
+        });
+    Add("POST", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18})/grasps/plan)",
+        "/v1/robots/{robot}/objects/{track_id}/grasps/plan", Permission::kPlan,
+        [this](const httplib::Request& req,
+               const Principal&) -> StatusOr<Reply> {
+          ASSIGN_OR_RETURN(Json body, JsonBody(req));
+          ASSIGN_OR_RETURN(api::TrackPlanRequest r,
+                           api::ParseTrackPlanRequest(body));
+          std::optional<models::Workspace> workspace;
+          if (r.workspace) {
+            ASSIGN_OR_RETURN(workspace, ToWorkspace(*r.workspace));
+          }
+          ASSIGN_OR_RETURN(api::PlanGraspResponse out,
+                           scenes_.PlanGrasp(PathName(req), TrackId(req),
+                                             r.affordance, workspace));
+          return JsonReply(200, api::ToJson(out));
+        });
+    Add("POST", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18})/grasps)",
+        "/v1/robots/{robot}/objects/{track_id}/grasps", Permission::kTeach,
+        [this](const httplib::Request& req,
+               const Principal& who) -> StatusOr<Reply> {
+          ASSIGN_OR_RETURN(Json body, JsonBody(req));
+          ASSIGN_OR_RETURN(api::TrackGraspRequest r,
+                           api::ParseTrackGraspRequest(body));
+          StatusOr<Eigen::Quaterniond> q =
+              perception::QuaternionFromXyzw(r.pose.orientation);
+          if (!q.ok()) return q.status().WithContext("/pose/orientation");
+          perception::Pose X_WG;
+          X_WG.position = Eigen::Vector3d(
+              r.pose.position[0], r.pose.position[1], r.pose.position[2]);
+          X_WG.orientation = *q;
+          ASSIGN_OR_RETURN(api::TeachGraspResponse out,
+                           scenes_.TeachGrasp(PathName(req), TrackId(req),
+                                              r.affordance, X_WG, who.name));
+          return JsonReply(201, api::ToJson(out));
+        });
+  }
+
+  static int64_t TrackId(const httplib::Request& req) {
+    // The route's regex admits 1 to 18 digits only: no overflow.
+    return req.matches.size() > 2 ? std::stoll(req.matches[2].str()) : 0;
+  }
+
+  static StatusOr<models::Workspace> ToWorkspace(const api::WireWorkspace& ws) {
+    models::Workspace w;
+    if (ws.base) {
+      const api::Vec3& b = *ws.base;
+      w.base_position = Eigen::Vector3d(b[0], b[1], b[2]);
+      w.max_reach = ws.max_reach;
+    }
+    if (ws.box_min && ws.box_max) {
+      const api::Vec3& lo = *ws.box_min;
+      const api::Vec3& hi = *ws.box_max;
+      w.box_min = Eigen::Vector3d(lo[0], lo[1], lo[2]);
+      w.box_max = Eigen::Vector3d(hi[0], hi[1], hi[2]);
+    }
+    RETURN_IF_ERROR(models::ValidateWorkspace(w).WithContext("/workspace"));
+    return w;
   }
 
   KnowledgeService* service_;
+  SceneService scenes_;
   TokenRegistry* tokens_;
   Logger* log_;
   HttpOptions options_;

@@ -4,6 +4,7 @@ find_package(SQLite3 REQUIRED)
 file(GLOB ENGRAM_SERVER_TESTS CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 engram_test(server_tests
-  SOURCES ${ENGRAM_SERVER_TESTS}
-  LIBS engram_server engram_client engram_synthetic SQLite::SQLite3)
+  SOURCES ${ENGRAM_SERVER_TESTS} ../testing/scene_sequences.cc
+  LIBS engram_server engram_client engram_synthetic engram_datagen
+       SQLite::SQLite3)
 add_dependencies(server_tests engramd)

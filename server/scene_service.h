@@ -1,0 +1,120 @@
+// SceneService: the scene use cases of issue 6 (../shared/SPEC.md sections
+// 1 and 6), beside KnowledgeService.
+//
+// A robot posts what its camera sees; the service detects the table and the
+// objects on it (perception::DetectObjects), associates them with the
+// robot's tracks (perception::SceneTracker) in its working memory, and
+// recognises category and affordance once per track, again only when the
+// view changed enough or the shared knowledge changed. Every teaching action
+// can then name an object by TrackID: it uses the track's latest view and
+// calls KnowledgeService, so what one robot teaches is durable and every
+// robot recognises it; tracks stay per robot.
+//
+// Thread-safe: robots are independent (one mutex each, held for the whole
+// processing of that robot's scene or teaching action); the knowledge
+// service has its own locking.
+#ifndef ENGRAM_SERVER_SCENE_SERVICE_H_
+#define ENGRAM_SERVER_SCENE_SERVICE_H_
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "api/scene_messages.h"
+#include "common/status.h"
+#include "models/grasp_memory.h"
+#include "perception/detection.h"
+#include "perception/good.h"
+#include "perception/pose.h"
+#include "perception/scene_tracker.h"
+#include "server/knowledge_service.h"
+#include "server/working_memory.h"
+
+namespace engram::server {
+
+struct SceneOptions {
+  perception::DetectionParams detection;
+  perception::TrackerParams tracker;
+  RefreshParams refresh;
+  /// GOOD of each detection, the tracker's shape cue (bins 5: 75 values,
+  /// enough to tell a mug from a box and cheap).
+  int shape_bins = 5;
+  /// GET .../scene answers at most this many points (voxel-downsampled).
+  size_t display_points = 60'000;
+  /// Categories listed in each object's scores.
+  int top = 5;
+};
+
+class SceneService {
+ public:
+  /// @pre knowledge outlives the service.
+  explicit SceneService(KnowledgeService* knowledge, SceneOptions options = {});
+
+  /// POST /v1/robots/{robot}/scenes from the raw request body: decode,
+  /// detect, track, recognise. InvalidArgument naming the field for a bad
+  /// robot name or body (api::ParseSceneRequest); NotFound "no table" when
+  /// detection finds no plane (the robot's tracks then count a missed
+  /// frame).
+  StatusOr<api::SceneResponse> PostScene(const std::string& robot,
+                                         std::string_view body);
+  /// The same for a parsed request (decode time then covers the cloud
+  /// conversion only).
+  StatusOr<api::SceneResponse> PostScene(const std::string& robot,
+                                         const api::SceneRequest& request);
+
+  /// The robot's world model. NotFound when the robot has sent no scene.
+  StatusOr<api::ObjectListResponse> ListObjects(const std::string& robot) const;
+  /// One tracked object; NotFound naming the track.
+  StatusOr<api::SceneObjectWire> GetObject(const std::string& robot,
+                                           int64_t track_id) const;
+  std::vector<api::RobotSummaryWire> ListRobots() const;
+  /// The latest scene for display ({"frame", "encoding": "xyzrgb32",
+  /// "count", "data"}), or nullopt when `after` is the latest frame.
+  StatusOr<std::optional<api::Json>> LatestScene(
+      const std::string& robot, std::optional<int64_t> after) const;
+
+  /// By TrackID, each with the track's latest view. Errors: NotFound for an
+  /// unknown robot or track, then those of the KnowledgeService call.
+  StatusOr<api::TeachViewResponse> TeachCategory(const std::string& robot,
+                                                 int64_t track_id,
+                                                 const std::string& category,
+                                                 bool correction,
+                                                 const std::string& actor);
+  StatusOr<api::RecognizeResponse> Recognize(const std::string& robot,
+                                             int64_t track_id, int top);
+  StatusOr<api::TeachAffordanceResponse> TeachAffordance(
+      const std::string& robot, int64_t track_id, const std::string& affordance,
+      const std::string& actor);
+  /// X_WG in the frame of the robot's scene cloud.
+  StatusOr<api::TeachGraspResponse> TeachGrasp(const std::string& robot,
+                                               int64_t track_id,
+                                               const std::string& affordance,
+                                               const perception::Pose& X_WG,
+                                               const std::string& actor);
+  StatusOr<api::PlanGraspResponse> PlanGrasp(
+      const std::string& robot, int64_t track_id,
+      const std::optional<std::string>& affordance,
+      const std::optional<models::Workspace>& workspace) const;
+
+ private:
+  struct ViewCopy {
+    perception::PointCloud view;
+    Eigen::Vector3d table_normal;
+    std::string frame;
+  };
+  StatusOr<ViewCopy> CopyView(const std::string& robot, int64_t track_id) const;
+  // Recognises the track again now (after a teach through it).
+  void Refresh(const std::string& robot, int64_t track_id);
+  uint64_t KnowledgeGeneration() const;
+  api::SceneObjectWire ToWire(const TrackedObject& o, bool indices) const;
+  StatusOr<RobotMemory*> FindRobot(const std::string& robot) const;
+
+  KnowledgeService* knowledge_;
+  SceneOptions options_;
+  mutable WorkingMemory memory_;
+};
+
+}  // namespace engram::server
+
+#endif  // ENGRAM_SERVER_SCENE_SERVICE_H_

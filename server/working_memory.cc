@@ -1,0 +1,45 @@
+#include "server/working_memory.h"
+
+#include <cmath>
+
+namespace engram::server {
+
+bool NeedsRecognition(const TrackedObject& object, uint64_t generation,
+                      const RefreshParams& params) {
+  if (!object.recognition || object.recognised_generation != generation) {
+    return true;
+  }
+  const Eigen::Isometry3d& a = object.recognised_pose;
+  const Eigen::Isometry3d& b = object.box.pose;
+  if ((a.translation() - b.translation()).norm() > params.min_move) {
+    return true;
+  }
+  const Eigen::AngleAxisd turn(a.linear().transpose() * b.linear());
+  if (std::abs(turn.angle()) * 180.0 / M_PI > params.min_turn_deg) return true;
+  const double before = static_cast<double>(object.recognised_points);
+  const double now = static_cast<double>(object.view.size());
+  return std::abs(now - before) >
+         params.min_points_change * std::max(before, 1.0);
+}
+
+RobotMemory* WorkingMemory::GetOrCreate(const std::string& robot) {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::unique_ptr<RobotMemory>& m = robots_[robot];
+  if (!m) m = std::make_unique<RobotMemory>(tracker_params_);
+  return m.get();
+}
+
+RobotMemory* WorkingMemory::Find(const std::string& robot) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = robots_.find(robot);
+  return it == robots_.end() ? nullptr : it->second.get();
+}
+
+std::vector<std::string> WorkingMemory::Robots() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<std::string> out;
+  for (const auto& [name, memory] : robots_) out.push_back(name);
+  return out;
+}
+
+}  // namespace engram::server

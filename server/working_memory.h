@@ -1,0 +1,113 @@
+// WorkingMemory: each robot's tracked objects, the world model of
+// ../shared/SPEC.md section 6.
+//
+// Why: a robot names objects by TrackID across frames, and reads "what is on
+// my table" (the paper's clear_table task) without sending anything. Per
+// robot it holds the tracker, the active tracks with their latest view
+// (points, box, table normal), their latest recognition (category,
+// posterior, affordance), the frame counter and the latest scene cloud (for
+// display). Recognition is cached on the track and refreshed only when the
+// view changed enough (NeedsRecognition) or the shared knowledge changed.
+// Robots never see each other's memory; the knowledge (learners) is shared
+// and lives in KnowledgeService. In memory only: a restart forgets the
+// tracks (a robot re-sends its scene at 30 Hz), not the knowledge.
+//
+// Thread-safety: WorkingMemory's map is guarded by its own mutex; each
+// RobotMemory is guarded by its `mu`, which callers hold while they read or
+// change it, so robots never wait for each other.
+#ifndef ENGRAM_SERVER_WORKING_MEMORY_H_
+#define ENGRAM_SERVER_WORKING_MEMORY_H_
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "api/messages.h"
+#include "perception/oriented_box.h"
+#include "perception/point_cloud.h"
+#include "perception/scene_tracker.h"
+
+namespace engram::server {
+
+/// When a track's cached recognition is recomputed.
+struct RefreshParams {
+  /// The box centre moved more than this since the last recognition,
+  /// metres.
+  double min_move = 0.03;
+  /// The box turned more than this about any axis, degrees.
+  double min_turn_deg = 15.0;
+  /// The point count changed by more than this fraction (occlusion, a new
+  /// side coming into view).
+  double min_points_change = 0.3;
+};
+
+struct TrackedObject {
+  perception::Track track;
+  /// Latest view: the object's points, its upright box and the table's up
+  /// direction, in the frame `frame` of the robot's latest scene.
+  perception::PointCloud view;
+  perception::OrientedBox box;
+  Eigen::Vector3d table_normal = Eigen::Vector3d::UnitZ();
+  std::string frame = "world";
+  /// Indices of the view's points in the latest scene (empty when the track
+  /// was missed in it).
+  std::vector<int> indices;
+
+  /// The cached recognition and the view it was computed from.
+  std::optional<api::RecognizeResponse> recognition;
+  Eigen::Isometry3d recognised_pose = Eigen::Isometry3d::Identity();
+  size_t recognised_points = 0;
+  uint64_t recognised_generation = 0;
+};
+
+/// True when `object` has no recognition yet, the knowledge generation
+/// differs from the one it was recognised with, or its view moved, turned
+/// or changed size beyond `params`.
+bool NeedsRecognition(const TrackedObject& object, uint64_t generation,
+                      const RefreshParams& params);
+
+struct RobotMemory {
+  explicit RobotMemory(const perception::TrackerParams& tracker_params)
+      : tracker(tracker_params) {}
+
+  /// Guards everything below.
+  mutable std::mutex mu;
+  perception::SceneTracker tracker;
+  /// Active tracks by ID.
+  std::map<int64_t, TrackedObject> objects;
+  /// The latest scene (shared so that a display request copies no points
+  /// under the lock).
+  std::shared_ptr<const perception::PointCloud> scene;
+  std::string scene_frame = "world";
+  std::chrono::system_clock::time_point updated;
+};
+
+class WorkingMemory {
+ public:
+  explicit WorkingMemory(const perception::TrackerParams& tracker_params = {})
+      : tracker_params_(tracker_params) {}
+
+  /// The memory of `robot`, created empty on first use. The pointer stays
+  /// valid for the WorkingMemory's life (robots are never removed).
+  RobotMemory* GetOrCreate(const std::string& robot);
+  /// The memory of `robot`, or nullptr if it has sent no scene.
+  RobotMemory* Find(const std::string& robot) const;
+  /// Robot names, sorted.
+  std::vector<std::string> Robots() const;
+
+ private:
+  perception::TrackerParams tracker_params_;
+  mutable std::mutex mu_;
+  std::map<std::string, std::unique_ptr<RobotMemory>> robots_;
+};
+
+}  // namespace engram::server
+
+#endif  // ENGRAM_SERVER_WORKING_MEMORY_H_

@@ -1,0 +1,251 @@
+// Scene use cases in process: tracking through detection on generated
+// scene sequences (issue 6 "Must show": no ID switches, new IDs exactly for
+// new objects), two robots sharing knowledge but not working memory, and
+// the by-TrackID teaching actions.
+#include "server/scene_service.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "common/check.h"
+#include "storage/sqlite_store.h"
+#include "tests/testing/scene_sequences.h"
+#include "tests/testing/status_matchers.h"
+
+namespace engram::server {
+namespace {
+
+using ::engram::testing::SceneFrame;
+using ::engram::testing::StatusIs;
+using ::testing::HasSubstr;
+
+api::SceneRequest RequestOf(const SceneFrame& frame) {
+  api::SceneRequest r;
+  r.cloud.cloud.frame = "camera";
+  r.cloud.cloud.encoding = api::CloudEncoding::kXyz32;
+  r.cloud.cloud.points.reserve(frame.cloud.size());
+  for (const perception::Point& p : frame.cloud.points) {
+    r.cloud.cloud.points.push_back({p.x(), p.y(), p.z()});
+  }
+  r.cloud.width = frame.cloud.width;
+  r.cloud.height = frame.cloud.height;
+  r.include_indices = true;
+  return r;
+}
+
+class SceneServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto store = storage::OpenSqliteStore(":memory:");
+    ASSERT_OK(store.status());
+    store_ = *std::move(store);
+    auto k = KnowledgeService::Open(store_.get(), ServiceOptions{});
+    ASSERT_OK(k.status());
+    knowledge_ = *std::move(k);
+    scenes_ = std::make_unique<SceneService>(knowledge_.get());
+  }
+
+  std::unique_ptr<storage::KnowledgeStore> store_;
+  std::unique_ptr<KnowledgeService> knowledge_;
+  std::unique_ptr<SceneService> scenes_;
+};
+
+const std::vector<SceneFrame>& Sequence() {
+  static const std::vector<SceneFrame>* frames = [] {
+    testing::SceneSequenceParams params;
+    params.seed = 7;
+    params.frames = 16;
+    params.remove_at = {6};
+    params.add_at = {9};
+    auto f = testing::GenerateSceneSequence(params);
+    KS_CHECK(f.ok());
+    return new std::vector<SceneFrame>(*std::move(f));
+  }();
+  return *frames;
+}
+
+TEST_F(SceneServiceTest, TracksKeepIdsThroughMotionDropsAdditionsRemovals) {
+  std::map<int, int64_t> id_of;      // object name -> track id
+  std::map<int64_t, int> object_of;  // track id -> object name
+  size_t detections = 0, expected = 0, added_seen = 0;
+  int last_name = 0;
+  for (const SceneFrame& frame : Sequence()) {
+    for (int n : frame.objects) last_name = std::max(last_name, n);
+    if (frame.dropped) continue;
+    StatusOr<api::SceneResponse> out =
+        scenes_->PostScene("r1", RequestOf(frame));
+    ASSERT_OK(out.status());
+    expected += frame.objects.size();
+    for (const api::SceneObjectWire& o : out->objects) {
+      ASSERT_TRUE(o.indices.has_value());
+      const int name = testing::MajorityObject(frame, *o.indices);
+      ASSERT_NE(name, 0) << "frame " << out->frame << ": track " << o.track_id
+                         << " sees no object";
+      ++detections;
+      auto known = id_of.find(name);
+      if (known == id_of.end()) {
+        EXPECT_EQ(object_of.count(o.track_id), 0u)
+            << "frame " << out->frame << ": new object " << name
+            << " took the ID " << o.track_id << " of object "
+            << object_of[o.track_id];
+        EXPECT_EQ(o.first_frame, out->frame);
+        id_of[name] = o.track_id;
+        object_of[o.track_id] = name;
+        if (name > 4) ++added_seen;
+      } else {
+        EXPECT_EQ(known->second, o.track_id)
+            << "frame " << out->frame << ": ID switch of object " << name;
+      }
+    }
+  }
+  EXPECT_EQ(detections, expected) << "every object detected in every frame";
+  EXPECT_EQ(added_seen, 1u) << "the added object got a new ID";
+  EXPECT_EQ(id_of.size(), static_cast<size_t>(last_name));
+  // The removed object's track ended after max_missed frames.
+  StatusOr<api::ObjectListResponse> list = scenes_->ListObjects("r1");
+  ASSERT_OK(list.status());
+  EXPECT_EQ(list->objects.size(), Sequence().back().objects.size());
+}
+
+TEST_F(SceneServiceTest, TwoRobotsShareKnowledgeNotWorkingMemory) {
+  const SceneFrame& first = Sequence().front();
+  StatusOr<api::SceneResponse> r1 = scenes_->PostScene("r1", RequestOf(first));
+  ASSERT_OK(r1.status());
+  ASSERT_EQ(r1->objects.size(), first.objects.size());
+  // Nothing taught yet: no category, a normal answer.
+  for (const api::SceneObjectWire& o : r1->objects) {
+    EXPECT_FALSE(o.category.has_value());
+  }
+  EXPECT_THAT(scenes_->ListObjects("r2").status(),
+              StatusIs(StatusCode::kNotFound, HasSubstr("'r2'")));
+  // r1 teaches each object's category by TrackID.
+  std::map<int64_t, std::string> taught;
+  for (const api::SceneObjectWire& o : r1->objects) {
+    const int name = testing::MajorityObject(first, *o.indices);
+    const size_t k = static_cast<size_t>(
+        std::find(first.objects.begin(), first.objects.end(), name) -
+        first.objects.begin());
+    ASSERT_LT(k, first.categories.size());
+    const std::string category = first.categories[k] + std::to_string(name);
+    ASSERT_OK(scenes_->TeachCategory("r1", o.track_id, category, false, "t")
+                  .status());
+    taught[o.track_id] = category;
+  }
+  // r1's world model shows them at once.
+  StatusOr<api::ObjectListResponse> l1 = scenes_->ListObjects("r1");
+  ASSERT_OK(l1.status());
+  for (const api::SceneObjectWire& o : l1->objects) {
+    EXPECT_EQ(o.category.value_or("none"), taught[o.track_id]);
+  }
+  // r2 sees the same table three frames later (the objects moved and
+  // turned): its own tracks, from ID 1, recognised with r1's knowledge.
+  const SceneFrame& later = Sequence()[3];
+  StatusOr<api::SceneResponse> r2 = scenes_->PostScene("r2", RequestOf(later));
+  ASSERT_OK(r2.status());
+  EXPECT_EQ(r2->frame, 1);
+  size_t correct = 0;
+  for (const api::SceneObjectWire& o : r2->objects) {
+    ASSERT_TRUE(o.category.has_value());
+    const int name = testing::MajorityObject(later, *o.indices);
+    const size_t k = static_cast<size_t>(
+        std::find(later.objects.begin(), later.objects.end(), name) -
+        later.objects.begin());
+    if (*o.category == later.categories[k] + std::to_string(name)) ++correct;
+    EXPECT_TRUE(o.confidence.has_value());
+    EXPECT_EQ(o.affordance.value_or(""), "Unknown");
+  }
+  EXPECT_EQ(correct, r2->objects.size());
+  // r1's memory did not change.
+  StatusOr<api::ObjectListResponse> again = scenes_->ListObjects("r1");
+  ASSERT_OK(again.status());
+  EXPECT_EQ(again->frame, 1);
+  const std::vector<api::RobotSummaryWire> robots = scenes_->ListRobots();
+  ASSERT_EQ(robots.size(), 2u);
+  EXPECT_EQ(robots[0].robot, "r1");
+  EXPECT_EQ(robots[1].robot, "r2");
+}
+
+TEST_F(SceneServiceTest, TeachAffordanceAndGraspByTrackThenPlan) {
+  const SceneFrame& frame = Sequence().front();
+  StatusOr<api::SceneResponse> out = scenes_->PostScene("r1", RequestOf(frame));
+  ASSERT_OK(out.status());
+  ASSERT_FALSE(out->objects.empty());
+  const int64_t id = out->objects.front().track_id;
+  StatusOr<api::PlanGraspResponse> plan =
+      scenes_->PlanGrasp("r1", id, std::nullopt, std::nullopt);
+  ASSERT_OK(plan.status());
+  EXPECT_FALSE(plan->found);
+  EXPECT_FALSE(plan->reason.empty());
+  ASSERT_OK(scenes_->TeachAffordance("r1", id, "top_grasp", "t").status());
+  StatusOr<api::SceneObjectWire> object = scenes_->GetObject("r1", id);
+  ASSERT_OK(object.status());
+  EXPECT_EQ(object->affordance.value_or(""), "top_grasp");
+  // A kinesthetic grasp from above: approach (+z of G) along -up.
+  const api::BoxWire& box = object->box;
+  const Eigen::Vector3d up = frame.table_normal;
+  const Eigen::Vector3d top =
+      Eigen::Vector3d(box.center[0], box.center[1], box.center[2]) +
+      (0.5 * box.dimensions[2] + 0.08) * up;
+  perception::Pose X_WG;
+  X_WG.position = top;
+  X_WG.orientation =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), -up);
+  ASSERT_OK(scenes_->TeachGrasp("r1", id, "top_grasp", X_WG, "t").status());
+  plan = scenes_->PlanGrasp("r1", id, std::nullopt, std::nullopt);
+  ASSERT_OK(plan.status());
+  EXPECT_TRUE(plan->found) << plan->reason;
+  StatusOr<api::RecognizeResponse> ask = scenes_->Recognize("r1", id, 5);
+  ASSERT_OK(ask.status());
+  EXPECT_EQ(ask->affordance.name, "top_grasp");
+}
+
+TEST_F(SceneServiceTest, UnknownRobotTrackAndBadBodiesAreClearErrors) {
+  EXPECT_THAT(scenes_->GetObject("r1", 1).status(),
+              StatusIs(StatusCode::kNotFound, HasSubstr("r1")));
+  ASSERT_OK(scenes_->PostScene("r1", RequestOf(Sequence().front())).status());
+  EXPECT_THAT(scenes_->GetObject("r1", 99).status(),
+              StatusIs(StatusCode::kNotFound, HasSubstr("track 99")));
+  EXPECT_THAT(scenes_->TeachCategory("r1", 99, "mug", false, "t").status(),
+              StatusIs(StatusCode::kNotFound, HasSubstr("track 99")));
+  EXPECT_THAT(scenes_->PostScene("bad name", std::string_view("{}")).status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("/robot")));
+  EXPECT_THAT(scenes_->PostScene("r1", std::string_view("{}")).status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("/cloud")));
+  EXPECT_THAT(
+      scenes_->PostScene(
+          "r1",
+          std::string_view(R"({"cloud": {"encoding": "xyz32", "data": )"
+                           R"("AAAAAAAAAAAAAAAA", "width": 2, "height": 2}})")),
+      StatusIs(StatusCode::kInvalidArgument, HasSubstr("/cloud/data")));
+  // Many NaN points are fine in an organized cloud, not in an unorganized
+  // one.
+  api::SceneRequest r = RequestOf(Sequence().front());
+  r.cloud.width = 0;
+  r.cloud.height = 1;
+  const api::Json body = api::ToJson(r, api::CloudEncoding::kXyz32);
+  api::Json unorganized = body;
+  unorganized["cloud"].erase("width");
+  unorganized["cloud"].erase("height");
+  EXPECT_THAT(scenes_->PostScene("r1", unorganized.dump()).status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("not finite")));
+}
+
+TEST_F(SceneServiceTest, LatestSceneForDisplayAndCheapPolling) {
+  ASSERT_OK(scenes_->PostScene("r1", RequestOf(Sequence().front())).status());
+  StatusOr<std::optional<api::Json>> scene =
+      scenes_->LatestScene("r1", std::nullopt);
+  ASSERT_OK(scene.status());
+  ASSERT_TRUE(scene->has_value());
+  EXPECT_EQ((**scene)["frame"], 1);
+  EXPECT_LE((**scene)["count"].get<size_t>(), 60000u);
+  EXPECT_GT((**scene)["count"].get<size_t>(), 1000u);
+  scene = scenes_->LatestScene("r1", 1);
+  ASSERT_OK(scene.status());
+  EXPECT_FALSE(scene->has_value());
+}
+
+}  // namespace
+}  // namespace engram::server
