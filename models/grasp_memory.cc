@@ -369,6 +369,12 @@ StatusOr<GraspTemplate> MakeGraspTemplate(const PointCloud& object,
   return t;
 }
 
+StatusOr<GraspTemplate> MakeGraspTemplate(const GraspTeachRequest& request,
+                                          const GraspParams& params) {
+  return MakeGraspTemplate(request.object, request.table_normal, request.X_WG,
+                           request.affordance, params);
+}
+
 bool Workspace::Contains(const Eigen::Vector3d& p_W) const {
   if (base_position && (p_W - *base_position).norm() > max_reach) return false;
   if (box_min && box_max) {

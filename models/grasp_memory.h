@@ -150,6 +150,23 @@ StatusOr<GraspTemplate> MakeGraspTemplate(const perception::PointCloud& object,
                                           const std::string& affordance,
                                           const GraspParams& params = {});
 
+/// A teach-grasp request as one value (the same inputs as the function
+/// above).
+struct GraspTeachRequest {
+  /// The object's cloud in the request's frame W.
+  perception::PointCloud object;
+  /// The table's up direction in W.
+  Eigen::Vector3d table_normal = Eigen::Vector3d::UnitZ();
+  /// The end-effector pose shown by the teacher, in W.
+  perception::Pose X_WG;
+  std::string affordance;
+};
+
+/// MakeGraspTemplate(request.object, request.table_normal, request.X_WG,
+/// request.affordance, params).
+StatusOr<GraspTemplate> MakeGraspTemplate(const GraspTeachRequest& request,
+                                          const GraspParams& params = {});
+
 /// Where the end effector can go, in the request's frame W. Both parts are
 /// optional; a pose is reachable when it satisfies every part given.
 struct Workspace {

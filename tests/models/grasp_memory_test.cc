@@ -117,6 +117,12 @@ TEST_F(GraspMemoryTest, TemplateKeyPointLiesOnTheGraspLineFacingTheArm) {
   EXPECT_GT(n_WK.dot(Eigen::Vector3d::UnitX()), 0.95);
   // The radius is the distance to the box centre.
   EXPECT_NEAR(t->radius, (p_WK - good->box_center).norm(), 1e-9);
+  // The request form builds the same template.
+  auto same =
+      MakeGraspTemplate(GraspTeachRequest{object_, kUp, grasp_, "side_grasp"});
+  ASSERT_OK(same);
+  EXPECT_EQ(same->spin_image, t->spin_image);
+  EXPECT_EQ(same->key_point_T, t->key_point_T);
   // And X_TG maps back to the taught pose.
   const Pose back = Pose::FromIsometry(X_TW.inverse() * t->X_TG.ToIsometry());
   EXPECT_LT(PositionError(back, grasp_), 1e-9);
