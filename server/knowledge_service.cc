@@ -348,12 +348,11 @@ StatusOr<api::TeachAffordanceResponse> KnowledgeService::TeachAffordance(
 
 Json KnowledgeService::ListAffordances() const {
   std::shared_lock<std::shared_mutex> lock(mu_);
+  std::map<std::string, size_t> templates_of;
+  for (const auto& [id, t] : grasps_.List()) ++templates_of[t.affordance];
   Json list = Json::array();
   for (const auto& [name, count] : affordances_.Affordances()) {
-    size_t templates = 0;
-    for (const auto& [id, t] : grasps_.List()) {
-      templates += t.affordance == name ? 1 : 0;
-    }
+    const size_t templates = templates_of[name];
     list.push_back(
         {{"name", name}, {"instances", count}, {"grasp_templates", templates}});
   }

@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "clients/cpp/engram_client.h"
+#include "perception/cloud_io.h"
 #include "tests/server/engramd_testing.h"
 #include "tests/testing/status_matchers.h"
 
@@ -60,6 +61,24 @@ TEST(ClientTest, ServerErrorsComeBackAsTheSameStatus) {
     t.cloud = ToWire(SyntheticView("box", 3, 300));
     EXPECT_OK(ce.TeachView("box", t)) << api::CloudEncodingName(e);
   }
+  // A whole PCD file (binary_compressed, with colours) is a cloud too.
+  perception::PointCloud coloured = SyntheticView("box", 4, 300);
+  coloured.colors.assign(coloured.size(), {200, 10, 10});
+  StatusOr<std::string> pcd = perception::EncodePcd(coloured);
+  ASSERT_OK(pcd);
+  api::WireCloud file;
+  file.frame = "kinect_rgb";
+  file.pcd = *pcd;
+  const api::Json body = {
+      {"cloud", api::EncodeCloud(file, api::CloudEncoding::kPcd)}};
+  StatusOr<client::RawResponse> taught =
+      c.Send("POST", "/v1/categories/box/views", body.dump());
+  ASSERT_OK(taught);
+  EXPECT_EQ(taught->status, 201) << taught->body;
+  StatusOr<api::Json> box = c.GetCategory("box");
+  ASSERT_OK(box);
+  EXPECT_EQ((*box)["view_list"].back()["frame"], "kinect_rgb");
+  EXPECT_EQ((*box)["view_list"].back()["points"], coloured.size());
   // Admins issue tokens; the new token works at once.
   client::ClientOptions ao = o;
   ao.token = kAdminToken;
@@ -75,7 +94,7 @@ TEST(ClientTest, ServerErrorsComeBackAsTheSameStatus) {
   EXPECT_EQ((*info)["principal"]["role"], "robot");
   StatusOr<std::string> metrics = r3.Metrics();
   ASSERT_OK(metrics);
-  EXPECT_THAT(*metrics, HasSubstr("engram_knowledge_views 3"));
+  EXPECT_THAT(*metrics, HasSubstr("engram_knowledge_views 4"));
 }
 
 TEST(CurlWalkthroughTest, TheReadmeStepsRunAgainstALiveServer) {

@@ -3,6 +3,7 @@
 // restart the server on the same database and get identical answers.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include "clients/cpp/engram_client.h"
 #include "tests/server/engramd_testing.h"
@@ -156,6 +157,29 @@ TEST(EndToEndTest, TeachAskCorrectGraspAndRestartGivesIdenticalAnswers) {
   ASSERT_OK(unreachable);
   EXPECT_FALSE(unreachable->found);
   EXPECT_FALSE(unreachable->reason.empty());
+
+  // Every change is in the audit log under the token's name.
+  {
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr),
+              SQLITE_OK);
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(h,
+                       "SELECT actor, action, count(*) FROM audit_log WHERE "
+                       "actor = 'tom' GROUP BY action ORDER BY action",
+                       -1, &st, nullptr);
+    std::vector<std::string> rows;
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      rows.push_back(std::string(reinterpret_cast<const char*>(
+                         sqlite3_column_text(st, 1))) +
+                     "=" + std::to_string(sqlite3_column_int(st, 2)));
+    }
+    sqlite3_finalize(st);
+    sqlite3_close(h);
+    EXPECT_EQ(rows,
+              (std::vector<std::string>{"teach_affordance=1", "teach_grasp=1",
+                                        "teach_view=10"}));
+  }
 
   const std::vector<std::string> before = AskEverything(robot);
   StatusOr<api::Json> info = robot.Info();
