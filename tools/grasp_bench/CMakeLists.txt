@@ -12,3 +12,14 @@ target_link_libraries(engram_grasp_bench
          engram_client
   PRIVATE mujoco::mujoco tinyobjloader::tinyobjloader
           nlohmann_json::nlohmann_json)
+
+# engram_bench (bench/, added after the layers) globs bench/grasp_sim_bench.cc
+# and links only the lower layers by itself: link this library into it once
+# the top directory is done.
+function(engram_grasp_bench_link_bench)
+  if(TARGET engram_bench)
+    target_link_libraries(engram_bench PRIVATE engram_grasp_bench)
+  endif()
+endfunction()
+cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR}
+               CALL engram_grasp_bench_link_bench)

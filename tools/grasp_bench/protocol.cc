@@ -87,6 +87,7 @@ class InProcessBackend final : public EngramBackend {
                            affordances_.Recognize(good.histogram));
           affordance = recognised.affordance;
           answer.affordance_distance = recognised.distance;
+          answer.nearest_affordance = recognised.nearest_affordance;
         }
         break;
       }
@@ -363,6 +364,7 @@ StatusOr<BenchmarkResult> RunGraspBenchmark(
           const auto execute_start = Clock::now();
           record.affordance = answer.affordance;
           record.affordance_distance = answer.affordance_distance;
+          record.nearest_affordance = answer.nearest_affordance;
           if (!answer.plan.found) {
             record.detail = answer.plan.reason;
             if (answer.affordance == models::kUnknownAffordance) {

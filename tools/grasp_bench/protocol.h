@@ -56,8 +56,11 @@ struct GraspAnswer {
   /// The recognised affordance (engram's method; for the others the
   /// template's affordance the plan used), or "Unknown".
   std::string affordance;
-  /// Euclidean distance of the nearest stored view (engram's method).
+  /// Euclidean distance of the nearest stored view and its affordance,
+  /// also when the answer is Unknown (engram's method; the nearest's label
+  /// is empty over HTTP, whose answer does not carry it).
   double affordance_distance = 0.0;
+  std::string nearest_affordance;
   models::GraspPlan plan;
 };
 
@@ -160,6 +163,7 @@ struct TrialRecord {
   std::string detail;
   std::string affordance;
   double affordance_distance = 0.0;
+  std::string nearest_affordance;
   /// The executed plan candidate: 0 the best, k the k-th alternative, -1
   /// none.
   int candidate = -1;

@@ -251,6 +251,7 @@ std::string ResultJson(const BenchmarkResult& result,
     r["detail"] = t.detail;
     r["affordance"] = t.affordance;
     r["affordance_distance"] = t.affordance_distance;
+    r["nearest_affordance"] = t.nearest_affordance;
     r["candidate"] = t.candidate;
     r["score"] = t.score;
     r["template_id"] = t.template_id;
@@ -303,21 +304,23 @@ std::string GraspSvg(const perception::PointCloud& view,
           << b.x() << "\" y2=\"" << b.y()
           << "\" stroke=\"#8b6b4a\" stroke-width=\"2\"/>\n";
     }
-    const size_t stride = std::max<size_t>(1, view.size() / 1500);
-    for (size_t i = 0; i < view.size(); i += stride) {
-      const Vector2d q = map(view.points[i]);
-      svg << "<circle cx=\"" << Fixed(q.x()) << "\" cy=\"" << Fixed(q.y())
-          << "\" r=\"1\" fill=\"#2a6fb0\"/>\n";
-    }
+    // The gripper under the points, so that a top grasp does not hide the
+    // object.
     for (size_t b = 0; b < boxes.size(); ++b) {
       std::vector<Vector2d> projected;
       for (const Vector3d& c : boxes[b]) projected.push_back(map(c));
       svg << "<polygon fill=\"" << (b == 0 ? "#555" : "#111")
-          << "\" fill-opacity=\"0.45\" stroke=\"black\" points=\"";
+          << "\" fill-opacity=\"0.3\" stroke=\"black\" points=\"";
       for (const Vector2d& q : Hull(projected)) {
         svg << Fixed(q.x()) << "," << Fixed(q.y()) << " ";
       }
       svg << "\"/>\n";
+    }
+    const size_t stride = std::max<size_t>(1, view.size() / 400);
+    for (size_t i = 0; i < view.size(); i += stride) {
+      const Vector2d q = map(view.points[i]);
+      svg << "<circle cx=\"" << Fixed(q.x()) << "\" cy=\"" << Fixed(q.y())
+          << "\" r=\"1\" fill=\"#2a6fb0\"/>\n";
     }
   }
   svg << "</svg>\n";
