@@ -178,3 +178,75 @@ def write_ascii_pcd(path: str, points: Sequence[Sequence[float]]) -> None:
                 f"POINTS {len(points)}\nDATA ascii\n")
         for p in points:
             f.write(f"{p[0]:.9g} {p[1]:.9g} {p[2]:.9g}\n")
+
+
+# ---- reading the scenes of `engram datagen --mode scenes` ----
+
+
+def lzf_decompress(data: bytes, size: int) -> bytes:
+    """LZF (liblzf), the compression of PCD's binary_compressed."""
+    out = bytearray()
+    i, n = 0, len(data)
+    while i < n:
+        ctrl = data[i]
+        i += 1
+        if ctrl < 32:
+            out += data[i:i + ctrl + 1]
+            i += ctrl + 1
+            continue
+        length = ctrl >> 5
+        if length == 7:
+            length += data[i]
+            i += 1
+        ref = len(out) - ((ctrl & 0x1f) << 8) - data[i] - 1
+        i += 1
+        length += 2
+        if ref + length <= len(out):
+            out += out[ref:ref + length]
+        else:
+            for k in range(length):
+                out.append(out[ref + k])
+    if len(out) != size:
+        raise ValueError(f"lzf: {len(out)} bytes, expected {size}")
+    return bytes(out)
+
+
+def read_scene_pcd(path: str):
+    """(xyz32 bytes with NaN kept, labels, width, height) of a PCD file
+    that `engram datagen --mode scenes` wrote (binary_compressed, float x y
+    z and a uint32 label among its fields)."""
+    import array
+    import struct
+    with open(path, "rb") as f:
+        raw = f.read()
+    header = {}
+    offset = 0
+    while True:
+        end = raw.index(b"\n", offset)
+        line = raw[offset:end].decode("ascii").strip()
+        offset = end + 1
+        if line.startswith("#") or not line:
+            continue
+        key, _, value = line.partition(" ")
+        header[key] = value.split()
+        if key == "DATA":
+            break
+    if header["DATA"] != ["binary_compressed"]:
+        raise ValueError(f"{path}: DATA {header['DATA']}")
+    fields = header["FIELDS"]
+    sizes = [int(s) for s in header["SIZE"]]
+    counts = [int(c) for c in header.get("COUNT", ["1"] * len(fields))]
+    width, height = int(header["WIDTH"][0]), int(header["HEIGHT"][0])
+    n = width * height
+    compressed, size = struct.unpack_from("<II", raw, offset)
+    body = lzf_decompress(raw[offset + 8:offset + 8 + compressed], size)
+    columns = {}
+    start = 0
+    for name, s, c in zip(fields, sizes, counts):
+        columns[name] = body[start:start + s * c * n]
+        start += s * c * n
+    xyz = array.array("f", [0.0]) * (3 * n)
+    for k, name in enumerate("xyz"):
+        xyz[k::3] = array.array("f", columns[name])
+    labels = array.array("I", columns["label"]) if "label" in columns else None
+    return xyz.tobytes(), labels, width, height

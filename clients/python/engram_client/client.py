@@ -279,20 +279,153 @@ class Client:
             body["table_normal"] = list(vector(table_normal, "table_normal"))
         if affordance is not None:
             body["affordance"] = affordance
-        workspace: Json = {}
-        if (base is None) != (max_reach is None):
-            raise ValueError("base and max_reach: give both or neither")
-        if base is not None:
-            workspace["base"] = list(vector(base, "base"))
-            workspace["max_reach"] = float(max_reach)  # type: ignore[arg-type]
-        if (box_min is None) != (box_max is None):
-            raise ValueError("box_min and box_max: give both or neither")
-        if box_min is not None:
-            workspace["box"] = {"min": list(vector(box_min, "box_min")),
-                                "max": list(vector(box_max, "box_max"))}
+        workspace = self._workspace(base, max_reach, box_min, box_max)
         if workspace:
             body["workspace"] = workspace
         return self._call("POST", "/v1/grasps/plan", body)
+
+    # ---- scenes and tracked objects (a robot's working memory) ----
+
+    def post_scene(
+        self,
+        robot: str,
+        cloud: CloudLike,
+        width: Optional[int] = None,
+        height: Optional[int] = None,
+        sensor_pose: Optional[PoseLike] = None,
+        table_normal: Optional[Sequence[float]] = None,
+        include_indices: bool = False,
+        *,
+        frame: str = "world",
+    ) -> Json:
+        """``POST /v1/robots/{robot}/scenes``: what ``robot``'s camera sees.
+
+        The server finds the table and the objects on it, tracks them in the
+        robot's working memory and recognises them.
+
+        Args:
+            robot: the robot's name (``[A-Za-z0-9_.-]``, as the API's names).
+            cloud: the whole scene (see :func:`as_cloud`). An organized cloud
+                (``width`` * ``height`` points, row-major) keeps its NaN
+                points (no return) so that indices are pixel indices; rows
+                of numbers then always go as ``xyz32`` (JSON has no NaN). A
+                PCD file carries its own width and height.
+            width, height: the organized layout (both or neither).
+            sensor_pose: X_WS, the sensor in the cloud's frame, when known.
+            table_normal: the table's up direction in the cloud's frame.
+            include_indices: each object also lists the indices of its points
+                in ``cloud`` (an image mask for organized clouds).
+            frame: the frame of ``cloud`` if it is not already a Cloud.
+
+        Returns ``{"robot", "frame", "table": {"normal", "point"} or None,
+        "objects": [{"track_id", "box": {"center", "dimensions",
+        "orientation"}, "points", "category", "confidence", "scores",
+        "affordance", "first_frame", "last_frame", "missed"}], "timing_ms"}``.
+        NOT_FOUND when no table is found in the scene.
+        """
+        if (width is None) != (height is None):
+            raise ValueError("width and height: give both or neither")
+        organized = width is not None
+        encoding = "xyz32" if organized else self.encoding
+        wire = as_cloud(cloud, frame, encoding).to_json()
+        if organized:
+            wire["width"] = int(width)  # type: ignore[arg-type]
+            wire["height"] = int(height)  # type: ignore[arg-type]
+        body: Json = {"cloud": wire}
+        if sensor_pose is not None:
+            body["sensor_pose"] = as_pose(sensor_pose, "sensor_pose").to_json()
+        if table_normal is not None:
+            body["table_normal"] = list(vector(table_normal, "table_normal"))
+        if include_indices:
+            body["include_indices"] = True
+        return self._call("POST", self._robot_path(robot) + "/scenes", body)
+
+    def robots(self) -> Json:
+        """``GET /v1/robots``: ``{"robots": [{"robot", "frames", "objects",
+        "updated"}]}``, the robots that have sent scenes."""
+        return self._call("GET", "/v1/robots")
+
+    def objects(self, robot: str) -> Json:
+        """``GET /v1/robots/{robot}/objects``: the robot's world model,
+        ``{"robot", "frame", "objects": [Object...]}`` (objects as in
+        :meth:`post_scene`; ``missed`` > 0 for a track not seen in the latest
+        frames, kept a few frames). NOT_FOUND for a robot that has sent no
+        scene."""
+        return self._call("GET", self._robot_path(robot) + "/objects")
+
+    def object(self, robot: str, track_id: int) -> Json:
+        """``GET /v1/robots/{robot}/objects/{track_id}``: one tracked object.
+        NOT_FOUND naming the robot or the track."""
+        return self._call("GET", self._track_path(robot, track_id))
+
+    def latest_scene(self, robot: str,
+                     after: Optional[int] = None) -> Optional[Json]:
+        """``GET /v1/robots/{robot}/scene``: the latest scene for display,
+        ``{"frame", "encoding": "xyzrgb32", "count", "data"}`` (base64,
+        voxel-downsampled to at most 60,000 points). With ``after`` equal to
+        the latest frame the server answers 204 and this returns None (cheap
+        polling)."""
+        path = self._robot_path(robot) + "/scene"
+        if after is not None:
+            if isinstance(after, bool) or not isinstance(after, int) or \
+                    after < 0:
+                raise ValueError("after: must be a frame number >= 0")
+            path += f"?after={after}"
+        return self._call("GET", path, allow_empty=True)
+
+    def teach_track(self, robot: str, track_id: int, category: str,
+                    correction: bool = False) -> Json:
+        """teach-category (or correct-category with ``correction``) by
+        TrackID, with the track's latest view. Answers as :meth:`teach`."""
+        body: Json = {"category": category, "correction": bool(correction)}
+        return self._call("POST",
+                          self._track_path(robot, track_id) + "/category", body)
+
+    def recognize_track(self, robot: str, track_id: int) -> Json:
+        """ask-category by TrackID. Answers as :meth:`recognize`."""
+        return self._call("POST",
+                          self._track_path(robot, track_id) + "/recognize", {})
+
+    def teach_track_affordance(self, robot: str, track_id: int,
+                               affordance: str) -> Json:
+        """teach-affordance by TrackID. Answers as
+        :meth:`teach_affordance`."""
+        return self._call("POST",
+                          self._track_path(robot, track_id) + "/affordance",
+                          {"affordance": affordance})
+
+    def teach_track_grasp(self, robot: str, track_id: int, pose: PoseLike,
+                          affordance: str) -> Json:
+        """teach-grasp by TrackID: ``pose`` (X_WG in the frame of the robot's
+        scene cloud, approaching along +z; kinesthetic teaching) grasps the
+        track's object. Answers as :meth:`teach_grasp`."""
+        body: Json = {"pose": as_pose(pose).to_json(), "affordance": affordance}
+        return self._call("POST",
+                          self._track_path(robot, track_id) + "/grasps", body)
+
+    def plan_track_grasp(
+        self,
+        robot: str,
+        track_id: int,
+        *,
+        affordance: Optional[str] = None,
+        base: Optional[Sequence[float]] = None,
+        max_reach: Optional[float] = None,
+        box_min: Optional[Sequence[float]] = None,
+        box_max: Optional[Sequence[float]] = None,
+    ) -> Json:
+        """grasp by TrackID: plans for the track's latest view, in the frame
+        of the robot's scene cloud. Arguments and answer as
+        :meth:`plan_grasp`."""
+        body: Json = {}
+        if affordance is not None:
+            body["affordance"] = affordance
+        workspace = self._workspace(base, max_reach, box_min, box_max)
+        if workspace:
+            body["workspace"] = workspace
+        return self._call("POST",
+                          self._track_path(robot, track_id) + "/grasps/plan",
+                          body)
 
     # ---- the whole knowledge base ----
 
@@ -374,6 +507,35 @@ class Client:
             raise ValueError("path: must start with '/'")
         return self._call(method, path, None if body is None else dict(body))
 
+    @staticmethod
+    def _workspace(base: Optional[Sequence[float]],
+                   max_reach: Optional[float],
+                   box_min: Optional[Sequence[float]],
+                   box_max: Optional[Sequence[float]]) -> Json:
+        workspace: Json = {}
+        if (base is None) != (max_reach is None):
+            raise ValueError("base and max_reach: give both or neither")
+        if base is not None:
+            workspace["base"] = list(vector(base, "base"))
+            workspace["max_reach"] = float(max_reach)  # type: ignore[arg-type]
+        if (box_min is None) != (box_max is None):
+            raise ValueError("box_min and box_max: give both or neither")
+        if box_min is not None:
+            workspace["box"] = {"min": list(vector(box_min, "box_min")),
+                                "max": list(vector(box_max, "box_max"))}
+        return workspace
+
+    @staticmethod
+    def _robot_path(robot: str) -> str:
+        return "/v1/robots/" + _segment(robot, "robot")
+
+    @classmethod
+    def _track_path(cls, robot: str, track_id: int) -> str:
+        if isinstance(track_id, bool) or not isinstance(track_id, int) or \
+                track_id < 0:
+            raise ValueError("track_id: must be an integer >= 0")
+        return cls._robot_path(robot) + f"/objects/{track_id}"
+
     def _cloud(self, cloud: CloudLike, frame: str) -> Json:
         return as_cloud(cloud, frame, self.encoding).to_json()
 
@@ -387,7 +549,7 @@ class Client:
             "/views", body)
 
     def _call(self, method: str, path: str, body: Optional[Json] = None,
-              text: bool = False) -> Any:
+              text: bool = False, allow_empty: bool = False) -> Any:
         data = None
         headers = {"Accept": "application/json",
                    "User-Agent": "engram-python-client"}
@@ -407,6 +569,8 @@ class Client:
                                          answer_headers.get("retry-after")))
             attempt += 1
         if 200 <= status < 300:
+            if allow_empty and status == 204:
+                return None
             if text:
                 return payload.decode("utf-8", "replace")
             try:

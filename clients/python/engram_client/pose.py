@@ -51,6 +51,62 @@ class Pose(NamedTuple):
         """From the wire form (as in a grasp plan's answer)."""
         return as_pose(value)
 
+    @classmethod
+    def approaching(cls, position: Sequence[float],
+                    direction: Sequence[float]) -> "Pose":
+        """A gripper pose at ``position`` whose +z axis (the approach axis
+        of a taught grasp) points along ``direction``; the rotation about
+        that axis is arbitrary but fixed. E.g. a top-down grasp above an
+        object's box centre ``c`` on a table with up direction ``n``:
+        ``Pose.approaching(c + 0.1 * n, -n)``.
+
+        Raises:
+            ValueError: a zero ``direction`` or non-finite values.
+        """
+        p = vector(position, "position")
+        d = vector(direction, "direction")
+        length = math.sqrt(sum(v * v for v in d))
+        if length < 1e-12:
+            raise ValueError("direction: must not be zero")
+        z = [v / length for v in d]
+        helper = [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0]
+        x = _cross(helper, z)
+        norm = math.sqrt(sum(v * v for v in x))
+        x = [v / norm for v in x]
+        y = _cross(z, x)
+        return cls(p, _quaternion_of_columns(x, y, z))  # type: ignore[arg-type]
+
+
+def _cross(a: Sequence[float], b: Sequence[float]) -> Tuple[float, ...]:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0])
+
+
+def _quaternion_of_columns(x: Sequence[float], y: Sequence[float],
+                           z: Sequence[float]) -> Tuple[float, ...]:
+    """The unit quaternion (x, y, z, w) of the rotation with columns x, y,
+    z (Shepperd's method)."""
+    m = [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]]
+    trace = m[0][0] + m[1][1] + m[2][2]
+    if trace > 0:
+        s = 2.0 * math.sqrt(trace + 1.0)
+        q = ((m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s,
+             (m[1][0] - m[0][1]) / s, 0.25 * s)
+    elif m[0][0] > m[1][1] and m[0][0] > m[2][2]:
+        s = 2.0 * math.sqrt(1.0 + m[0][0] - m[1][1] - m[2][2])
+        q = (0.25 * s, (m[0][1] + m[1][0]) / s, (m[0][2] + m[2][0]) / s,
+             (m[2][1] - m[1][2]) / s)
+    elif m[1][1] > m[2][2]:
+        s = 2.0 * math.sqrt(1.0 + m[1][1] - m[0][0] - m[2][2])
+        q = ((m[0][1] + m[1][0]) / s, 0.25 * s, (m[1][2] + m[2][1]) / s,
+             (m[0][2] - m[2][0]) / s)
+    else:
+        s = 2.0 * math.sqrt(1.0 + m[2][2] - m[0][0] - m[1][1])
+        q = ((m[0][2] + m[2][0]) / s, (m[1][2] + m[2][1]) / s, 0.25 * s,
+             (m[1][0] - m[0][1]) / s)
+    norm = math.sqrt(sum(v * v for v in q))
+    return tuple(v / norm for v in q)
+
 
 PoseLike = Union[Pose, Tuple[Sequence[float], Sequence[float]],
                  Mapping[str, Sequence[float]]]
