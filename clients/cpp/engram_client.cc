@@ -175,6 +175,134 @@ StatusOr<Json> Client::Import(const Json& bundle) {
   return Call("POST", "/v1/import", &bundle);
 }
 
+namespace {
+
+std::string RobotPath(const std::string& robot) {
+  return "/v1/robots/" + EncodePathSegment(robot);
+}
+
+StatusOr<std::string> TrackPath(const std::string& robot, int64_t track_id) {
+  if (track_id < 0) {
+    return InvalidArgumentError("track_id: must be >= 0, got " +
+                                std::to_string(track_id));
+  }
+  return RobotPath(robot) + "/objects/" + std::to_string(track_id);
+}
+
+Json WorkspaceJson(const api::WireWorkspace& w) {
+  Json ws = Json::object();
+  if (w.base) {
+    ws["base"] = {(*w.base)[0], (*w.base)[1], (*w.base)[2]};
+    ws["max_reach"] = w.max_reach;
+  }
+  if (w.box_min && w.box_max) {
+    ws["box"] = {{"min", {(*w.box_min)[0], (*w.box_min)[1], (*w.box_min)[2]}},
+                 {"max", {(*w.box_max)[0], (*w.box_max)[1], (*w.box_max)[2]}}};
+  }
+  return ws;
+}
+
+}  // namespace
+
+StatusOr<api::SceneResponse> Client::PostScene(const std::string& robot,
+                                               const api::SceneRequest& r) {
+  api::CloudEncoding encoding = options_.encoding;
+  if (r.cloud.cloud.encoding == api::CloudEncoding::kPcd) {
+    encoding = api::CloudEncoding::kPcd;
+  } else if (encoding == api::CloudEncoding::kPcd ||
+             (r.cloud.height > 1 && encoding == api::CloudEncoding::kPoints)) {
+    encoding = api::CloudEncoding::kXyz32;  // points to send; JSON has no NaN
+  }
+  const Json body = api::ToJson(r, encoding);
+  ASSIGN_OR_RETURN(Json out, Call("POST", RobotPath(robot) + "/scenes", &body));
+  return api::ParseSceneResponse(out);
+}
+
+StatusOr<Json> Client::ListRobots() {
+  return Call("GET", "/v1/robots", nullptr);
+}
+
+StatusOr<api::ObjectListResponse> Client::ListObjects(
+    const std::string& robot) {
+  ASSIGN_OR_RETURN(Json out,
+                   Call("GET", RobotPath(robot) + "/objects", nullptr));
+  return api::ParseObjectListResponse(out);
+}
+
+StatusOr<api::SceneObjectWire> Client::GetObject(const std::string& robot,
+                                                 int64_t track_id) {
+  ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
+  ASSIGN_OR_RETURN(Json out, Call("GET", path, nullptr));
+  return api::ParseSceneObject(out, "");
+}
+
+StatusOr<std::optional<Json>> Client::LatestScene(
+    const std::string& robot, std::optional<int64_t> after) {
+  std::string path = RobotPath(robot) + "/scene";
+  if (after) {
+    if (*after < 0) return InvalidArgumentError("after: must be >= 0");
+    path += "?after=" + std::to_string(*after);
+  }
+  ASSIGN_OR_RETURN(RawResponse res, Send("GET", path));
+  if (res.status == 204) return std::optional<Json>();
+  if (res.status < 200 || res.status >= 300) {
+    return api::StatusFromErrorBody(res.status, res.body);
+  }
+  StatusOr<Json> parsed = api::ParseJson(res.body);
+  if (!parsed.ok()) {
+    return DataLossError("the answer to GET " + path +
+                         " is not JSON: " + parsed.status().message());
+  }
+  return std::optional<Json>(*std::move(parsed));
+}
+
+StatusOr<api::TeachViewResponse> Client::TeachTrack(const std::string& robot,
+                                                    int64_t track_id,
+                                                    const std::string& category,
+                                                    bool correction) {
+  ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
+  const Json body = {{"category", category}, {"correction", correction}};
+  ASSIGN_OR_RETURN(Json out, Call("POST", path + "/category", &body));
+  return api::ParseTeachViewResponse(out);
+}
+
+StatusOr<api::RecognizeResponse> Client::RecognizeTrack(
+    const std::string& robot, int64_t track_id) {
+  ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
+  const Json body = Json::object();
+  ASSIGN_OR_RETURN(Json out, Call("POST", path + "/recognize", &body));
+  return api::ParseRecognizeResponse(out);
+}
+
+StatusOr<api::TeachAffordanceResponse> Client::TeachTrackAffordance(
+    const std::string& robot, int64_t track_id, const std::string& affordance) {
+  ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
+  const Json body = {{"affordance", affordance}};
+  ASSIGN_OR_RETURN(Json out, Call("POST", path + "/affordance", &body));
+  return api::ParseTeachAffordanceResponse(out);
+}
+
+StatusOr<api::TeachGraspResponse> Client::TeachTrackGrasp(
+    const std::string& robot, int64_t track_id, const api::WirePose& X_WG,
+    const std::string& affordance) {
+  ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
+  const Json body = {{"pose", api::ToJson(X_WG)}, {"affordance", affordance}};
+  ASSIGN_OR_RETURN(Json out, Call("POST", path + "/grasps", &body));
+  return api::ParseTeachGraspResponse(out);
+}
+
+StatusOr<api::PlanGraspResponse> Client::PlanTrackGrasp(
+    const std::string& robot, int64_t track_id,
+    const std::optional<std::string>& affordance,
+    const std::optional<api::WireWorkspace>& workspace) {
+  ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
+  Json body = Json::object();
+  if (affordance) body["affordance"] = *affordance;
+  if (workspace) body["workspace"] = WorkspaceJson(*workspace);
+  ASSIGN_OR_RETURN(Json out, Call("POST", path + "/grasps/plan", &body));
+  return api::ParsePlanGraspResponse(out);
+}
+
 StatusOr<Json> Client::CreateToken(const std::string& name,
                                    const std::string& role) {
   const Json body = {{"name", name}, {"role", role}};

@@ -18,6 +18,7 @@
 #include "api/cloud.h"
 #include "api/json_fields.h"
 #include "api/messages.h"
+#include "api/scene_messages.h"
 #include "common/status.h"
 
 namespace engram::client {
@@ -73,6 +74,56 @@ class Client {
 
   StatusOr<api::Json> Export();
   StatusOr<api::Json> Import(const api::Json& bundle);
+
+  // ---- scenes and tracked objects (a robot's working memory) ----
+
+  /// POST /v1/robots/{robot}/scenes: detects, tracks and recognises the
+  /// objects on the table. The cloud goes in its own encoding when that is
+  /// kPcd (the file's bytes, with its own layout), else in the client's;
+  /// an organized cloud (height > 1, NaN points kept) always goes as xyz32.
+  /// NotFound when the scene shows no table; InvalidArgument naming the
+  /// field for a bad robot name or body.
+  StatusOr<api::SceneResponse> PostScene(const std::string& robot,
+                                         const api::SceneRequest& r);
+  /// GET /v1/robots: {"robots": [{"robot", "frames", "objects",
+  /// "updated"}]}.
+  StatusOr<api::Json> ListRobots();
+  /// GET /v1/robots/{robot}/objects: the world model. NotFound naming a
+  /// robot that has sent no scene.
+  StatusOr<api::ObjectListResponse> ListObjects(const std::string& robot);
+  /// GET /v1/robots/{robot}/objects/{track_id}. NotFound naming the track.
+  StatusOr<api::SceneObjectWire> GetObject(const std::string& robot,
+                                           int64_t track_id);
+  /// GET /v1/robots/{robot}/scene[?after=N]: {"frame", "encoding", "count",
+  /// "data"} for display, or nullopt when `after` is the latest frame (the
+  /// server's 204).
+  StatusOr<std::optional<api::Json>> LatestScene(
+      const std::string& robot, std::optional<int64_t> after = std::nullopt);
+  /// By TrackID, each with the track's latest view; answers as the
+  /// cloud-carrying endpoints. teach-category (correct-category when
+  /// `correction`).
+  StatusOr<api::TeachViewResponse> TeachTrack(const std::string& robot,
+                                              int64_t track_id,
+                                              const std::string& category,
+                                              bool correction = false);
+  /// ask-category.
+  StatusOr<api::RecognizeResponse> RecognizeTrack(const std::string& robot,
+                                                  int64_t track_id);
+  /// teach-affordance.
+  StatusOr<api::TeachAffordanceResponse> TeachTrackAffordance(
+      const std::string& robot, int64_t track_id,
+      const std::string& affordance);
+  /// teach-grasp: X_WG in the frame of the robot's scene cloud (kinesthetic
+  /// teaching), approaching along its +z.
+  StatusOr<api::TeachGraspResponse> TeachTrackGrasp(
+      const std::string& robot, int64_t track_id, const api::WirePose& X_WG,
+      const std::string& affordance);
+  /// grasp: plans for the track's latest view (templates of `affordance`
+  /// when given, else of the recognised one), within `workspace`.
+  StatusOr<api::PlanGraspResponse> PlanTrackGrasp(
+      const std::string& robot, int64_t track_id,
+      const std::optional<std::string>& affordance = std::nullopt,
+      const std::optional<api::WireWorkspace>& workspace = std::nullopt);
 
   /// Admin: creates a token and returns {"name", "role", "token"}.
   StatusOr<api::Json> CreateToken(const std::string& name,

@@ -3,6 +3,6 @@
 file(GLOB ENGRAM_CLIENTS_TESTS CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 engram_test(clients_tests
-  SOURCES ${ENGRAM_CLIENTS_TESTS}
-  LIBS engram_client engram_synthetic)
+  SOURCES ${ENGRAM_CLIENTS_TESTS} ../testing/scene_sequences.cc
+  LIBS engram_client engram_synthetic engram_datagen)
 add_dependencies(clients_tests engramd)
