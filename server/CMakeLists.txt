@@ -9,7 +9,8 @@ add_library(engram_server knowledge_service.cc cloud_decode.cc auth.cc
             scene_service.cc)
 engram_target_options(engram_server)
 target_compile_definitions(engram_server PRIVATE
-    ENGRAM_VERSION="${PROJECT_VERSION}")
+    ENGRAM_VERSION="${PROJECT_VERSION}"
+    ENGRAM_WEB_ROOT="${CMAKE_BINARY_DIR}/web/dist")
 target_link_libraries(engram_server
   PUBLIC engram_api engram_storage engram_models engram_perception
          engram_common nlohmann_json::nlohmann_json Threads::Threads

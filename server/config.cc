@@ -4,6 +4,10 @@
 
 #include "common/flags.h"
 
+#ifndef ENGRAM_WEB_ROOT
+#define ENGRAM_WEB_ROOT "web/dist"
+#endif
+
 namespace engram::server {
 
 std::string ServerUsage() {
@@ -14,9 +18,12 @@ std::string ServerUsage() {
          "               [--count-mode point_counts|scaled_mass|normalized]\n"
          "               [--unknown-threshold X] [--keep-alive-max N] "
          "[--quiet]\n"
+         "               [--web-root DIR]\n"
          "defaults: --db var/engram.db --listen 127.0.0.1:8080 --threads 64\n"
          "          --max-body-bytes 33554432 --max-points 500000\n"
          "          --synchronous full --bins 15 --keep-alive-max 10000\n"
+         "          --web-root " ENGRAM_WEB_ROOT
+         "\n"
          "see docs/api.md\n";
 }
 
@@ -36,11 +43,12 @@ bool IsLoopback(const std::string& host) {
 StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
   ASSIGN_OR_RETURN(
       Flags flags,
-      Flags::Parse(args,
-                   {"db", "listen", "port-file", "tokens", "threads",
-                    "max-body-bytes", "max-points", "synchronous", "bins",
-                    "count-mode", "unknown-threshold", "keep-alive-max"},
-                   {"no-auth", "robots-may-teach", "quiet"}));
+      Flags::Parse(
+          args,
+          {"db", "listen", "port-file", "tokens", "threads", "max-body-bytes",
+           "max-points", "synchronous", "bins", "count-mode",
+           "unknown-threshold", "keep-alive-max", "web-root"},
+          {"no-auth", "robots-may-teach", "quiet"}));
   if (!flags.positional().empty()) {
     return InvalidArgumentError("unexpected argument '" +
                                 flags.positional()[0] + "'");
@@ -69,6 +77,8 @@ StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
   c.no_auth = flags.Has("no-auth");
   c.robots_may_teach = flags.Has("robots-may-teach");
   c.access_log = !flags.Has("quiet");
+  c.web_root = flags.GetOr("web-root", ENGRAM_WEB_ROOT);
+  if (c.web_root.empty()) return InvalidArgumentError("--web-root: empty path");
   if (c.no_auth && !IsLoopback(c.host)) {
     return InvalidArgumentError(
         "--no-auth: refused on " + c.host +

@@ -18,6 +18,8 @@
 //   --unknown-threshold X  affordance Unknown threshold (default 0.5)
 //   --keep-alive-max N     requests per connection (default 10000)
 //   --quiet                no access log line per request
+//   --web-root DIR         the built web console, served at / (default:
+//                          this build's web/dist, compiled in)
 // Plain data: thread-compatible.
 #ifndef ENGRAM_SERVER_CONFIG_H_
 #define ENGRAM_SERVER_CONFIG_H_
@@ -43,6 +45,9 @@ struct ServerConfig {
   size_t max_body_bytes = size_t{32} << 20;
   int keep_alive_max = 10000;
   bool access_log = true;
+  /// The web console's files (docs/web.md); the parser fills in the
+  /// compiled-in default (this build's web/dist).
+  std::string web_root;
   storage::Synchronous synchronous = storage::Synchronous::kFull;
   ServiceOptions service;
 };

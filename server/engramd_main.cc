@@ -114,6 +114,7 @@ int Run(const std::vector<std::string>& args) {
   http.robots_may_teach = config->robots_may_teach;
   http.access_log = config->access_log;
   http.db_path = config->db_path;
+  http.web_root = config->web_root;
   HttpServer server(service->get(), tokens->get(), &log, http);
   StatusOr<int> port = server.Bind();
   if (!port.ok()) return fail("listen", port.status());

@@ -3,7 +3,9 @@
 #include <chrono>
 #include <cstdlib>
 #include <exception>
+#include <fstream>
 #include <functional>
+#include <sstream>
 #include <vector>
 
 #include "api/errors.h"
@@ -71,6 +73,45 @@ StatusOr<Json> JsonBody(const httplib::Request& req) {
 
 std::string PathName(const httplib::Request& req) {
   return req.matches.size() > 1 ? req.matches[1].str() : std::string();
+}
+
+// A `name` query parameter in 1..max, or `fallback` when absent.
+StatusOr<size_t> CountParam(const httplib::Request& req, const char* name,
+                            size_t fallback, size_t max) {
+  if (!req.has_param(name)) return fallback;
+  const std::string a = req.get_param_value(name);
+  if (a.empty() || a.size() > 9 ||
+      a.find_first_not_of("0123456789") != std::string::npos ||
+      std::stoul(a) < 1 || std::stoul(a) > max) {
+    return InvalidArgumentError("/" + std::string(name) +
+                                ": expected a number in 1.." +
+                                std::to_string(max) + ", got '" + a + "'");
+  }
+  return static_cast<size_t>(std::stoul(a));
+}
+
+// The web console's files (docs/web.md): Vite's index.html and hashed
+// assets/. Content types for what a Vite build emits.
+const char* WebContentType(const std::string& file) {
+  const size_t dot = file.rfind('.');
+  const std::string ext = dot == std::string::npos ? "" : file.substr(dot + 1);
+  if (ext == "html") return "text/html; charset=utf-8";
+  if (ext == "js" || ext == "mjs") return "text/javascript; charset=utf-8";
+  if (ext == "css") return "text/css; charset=utf-8";
+  if (ext == "svg") return "image/svg+xml";
+  if (ext == "png") return "image/png";
+  if (ext == "ico") return "image/x-icon";
+  if (ext == "json" || ext == "map") return "application/json";
+  if (ext == "woff2") return "font/woff2";
+  return "application/octet-stream";
+}
+
+std::optional<std::string> ReadWholeFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace
@@ -349,6 +390,17 @@ class HttpServer::Impl {
                                                r.correction, who.name));
           return JsonReply(201, api::ToJson(out));
         });
+    Add("GET", R"(/v1/categories/([^/]+)/views)", "/v1/categories/{name}/views",
+        Permission::kAsk,
+        [this](const httplib::Request& req,
+               const Principal&) -> StatusOr<Reply> {
+          ASSIGN_OR_RETURN(const size_t limit, CountParam(req, "limit", 3, 50));
+          ASSIGN_OR_RETURN(const size_t points,
+                           CountParam(req, "points", 2000, 20000));
+          ASSIGN_OR_RETURN(
+              Json out, service_->CategoryViews(PathName(req), limit, points));
+          return JsonReply(200, out);
+        });
     Add("GET", R"(/v1/categories/(.+))", "/v1/categories/{name}",
         Permission::kAsk,
         [this](const httplib::Request& req,
@@ -489,6 +541,69 @@ class HttpServer::Impl {
           return JsonReply(200, {{"deleted", name}});
         });
     RegisterSceneRoutes();
+    RegisterConsoleRoutes();
+  }
+
+  // What the web console needs beyond the use cases (docs/web.md): who the
+  // token is and what it may do, the audit log, and the console's files.
+  void RegisterConsoleRoutes() {
+    Add("GET", "/v1/whoami", "/v1/whoami", Permission::kAsk,
+        [this](const httplib::Request&,
+               const Principal& who) -> StatusOr<Reply> {
+          const bool robots = options_.robots_may_teach;
+          return JsonReply(
+              200,
+              {{"name", who.name},
+               {"role", RoleName(who.role)},
+               {"may",
+                {{"ask", Allows(who.role, Permission::kAsk, robots)},
+                 {"plan", Allows(who.role, Permission::kPlan, robots)},
+                 {"teach", Allows(who.role, Permission::kTeach, robots)},
+                 {"transfer", Allows(who.role, Permission::kTransfer, robots)},
+                 {"admin", Allows(who.role, Permission::kAdmin, robots)}}}});
+        });
+    Add("GET", "/v1/audit", "/v1/audit", Permission::kTransfer,
+        [this](const httplib::Request& req,
+               const Principal&) -> StatusOr<Reply> {
+          ASSIGN_OR_RETURN(const size_t limit,
+                           CountParam(req, "limit", 50, 1000));
+          std::optional<int64_t> before;
+          if (req.has_param("before")) {
+            ASSIGN_OR_RETURN(const size_t b,
+                             CountParam(req, "before", 0, 999999999));
+            before = static_cast<int64_t>(b);
+          }
+          ASSIGN_OR_RETURN(Json out, service_->Audit(before, limit));
+          return JsonReply(200, out);
+        });
+    Add("GET", "/", "/", std::nullopt,
+        [this](const httplib::Request&, const Principal&) -> StatusOr<Reply> {
+          std::optional<std::string> index =
+              ReadWholeFile(options_.web_root + "/index.html");
+          if (!index) {
+            return Reply{
+                404,
+                "engramd: the web console is not built (no index.html in '" +
+                    options_.web_root +
+                    "').\nBuild it with scripts/build.sh (needs node and npm; "
+                    "see docs/web.md), or start engramd with --web-root DIR.\n"
+                    "The API is served as usual: docs/api.md.\n",
+                "text/plain; charset=utf-8"};
+          }
+          return Reply{200, *std::move(index), "text/html; charset=utf-8"};
+        });
+    Add("GET", R"(/assets/([A-Za-z0-9_.-]{1,128}))", "/assets/{file}",
+        std::nullopt,
+        [this](const httplib::Request& req,
+               const Principal&) -> StatusOr<Reply> {
+          const std::string file = PathName(req);
+          std::optional<std::string> bytes;
+          if (file.find("..") == std::string::npos) {
+            bytes = ReadWholeFile(options_.web_root + "/assets/" + file);
+          }
+          if (!bytes) return NotFoundError("no console asset '" + file + "'");
+          return Reply{200, *std::move(bytes), WebContentType(file)};
+        });
   }
 
   // Scenes and tracked objects (docs/api.md "Scenes"): posting a scene is a

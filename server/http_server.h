@@ -41,6 +41,9 @@ struct HttpOptions {
   bool access_log = true;
   /// Reported by /v1/info.
   std::string db_path;
+  /// The built web console (index.html and assets/), served at `/`; when
+  /// it has no index.html, `/` answers a page saying how to build it.
+  std::string web_root;
 };
 
 class HttpServer {

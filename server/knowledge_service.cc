@@ -1,8 +1,11 @@
 #include "server/knowledge_service.h"
 
 #include <algorithm>
+#include <cstring>
 #include <utility>
 
+#include "api/base64.h"
+#include "common/check.h"
 #include "server/cloud_decode.h"
 #include "storage/sqlite_store.h"
 
@@ -293,6 +296,64 @@ StatusOr<Json> KnowledgeService::GetCategory(const std::string& name) const {
               {"views", views.size()},
               {"corrections", corrections},
               {"view_list", std::move(list)}};
+}
+
+StatusOr<Json> KnowledgeService::CategoryViews(const std::string& name,
+                                               size_t limit,
+                                               size_t max_points) const {
+  RETURN_IF_ERROR(api::ValidateName(name, "/name"));
+  KS_CHECK(limit > 0 && max_points > 0) << "CategoryViews: zero limit";
+  ASSIGN_OR_RETURN(std::vector<storage::ViewRecord> views,
+                   store_->LoadViews(/*with_clouds=*/true, name));
+  if (views.empty()) return NotFoundError("no category named '" + name + "'");
+  Json list = Json::array();
+  for (size_t i = views.size(); i > 0 && list.size() < limit; --i) {
+    const storage::ViewRecord& v = views[i - 1];
+    const size_t n = v.cloud.size();
+    const size_t keep = std::min(n, max_points);
+    std::string bytes(keep * 12, '\0');
+    for (size_t k = 0; k < keep; ++k) {
+      // Evenly spaced indices: a thinned copy that keeps the shape.
+      const Eigen::Vector3d& p = v.cloud.points[k * n / keep];
+      const float f[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                          static_cast<float>(p.z())};
+      std::memcpy(bytes.data() + k * 12, f, 12);
+    }
+    list.push_back({{"id", v.id},
+                    {"points", n},
+                    {"frame", v.frame},
+                    {"correction", v.correction},
+                    {"taught_by", v.provenance.taught_by},
+                    {"taught_at", v.provenance.taught_at},
+                    {"cloud",
+                     {{"frame", v.frame},
+                      {"encoding", "xyz32"},
+                      {"count", keep},
+                      {"data", api::Base64Encode(bytes)}}}});
+  }
+  return Json{
+      {"name", name}, {"views", views.size()}, {"view_list", std::move(list)}};
+}
+
+StatusOr<Json> KnowledgeService::Audit(std::optional<int64_t> before,
+                                       size_t limit) const {
+  KS_CHECK(limit > 0) << "Audit: zero limit";
+  ASSIGN_OR_RETURN(std::vector<storage::AuditEntry> rows,
+                   store_->LoadAuditNewest(before, limit));
+  Json list = Json::array();
+  for (const storage::AuditEntry& e : rows) {
+    Json detail = Json::parse(e.detail, nullptr, /*allow_exceptions=*/false);
+    if (detail.is_discarded()) detail = e.detail;
+    list.push_back({{"id", e.id},
+                    {"at", e.at},
+                    {"actor", e.actor},
+                    {"action", e.action},
+                    {"subject", e.subject},
+                    {"detail", std::move(detail)}});
+  }
+  Json next = nullptr;
+  if (rows.size() == limit && rows.back().id > 1) next = rows.back().id;
+  return Json{{"entries", std::move(list)}, {"next_before", std::move(next)}};
 }
 
 StatusOr<size_t> KnowledgeService::DeleteCategory(const std::string& name,

@@ -92,6 +92,16 @@ class KnowledgeService {
   /// Deletes the category and its views; NotFound if unknown.
   StatusOr<size_t> DeleteCategory(const std::string& name,
                                   const std::string& actor);
+  /// The newest `limit` stored views of the category (newest first) with
+  /// their points, each evenly thinned to at most `max_points` and encoded
+  /// as xyz32 base64 (docs/api.md "GET /v1/categories/{name}/views"): what
+  /// the web console draws. NotFound if unknown.
+  StatusOr<api::Json> CategoryViews(const std::string& name, size_t limit,
+                                    size_t max_points) const;
+  /// One page of the audit log, newest first: rows with id < `before`
+  /// (all when nullopt), at most `limit`, and "next_before" for the next
+  /// page (null at the end).
+  StatusOr<api::Json> Audit(std::optional<int64_t> before, size_t limit) const;
 
   /// teach-affordance. InvalidArgument for a bad name ("Unknown" included)
   /// or a cloud table-frame GOOD rejects.

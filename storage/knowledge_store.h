@@ -207,6 +207,15 @@ class KnowledgeStore {
   /// Audit rows with id > after_id, oldest first, at most `limit`.
   virtual StatusOr<std::vector<AuditEntry>> LoadAudit(int64_t after_id,
                                                       size_t limit) const = 0;
+  /// Audit rows with id < before_id (all when nullopt), newest first, at
+  /// most `limit`: pages of the log backwards (the web console). Stores that
+  /// do not support it answer Unimplemented.
+  virtual StatusOr<std::vector<AuditEntry>> LoadAuditNewest(
+      std::optional<int64_t> before_id, size_t limit) const {
+    (void)before_id;
+    (void)limit;
+    return UnimplementedError("this store cannot page the audit log");
+  }
   virtual StatusOr<KnowledgeCounts> Counts() const = 0;
   /// "ok", or what PRAGMA integrity_check found.
   virtual StatusOr<std::string> IntegrityCheck() const = 0;

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <utility>
@@ -442,6 +443,24 @@ class SqliteStore final : public KnowledgeStore {
                  "SELECT id, at, actor, action, subject, detail FROM "
                  "audit_log WHERE id > ?1 ORDER BY id LIMIT ?2");
     st.Bind(1, after_id);
+    st.Bind(2, static_cast<int64_t>(limit));
+    std::vector<AuditEntry> out;
+    while (true) {
+      ASSIGN_OR_RETURN(const bool row, st.Step("load audit"));
+      if (!row) break;
+      out.push_back({st.Int(0), st.Text(1), st.Text(2), st.Text(3), st.Text(4),
+                     st.Text(5)});
+    }
+    return out;
+  }
+
+  StatusOr<std::vector<AuditEntry>> LoadAuditNewest(
+      std::optional<int64_t> before_id, size_t limit) const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Statement st(db_,
+                 "SELECT id, at, actor, action, subject, detail FROM "
+                 "audit_log WHERE id < ?1 ORDER BY id DESC LIMIT ?2");
+    st.Bind(1, before_id ? *before_id : std::numeric_limits<int64_t>::max());
     st.Bind(2, static_cast<int64_t>(limit));
     std::vector<AuditEntry> out;
     while (true) {
