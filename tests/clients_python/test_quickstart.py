@@ -1,7 +1,7 @@
-"""docs/clients.md "Quick start with the server", run block by block as a
-new user runs it (in a second terminal, with the server of scripts/run.sh
-up): the setup block, then the curl, Python and CLI blocks, each against a
-fresh engramd, each ending with a taught and recognised mug.
+"""The README's quick start, run block by block as a new user runs it (in a
+second terminal, with the server of scripts/run.sh up): the setup block,
+then the curl, Python and CLI blocks, each against a fresh engramd, each
+ending with a taught and recognised mug.
 
 The test plays scripts/run.sh's part: it writes var/tokens.txt in the same
 format and starts engramd with it, on a free port instead of 8080."""
@@ -18,11 +18,11 @@ import unittest
 
 from engramd_testing import SOURCE_DIR, Engramd, binary
 
-DOC = os.path.join(SOURCE_DIR, "docs", "clients.md")
+DOC = os.path.join(SOURCE_DIR, "README.md")
 
 
-def quickstart_blocks() -> dict:
-    with open(DOC) as f:
+def quickstart_blocks(doc: str) -> dict:
+    with open(doc) as f:
         text = f.read()
     blocks = dict(re.findall(
         r"<!-- quickstart:(\w+) -->\n```sh\n(.*?)```", text, re.S))
@@ -30,9 +30,11 @@ def quickstart_blocks() -> dict:
 
 
 class QuickstartTest(unittest.TestCase):
+    doc = DOC
+
     @classmethod
     def setUpClass(cls):
-        cls.blocks = quickstart_blocks()
+        cls.blocks = quickstart_blocks(cls.doc)
         engram = binary("ENGRAM", "tools/engram")
         build_dir = os.path.dirname(os.path.dirname(engram))
         cls.dir = tempfile.mkdtemp(prefix="engram_quickstart_")
