@@ -17,7 +17,7 @@ constexpr const char* kDatagenUsage =
     "usage: engram datagen OUT_DIR [--mode views|scenes] [--seed N]\n"
     "         [--categories a,b,...] [--instances N] [--views-per-pose N]\n"
     "         [--ycb DIR] [--ycb-views-per-pose N] [--min-points N]\n"
-    "         [--scenes N] [--objects MIN,MAX] [--no-noise]\n"
+    "         [--scenes N] [--objects MIN,MAX] [--remove K,...] [--no-noise]\n"
     "         [--list-categories]\n"
     "Writes a seeded, deterministic synthetic dataset (docs/datagen.md).\n"
     "views (default): "
@@ -26,7 +26,8 @@ constexpr const char* kDatagenUsage =
     "  default, --instances 10, --views-per-pose 8) plus, with --ycb, the\n"
     "  YCB meshes of DIR (e.g. ../shared/data/meshes/ycb).\n"
     "scenes: OUT_DIR/scene_<i>.pcd, organized 640x480 with mOSD labels, and\n"
-    "  scene_<i>.json (--scenes 10, --objects 2,5).\n";
+    "  scene_<i>.json (--scenes 10, --objects 2,5); --remove K,... renders\n"
+    "  the same scenes without their objects K (from 0, labels 20+10K).\n";
 
 std::vector<std::string> SplitCommas(const std::string& s) {
   std::vector<std::string> out;
@@ -50,7 +51,7 @@ int RunDatagen(const std::vector<std::string>& args) {
   auto flags = Flags::Parse(
       args,
       {"mode", "seed", "categories", "instances", "views-per-pose", "ycb",
-       "ycb-views-per-pose", "min-points", "scenes", "objects"},
+       "ycb-views-per-pose", "min-points", "scenes", "objects", "remove"},
       {"help", "no-noise", "list-categories"});
   if (!flags.ok()) return Usage(flags.status().message());
   if (flags->Has("help")) {
@@ -118,6 +119,13 @@ int RunDatagen(const std::vector<std::string>& args) {
       if (!range.ok()) return Usage("--objects: " + range.status().message());
       params.min_objects = static_cast<int>((*range)[0]);
       params.max_objects = static_cast<int>((*range)[1]);
+    }
+    for (const std::string& k : SplitCommas(flags->GetOr("remove", ""))) {
+      if (k.empty() || k.size() > 2 ||
+          k.find_first_not_of("0123456789") != std::string::npos) {
+        return Usage("--remove: '" + k + "' is not an object number");
+      }
+      params.remove.push_back(std::stoi(k));
     }
     stats = datagen::WriteSceneDataset(out, params, progress);
   } else {

@@ -25,6 +25,7 @@
 
 #include "api/errors.h"
 #include "api/messages.h"
+#include "api/scene_messages.h"
 #include "clients/cpp/engram_client.h"
 #include "common/flags.h"
 #include "perception/cloud_io.h"
@@ -753,6 +754,193 @@ int Import(Context& ctx, const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+// ---- scenes and the world model ----
+
+std::string Cell(const std::optional<std::string>& v) {
+  return v ? *v : std::string("-");
+}
+
+// The objects as a table: TrackID, category, confidence, affordance, box
+// centre (in the frame of the robot's scene cloud).
+void PrintObjectTable(const std::vector<api::SceneObjectWire>& objects) {
+  std::printf("%6s  %-20s %10s  %-20s %s\n", "track", "category", "confidence",
+              "affordance", "box centre (x y z, m)");
+  for (const api::SceneObjectWire& o : objects) {
+    std::printf("%6lld  %-20s %10s  %-20s %s%s\n",
+                static_cast<long long>(o.track_id), Cell(o.category).c_str(),
+                o.confidence ? Fixed(*o.confidence).c_str() : "-",
+                Cell(o.affordance).c_str(), Vec(o.box.center).c_str(),
+                o.missed > 0
+                    ? ("  (missed " + std::to_string(o.missed) + ")").c_str()
+                    : "");
+  }
+}
+
+StatusOr<api::SceneCloudWire> LoadSceneCloud(const std::string& path,
+                                             const std::string& frame) {
+  perception::CloudReadOptions keep;
+  keep.keep_non_finite = true;
+  ASSIGN_OR_RETURN(perception::CloudReadResult read,
+                   perception::ReadPointCloudFile(path, keep));
+  perception::PointCloud& cloud = read.cloud;
+  const bool organized =
+      cloud.height > 1 && cloud.width > 0 &&
+      static_cast<size_t>(cloud.width) * cloud.height == cloud.size();
+  if (!organized) cloud = perception::DropNonFinite(cloud);
+  api::SceneCloudWire w;
+  w.cloud.frame = frame;
+  w.cloud.points.reserve(cloud.size());
+  for (const auto& pt : cloud.points) {
+    w.cloud.points.push_back({pt.x(), pt.y(), pt.z()});
+  }
+  w.cloud.colors = cloud.colors;
+  if (organized) {
+    w.width = cloud.width;
+    w.height = cloud.height;
+  }
+  return w;
+}
+
+constexpr const char* kSceneUsage =
+    "usage: engram --server URL scene --robot R FILE [--table-normal x,y,z]\n"
+    "       [--frame F] [--include-indices]\n"
+    "Posts FILE (.pcd, .ply; an organized PCD keeps its layout and NaN\n"
+    "points) as what robot R's camera sees (POST /v1/robots/R/scenes) and\n"
+    "prints the objects on the table: TrackID, category, confidence,\n"
+    "affordance, box centre (in the cloud's frame). --json: the answer.\n";
+
+int Scene(Context& ctx, const std::vector<std::string>& args) {
+  std::vector<std::string> rest;
+  bool indices = false;
+  for (const std::string& a : args) {
+    if (a == "--include-indices") {
+      indices = true;
+    } else {
+      rest.push_back(a);
+    }
+  }
+  Parsed p = ParseFlags(ctx, kSceneUsage, rest, {"robot", "table-normal"});
+  if (p.exit) return *p.exit;
+  const Flags& flags = *p.flags;
+  const std::string robot = flags.GetOr("robot", "");
+  if (robot.empty()) {
+    return UsageError(ctx, "--robot R is required", kSceneUsage);
+  }
+  if (flags.positional().size() != 1) {
+    return UsageError(ctx, "give exactly one FILE", kSceneUsage);
+  }
+  auto normal = TableNormal(flags);
+  if (!normal.ok()) {
+    return UsageError(ctx, normal.status().message(), kSceneUsage);
+  }
+  const std::string& file = flags.positional()[0];
+  StatusOr<api::SceneCloudWire> cloud =
+      LoadSceneCloud(file, flags.GetOr("frame", "world"));
+  if (!cloud.ok()) return Report(ctx, {kExitFailure, cloud.status(), 0}, "");
+  api::SceneRequest r;
+  r.table_normal = *normal;
+  r.include_indices = indices;
+  const api::CloudEncoding encoding = cloud->cloud.colors.empty()
+                                          ? api::CloudEncoding::kXyz32
+                                          : api::CloudEncoding::kXyzRgb32;
+  r.cloud = *std::move(cloud);
+  const Json body = api::ToJson(r, encoding);
+  Answer a =
+      Call(ctx, "POST",
+           "/v1/robots/" + client::EncodePathSegment(robot) + "/scenes", &body);
+  if (!a.ok) return Report(ctx, a.failure, file);
+  if (ctx.options.json) {
+    PrintJson(a.body);
+    return kExitOk;
+  }
+  StatusOr<api::SceneResponse> out = api::ParseSceneResponse(a.body);
+  if (!out.ok()) return Report(ctx, BadAnswer(out.status()), file);
+  std::printf("%s: robot %s, frame %lld, %zu object%s", file.c_str(),
+              out->robot.c_str(), static_cast<long long>(out->frame),
+              out->objects.size(), out->objects.size() == 1 ? "" : "s");
+  if (out->table) {
+    std::printf(" on the table (normal %s)", Vec(out->table->normal).c_str());
+  }
+  std::printf(", %.1f ms\n", out->timing_ms.total);
+  PrintObjectTable(out->objects);
+  return kExitOk;
+}
+
+constexpr const char* kObjectsUsage =
+    "usage: engram --server URL objects --robot R [--track N]\n"
+    "Robot R's world model: the tracked objects with TrackID, category,\n"
+    "confidence, affordance and box centre (GET /v1/robots/R/objects), or\n"
+    "one object with --track N. Without --robot: the robots that have sent\n"
+    "scenes (GET /v1/robots). --json: the answer.\n";
+
+int Objects(Context& ctx, const std::vector<std::string>& args) {
+  Parsed p = ParseFlags(ctx, kObjectsUsage, args, {"robot", "track"});
+  if (p.exit) return *p.exit;
+  const Flags& flags = *p.flags;
+  if (!flags.positional().empty()) {
+    return UsageError(ctx, "takes no FILE arguments", kObjectsUsage);
+  }
+  const std::string robot = flags.GetOr("robot", "");
+  if (robot.empty()) {
+    if (flags.Has("track")) {
+      return UsageError(ctx, "--track needs --robot R", kObjectsUsage);
+    }
+    Answer a = Call(ctx, "GET", "/v1/robots");
+    if (!a.ok) return Report(ctx, a.failure, "");
+    if (ctx.options.json) {
+      PrintJson(a.body);
+      return kExitOk;
+    }
+    const Json* robots = api::Find(a.body, "robots");
+    if (robots == nullptr || !robots->is_array()) {
+      return Report(ctx, BadAnswer(DataLossError("no \"robots\" array")), "");
+    }
+    std::printf("%-24s %8s %8s  %s\n", "robot", "frames", "objects", "updated");
+    for (const Json& r : *robots) {
+      std::printf("%-24s %8s %8s  %s\n",
+                  r.value("robot", std::string("?")).c_str(),
+                  r.value("frames", Json()).dump().c_str(),
+                  r.value("objects", Json()).dump().c_str(),
+                  r.value("updated", std::string("?")).c_str());
+    }
+    return kExitOk;
+  }
+  std::string path =
+      "/v1/robots/" + client::EncodePathSegment(robot) + "/objects";
+  if (flags.Has("track")) {
+    auto track = flags.GetInt("track", 0);
+    if (!track.ok() || *track < 0) {
+      return UsageError(ctx, "--track must be a TrackID (an integer >= 0)",
+                        kObjectsUsage);
+    }
+    path += "/" + std::to_string(*track);
+  }
+  Answer a = Call(ctx, "GET", path);
+  if (!a.ok) return Report(ctx, a.failure, "");
+  if (ctx.options.json) {
+    PrintJson(a.body);
+    return kExitOk;
+  }
+  if (flags.Has("track")) {
+    StatusOr<api::SceneObjectWire> o = api::ParseSceneObject(a.body, "");
+    if (!o.ok()) return Report(ctx, BadAnswer(o.status()), "");
+    PrintObjectTable({*o});
+    std::printf("box dimensions %s m, %llu points, frames %lld..%lld\n",
+                Vec(o->box.dimensions).c_str(),
+                static_cast<unsigned long long>(o->points),
+                static_cast<long long>(o->first_frame),
+                static_cast<long long>(o->last_frame));
+    return kExitOk;
+  }
+  StatusOr<api::ObjectListResponse> out = api::ParseObjectListResponse(a.body);
+  if (!out.ok()) return Report(ctx, BadAnswer(out.status()), "");
+  std::printf("robot %s, frame %lld: %zu object%s\n", out->robot.c_str(),
+              static_cast<long long>(out->frame), out->objects.size(),
+              out->objects.size() == 1 ? "" : "s");
+  PrintObjectTable(out->objects);
+  return kExitOk;
+}
+
 constexpr const char* kAffordancesUsage =
     "usage: engram --server URL affordances\n"
     "Every affordance with its instance and grasp template counts, as JSON.\n";
@@ -783,6 +971,9 @@ const std::vector<RemoteCommand>& RemoteCommands() {
       {"teach-grasp", "teach a grasp: end-effector pose on an object",
        &TeachGrasp},
       {"grasp", "plan a grasp: end-effector pose for an object", &Grasp},
+      {"scene", "post a scene for a robot; print its objects", &Scene},
+      {"objects", "a robot's world model (tracked objects), or the robots",
+       &Objects},
       {"categories", "list the categories, or one category's views",
        &Categories},
       {"affordances", "list the affordances (JSON)",

@@ -359,11 +359,18 @@ StatusOr<DatasetStats> WriteSceneDataset(const std::string& root,
     return InvalidArgumentError(
         "objects: need 1 <= min_objects <= max_objects <= 20");
   }
+  for (const int k : params.remove) {
+    if (k < 0 || k >= params.max_objects) {
+      return InvalidArgumentError("remove: object " + std::to_string(k) +
+                                  " is not in 0..max_objects-1");
+    }
+  }
   RETURN_IF_ERROR(CheckCamera(params.camera));
   RETURN_IF_ERROR(CheckViewpoint(params.viewpoint));
   ASSIGN_OR_RETURN(const std::vector<std::string> categories,
                    ResolveCategories(params.categories));
   RETURN_IF_ERROR(MakeDirs(root));
+  const std::set<int> removed(params.remove.begin(), params.remove.end());
   DatasetStats stats;
   std::set<std::string> used_categories;
   for (int s = 0; s < params.scenes; ++s) {
@@ -416,7 +423,15 @@ StatusOr<DatasetStats> WriteSceneDataset(const std::string& root,
       if (!ok) continue;
       placed.push_back({std::move(model), pose, X_TO, radius});
     }
+    if (!removed.empty() &&
+        *removed.rbegin() >= static_cast<int>(placed.size())) {
+      return InvalidArgumentError("remove: scene " + std::to_string(s + 1) +
+                                  " has " + std::to_string(placed.size()) +
+                                  " objects; there is no object " +
+                                  std::to_string(*removed.rbegin()));
+    }
     for (size_t k = 0; k < placed.size(); ++k) {
+      if (removed.count(static_cast<int>(k)) != 0) continue;
       RETURN_IF_ERROR(
           caster->AddMesh(Transformed(placed[k].model.mesh, placed[k].X_TO),
                           kFirstObjectMesh + static_cast<uint32_t>(k)));
@@ -453,6 +468,7 @@ StatusOr<DatasetStats> WriteSceneDataset(const std::string& root,
     const Eigen::Isometry3d X_CT = X_TC.inverse();
     json objects = json::array();
     for (size_t k = 0; k < placed.size(); ++k) {
+      if (removed.count(static_cast<int>(k)) != 0) continue;
       const Placed& p = placed[k];
       used_categories.insert(p.model.category);
       objects.push_back({{"label", ObjectLabel(static_cast<uint32_t>(k))},
@@ -474,11 +490,12 @@ StatusOr<DatasetStats> WriteSceneDataset(const std::string& root,
                {"table_normal", VectorJson(X_CT.linear().col(2))},
                {"table_size", {table_x, table_y}},
                {"objects", objects},
+               {"removed", removed},
                {"camera", CameraJson(params.camera)}};
     RETURN_IF_ERROR(WriteJson(fs::path(root) / (stem + ".json"), gt));
     ++stats.files;
     stats.points += cloud.size();
-    stats.instances += static_cast<int>(placed.size());
+    stats.instances += static_cast<int>(objects.size());
     if (progress) progress(s + 1, params.scenes);
   }
   stats.categories = static_cast<int>(used_categories.size());

@@ -108,10 +108,16 @@ struct SceneDatasetParams {
   std::vector<std::string> categories;
   DepthCameraParams camera;
   ViewpointParams viewpoint{0.9, 1.5, 35.0, 65.0};
+  /// Objects (k from 0, as in the labels 20 + 10 k) left out of every
+  /// scene: the same table, objects and camera pose, rendered without them
+  /// (a robot that took them away; the clear_table examples). Their labels
+  /// stay unused and the ground truth lists them under "removed".
+  std::vector<int> remove;
 };
 
 /// Writes `scenes` organized scene clouds with labels and their ground
-/// truth under `root`. Errors as WriteViewDataset.
+/// truth under `root`. Errors as WriteViewDataset; InvalidArgument naming
+/// "remove" for an index the scene has no object for.
 StatusOr<DatasetStats> WriteSceneDataset(const std::string& root,
                                          const SceneDatasetParams& params,
                                          const ProgressFn& progress = {});
