@@ -47,10 +47,14 @@ std::string_view CountModeName(CountMode mode);
 /// Parses CountModeName's names; InvalidArgument otherwise.
 StatusOr<CountMode> ParseCountMode(std::string_view name);
 
+/// The defaults are chosen by measurement (docs/evaluation.md, "Which count
+/// mode"): scaled mass 3,000 beats point counts by +0.014 GCA (standard
+/// error 0.003) with the simulated teacher on three generated datasets.
 struct CategoryModelParams {
-  CountMode count_mode = CountMode::kPointCounts;
-  /// Mass per projection in kScaledMass mode (a typical view's point count).
-  double scaled_mass = 1000.0;
+  CountMode count_mode = CountMode::kScaledMass;
+  /// Mass per projection in kScaledMass mode (a little under the mean view
+  /// size of the generated datasets; results plateau from 1,000 up).
+  double scaled_mass = 3000.0;
 };
 
 /// OK, or InvalidArgument naming the field (scaled_mass must be positive and

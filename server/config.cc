@@ -16,12 +16,14 @@ std::string ServerUsage() {
          "               [--threads N] [--max-body-bytes N] [--max-points N]\n"
          "               [--synchronous full|normal|off] [--bins N]\n"
          "               [--count-mode point_counts|scaled_mass|normalized]\n"
-         "               [--unknown-threshold X] [--keep-alive-max N] "
+         "               [--scaled-mass X] [--unknown-threshold X] "
+         "[--keep-alive-max N] "
          "[--quiet]\n"
          "               [--web-root DIR]\n"
          "defaults: --db var/engram.db --listen 127.0.0.1:8080 --threads 64\n"
          "          --max-body-bytes 33554432 --max-points 500000\n"
          "          --synchronous full --bins 15 --keep-alive-max 10000\n"
+         "          --count-mode scaled_mass --scaled-mass 3000\n"
          "          --web-root " ENGRAM_WEB_ROOT
          "\n"
          "see docs/api.md\n";
@@ -46,7 +48,7 @@ StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
       Flags::Parse(
           args,
           {"db", "listen", "port-file", "tokens", "threads", "max-body-bytes",
-           "max-points", "synchronous", "bins", "count-mode",
+           "max-points", "synchronous", "bins", "count-mode", "scaled-mass",
            "unknown-threshold", "keep-alive-max", "web-root"},
           {"no-auth", "robots-may-teach", "quiet"}));
   if (!flags.positional().empty()) {
@@ -122,6 +124,12 @@ StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
     StatusOr<models::CountMode> m = models::ParseCountMode(*mode);
     if (!m.ok()) return m.status().WithContext("--count-mode");
     c.service.category.count_mode = *m;
+  }
+  ASSIGN_OR_RETURN(
+      c.service.category.scaled_mass,
+      flags.GetDouble("scaled-mass", c.service.category.scaled_mass));
+  if (Status valid = models::ValidateParams(c.service.category); !valid.ok()) {
+    return valid.WithContext("--scaled-mass");
   }
   ASSIGN_OR_RETURN(c.service.affordance.unknown_threshold,
                    flags.GetDouble("unknown-threshold",

@@ -14,8 +14,10 @@
 //   --max-points N         point limit of one cloud (default 500000)
 //   --synchronous MODE     full (default), normal or off
 //   --bins N               GOOD bins for a new knowledge base (default 15)
-//   --count-mode MODE      category model counts (default point_counts)
-//   --unknown-threshold X  affordance Unknown threshold (default 0.5)
+//   --count-mode MODE      category model counts (default scaled_mass)
+//   --scaled-mass X        mass per projection in scaled_mass mode (3000)
+//   --unknown-threshold X  affordance Unknown threshold (the affordance
+//                          memory's default)
 //   --keep-alive-max N     requests per connection (default 10000)
 //   --quiet                no access log line per request
 //   --web-root DIR         the built web console, served at / (default:

@@ -130,7 +130,7 @@ TEST_F(KnowledgeCliTest, TeachAskCorrectAndForgetCategories) {
   EXPECT_EQ(Engram("forget " + k_ + "--category can").exit_code, 1);
   const auto listed = Json(Engram("knowledge " + k_));
   EXPECT_EQ(listed["categories"].size(), 2u);
-  EXPECT_EQ(listed["count_mode"], "point_counts");
+  EXPECT_EQ(listed["count_mode"], "scaled_mass");
 }
 
 TEST_F(KnowledgeCliTest, AffordancesAndGraspsEndToEnd) {

@@ -100,7 +100,7 @@ TEST_F(EvalOverHttpTest, SameSeedSameResultsAsInProcess) {
   StatusOr<ServerConfiguration> config = CheckServerForEvaluation(client);
   ASSERT_OK(config);
   EXPECT_EQ(config->descriptor.Label(), "good15-third_moment");
-  EXPECT_EQ(config->learner.name, "nb-point_counts");
+  EXPECT_EQ(config->learner.name, "nb-scaled_mass:3000");
   StatusOr<FeatureStore> features = Features(config->descriptor);
   ASSERT_OK(features);
   const TeacherDataset dataset = Dataset(*features);
