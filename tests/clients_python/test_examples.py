@@ -1,5 +1,7 @@
 """The examples of clients/python/examples and clients/cpp/examples, run as
-a user runs them against a live engramd, on data made by `engram datagen`."""
+a user runs them against a live engramd, on data made by `engram datagen`:
+teach_from_folder, batch_import and clear_table (which generates its
+scenes itself, `engram datagen --mode scenes --remove ...`)."""
 
 from __future__ import annotations
 
@@ -99,6 +101,51 @@ class ExamplesTest(unittest.TestCase):
         refused = self.run_example(command + [self.data], ROBOT)
         self.assertEqual(refused.returncode, 1)
         self.assertIn("PERMISSION_DENIED", refused.stderr)
+
+    def check_clear_table(self, command, robot, seed):
+        engram = binary("ENGRAM", "tools/engram")
+        run = self.run_example(command + [
+            "--engram", engram, "--robot", robot, "--objects", "3", "--seed",
+            str(seed)], TEACHER)
+        self.assertEqual(run.returncode, 0, run.stdout + run.stderr)
+        placed = int(re.search(r"the generator placed (\d+);",
+                               run.stdout).group(1))
+        self.assertGreaterEqual(placed, 1)
+        taught = re.findall(r"^  taught track \d+: \w+, top_grasp \(grasp "
+                            r"template \d+\)$", run.stdout, re.M)
+        self.assertGreaterEqual(len(taught), placed)
+        # Every step planned a grasp pose for the nearest object, and one
+        # object left the table after it.
+        number = r"(-?\d+\.\d+)"
+        steps = re.findall(r"^step \d+: \d+ on the table; nearest is track "
+                           r"\d+ \(\w+, [0-9.]+\) at .*; grasp at \(" +
+                           ", ".join([number] * 3) + r"\) \(top_grasp, "
+                           r"template \d+\)$", run.stdout, re.M)
+        removed = re.findall(r"^  removed the \w+; scene \d+ shows tracks",
+                             run.stdout, re.M)
+        self.assertEqual(len(steps), placed, run.stdout)
+        self.assertEqual(len(removed), placed, run.stdout)
+        self.assertRegex(run.stdout, rf"table clear after {placed} grasps\n$")
+        # The server's world model agrees: nothing seen on the table.
+        world = Client(self.server.url, TEACHER).objects(robot)
+        self.assertEqual([o for o in world["objects"] if o["missed"] == 0],
+                         [])
+        # Teaching needs a teacher: a robot token is refused, exit 1.
+        refused = self.run_example(command + [
+            "--engram", engram, "--robot", robot + "_2", "--seed",
+            str(seed)], ROBOT)
+        self.assertEqual(refused.returncode, 1)
+        self.assertIn("PERMISSION_DENIED", refused.stderr)
+
+    def test_python_clear_table(self):
+        self.check_clear_table(
+            [sys.executable, os.path.join(PY_EXAMPLES, "clear_table.py")],
+            "py_clear", 1)
+
+    def test_cpp_clear_table(self):
+        # Seed 4's layout has an object that detection splits in two
+        # (two tracks): both leave the table with it.
+        self.check_clear_table([cpp_example("clear_table")], "cpp_clear", 4)
 
     def test_python_teach_from_folder(self):
         self.check_teach_from_folder(
