@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <set>
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
@@ -116,19 +117,83 @@ void AppendGrowing(std::vector<T>& v, size_t extra) {
 
 }  // namespace
 
+std::string_view UnknownRuleName(UnknownRule rule) {
+  switch (rule) {
+    case UnknownRule::kAbsolute:
+      return "absolute";
+    case UnknownRule::kRelativeToSpread:
+      return "relative_to_spread";
+  }
+  return "absolute";
+}
+
+StatusOr<UnknownRule> ParseUnknownRule(std::string_view name) {
+  if (name == "absolute") return UnknownRule::kAbsolute;
+  if (name == "relative_to_spread") return UnknownRule::kRelativeToSpread;
+  return InvalidArgumentError(
+      "unknown rule must be absolute or relative_to_spread, got '" +
+      std::string(name) + "'");
+}
+
 Status ValidateParams(const AffordanceParams& params) {
   if (!(params.unknown_threshold > 0.0) ||
       !std::isfinite(params.unknown_threshold)) {
     return InvalidArgumentError(
         "unknown_threshold must be positive and finite");
   }
+  if (!(params.relative_threshold > 0.0) ||
+      !std::isfinite(params.relative_threshold)) {
+    return InvalidArgumentError(
+        "relative_threshold must be positive and finite");
+  }
+  if (params.unknown_rule != UnknownRule::kAbsolute &&
+      params.unknown_rule != UnknownRule::kRelativeToSpread) {
+    return InvalidArgumentError("unknown_rule is not a known rule");
+  }
   return OkStatus();
 }
 
 AffordanceMemory::AffordanceMemory(AffordanceParams params)
-    : params_(std::move(params)) {
+    : params_(std::move(params)), threshold_(params_.unknown_threshold) {
   KS_CHECK(ValidateParams(params_).ok())
       << "invalid AffordanceParams: " << ValidateParams(params_).ToString();
+}
+
+void AffordanceMemory::RescanNearestOther(size_t row) {
+  const std::vector<float> own(
+      rows_.begin() + static_cast<long>(row * length_),
+      rows_.begin() + static_cast<long>((row + 1) * length_));
+  double best = std::numeric_limits<double>::infinity();
+  int64_t best_id = -1;
+  for (size_t r = 0; r < ids_.size(); ++r) {
+    if (labels_[r] == labels_[row]) continue;
+    const double d = ExactSquaredDistance(r, own);
+    if (d < best || (d == best && ids_[r] < best_id)) {
+      best = d;
+      best_id = ids_[r];
+    }
+  }
+  nearest_other_sq_[row] = best;
+  nearest_other_id_[row] = best_id;
+}
+
+void AffordanceMemory::UpdateThreshold() {
+  spread_ = 0.0;
+  threshold_ = params_.unknown_threshold;
+  if (params_.unknown_rule != UnknownRule::kRelativeToSpread) return;
+  std::vector<double> finite;
+  finite.reserve(nearest_other_sq_.size());
+  for (double d : nearest_other_sq_) {
+    if (std::isfinite(d)) finite.push_back(d);
+  }
+  if (finite.empty()) return;
+  // The median (the lower one of an even count: no interpolation, so the
+  // value is one instance's distance).
+  const size_t mid = (finite.size() - 1) / 2;
+  std::nth_element(finite.begin(), finite.begin() + static_cast<long>(mid),
+                   finite.end());
+  spread_ = std::sqrt(finite[mid]);
+  if (spread_ > 0.0) threshold_ = params_.relative_threshold * spread_;
 }
 
 double AffordanceMemory::ExactSquaredDistance(
@@ -187,6 +252,29 @@ Status AffordanceMemory::Teach(int64_t instance_id,
   ids_.push_back(instance_id);
   labels_.push_back(affordance);
   row_of_.emplace(instance_id, ids_.size() - 1);
+  if (params_.unknown_rule == UnknownRule::kRelativeToSpread) {
+    // The new row against every other: its own nearest of another
+    // affordance, and theirs if it is nearer.
+    const size_t row = ids_.size() - 1;
+    double best = std::numeric_limits<double>::infinity();
+    int64_t best_id = -1;
+    for (size_t r = 0; r < row; ++r) {
+      if (labels_[r] == affordance) continue;
+      const double d = ExactSquaredDistance(r, descriptor);
+      if (d < best || (d == best && ids_[r] < best_id)) {
+        best = d;
+        best_id = ids_[r];
+      }
+      if (d < nearest_other_sq_[r] ||
+          (d == nearest_other_sq_[r] && instance_id < nearest_other_id_[r])) {
+        nearest_other_sq_[r] = d;
+        nearest_other_id_[r] = instance_id;
+      }
+    }
+    nearest_other_sq_.push_back(best);
+    nearest_other_id_.push_back(best_id);
+    UpdateThreshold();
+  }
   return OkStatus();
 }
 
@@ -270,7 +358,8 @@ StatusOr<AffordanceAnswer> AffordanceMemory::Recognize(
   answer.nearest_instance = ids_[best_row];
   answer.nearest_affordance = labels_[best_row];
   answer.exact_checks = checks;
-  answer.known = answer.distance <= params_.unknown_threshold;
+  answer.threshold = threshold_;
+  answer.known = answer.distance <= threshold_;
   answer.affordance =
       answer.known ? labels_[best_row] : std::string(kUnknownAffordance);
   return answer;
@@ -290,6 +379,10 @@ void AffordanceMemory::RemoveRow(size_t row) {
     squared_norms_[row] = squared_norms_[last];
     half_norms_[row] = half_norms_[last];
     half_errors_[row] = half_errors_[last];
+    if (!nearest_other_sq_.empty()) {
+      nearest_other_sq_[row] = nearest_other_sq_[last];
+      nearest_other_id_[row] = nearest_other_id_[last];
+    }
     row_of_[ids_[row]] = row;
   }
   ids_.pop_back();
@@ -297,6 +390,10 @@ void AffordanceMemory::RemoveRow(size_t row) {
   squared_norms_.pop_back();
   half_norms_.pop_back();
   half_errors_.pop_back();
+  if (!nearest_other_sq_.empty()) {
+    nearest_other_sq_.pop_back();
+    nearest_other_id_.pop_back();
+  }
   rows_.resize(last * length_);
   half_rows_.resize(last * half_stride_);
   if (ids_.empty()) {
@@ -312,18 +409,31 @@ Status AffordanceMemory::ForgetInstance(int64_t instance_id) {
                          " is not known");
   }
   RemoveRow(it->second);
+  RepairNearestOther({instance_id});
   return OkStatus();
 }
 
 size_t AffordanceMemory::ForgetAffordance(const std::string& affordance) {
   size_t removed = 0;
+  std::vector<int64_t> gone;
   for (size_t row = ids_.size(); row-- > 0;) {
     if (labels_[row] == affordance) {
+      gone.push_back(ids_[row]);
       RemoveRow(row);
       ++removed;
     }
   }
+  if (removed > 0) RepairNearestOther(gone);
   return removed;
+}
+
+void AffordanceMemory::RepairNearestOther(const std::vector<int64_t>& gone) {
+  if (params_.unknown_rule != UnknownRule::kRelativeToSpread) return;
+  const std::set<int64_t> removed(gone.begin(), gone.end());
+  for (size_t row = 0; row < ids_.size(); ++row) {
+    if (removed.count(nearest_other_id_[row]) > 0) RescanNearestOther(row);
+  }
+  UpdateThreshold();
 }
 
 std::vector<std::pair<std::string, size_t>> AffordanceMemory::Affordances()

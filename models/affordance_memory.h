@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -33,21 +34,47 @@ namespace engram::models {
 /// The label of a view that is too far from every stored instance.
 inline constexpr const char* kUnknownAffordance = "Unknown";
 
+/// How the distance above which a view is Unknown is set.
+enum class UnknownRule {
+  /// A fixed distance, `unknown_threshold`.
+  kAbsolute,
+  /// `relative_threshold` times the spread of the memory: the median, over
+  /// the stored instances, of the distance from each to the nearest stored
+  /// instance of another affordance. It scales with how far apart what has
+  /// been taught lies, so it holds with one view per object as with
+  /// thousands (docs/models.md). With fewer than two affordances stored
+  /// there is no spread, and `unknown_threshold` is used.
+  kRelativeToSpread,
+};
+
+/// "absolute", "relative_to_spread".
+std::string_view UnknownRuleName(UnknownRule rule);
+StatusOr<UnknownRule> ParseUnknownRule(std::string_view name);
+
 struct AffordanceParams {
   /// Euclidean distance (on table-frame GOOD, 675 bins summing to 3) above
-  /// which the nearest instance does not count. Chosen by measurement on
-  /// two generated datasets (`engram eval --task affordance`): within 0.002
-  /// of the best decision accuracy on both; docs/models.md gives the
-  /// figures.
+  /// which the nearest instance does not count, for kAbsolute (and for
+  /// kRelativeToSpread while fewer than two affordances are stored). 0.20
+  /// was the best fixed value with ~1,100 stored views (docs/models.md).
   double unknown_threshold = 0.2;
+  /// Chosen by measurement on generated views with many and with few taught
+  /// views (`engram eval --task affordance`, docs/evaluation.md).
+  UnknownRule unknown_rule = UnknownRule::kRelativeToSpread;
+  /// The factor of kRelativeToSpread: 1, a view is Unknown when it is
+  /// farther from every stored view than stored views typically are from
+  /// the nearest view of another affordance. Within 0.003 of the best
+  /// decision accuracy with every view and with one view per (object, pose)
+  /// stored, on two generated datasets (docs/evaluation.md, "The affordance
+  /// Unknown threshold").
+  double relative_threshold = 1.0;
   /// Score rows from the half-precision copy when the CPU has AVX2, FMA and
   /// F16C (the answer is exact either way; this only changes the speed).
   /// False forces the float matrix-vector product.
   bool half_precision_scan = true;
 };
 
-/// OK, or InvalidArgument naming the field (unknown_threshold must be
-/// positive and finite).
+/// OK, or InvalidArgument naming the field (unknown_threshold and
+/// relative_threshold must be positive and finite).
 Status ValidateParams(const AffordanceParams& params);
 
 struct AffordanceAnswer {
@@ -57,6 +84,8 @@ struct AffordanceAnswer {
   bool known = false;
   /// Euclidean distance to the nearest instance.
   double distance = 0.0;
+  /// The threshold the distance was compared with (see UnknownRule).
+  double threshold = 0.0;
   /// The nearest instance (reported even when the answer is Unknown).
   int64_t nearest_instance = -1;
   /// Its affordance (also when the answer is Unknown).
@@ -75,7 +104,9 @@ class AffordanceMemory {
   /// id). InvalidArgument for an empty affordance, the reserved name
   /// "Unknown", an empty descriptor, a length other than
   /// descriptor_length() once one is known, or a non-finite value;
-  /// AlreadyExists if the id is in use. O(descriptor length) amortised.
+  /// AlreadyExists if the id is in use. O(descriptor length) amortised
+  /// with kAbsolute; kRelativeToSpread also keeps every instance's nearest
+  /// instance of another affordance, O(size() x descriptor length).
   Status Teach(int64_t instance_id, const std::string& affordance,
                const std::vector<float>& descriptor);
 
@@ -85,9 +116,12 @@ class AffordanceMemory {
   StatusOr<AffordanceAnswer> Recognize(
       const std::vector<float>& descriptor) const;
 
-  /// NotFound if the id is unknown. O(descriptor length).
+  /// NotFound if the id is unknown. O(descriptor length), plus with
+  /// kRelativeToSpread a rescan for each instance whose nearest instance of
+  /// another affordance it was.
   Status ForgetInstance(int64_t instance_id);
-  /// Removes every instance of `affordance`; returns how many went.
+  /// Removes every instance of `affordance`; returns how many went (costs
+  /// as ForgetInstance, per instance).
   size_t ForgetAffordance(const std::string& affordance);
 
   /// Affordance names with their instance counts, sorted by name.
@@ -98,9 +132,22 @@ class AffordanceMemory {
   /// The length every descriptor must have; 0 while empty.
   size_t descriptor_length() const { return length_; }
   const AffordanceParams& params() const { return params_; }
+  /// The distance above which Recognize answers Unknown now (see
+  /// UnknownRule); unknown_threshold while empty.
+  double current_threshold() const { return threshold_; }
+  /// The spread of kRelativeToSpread (0 when it is undefined: fewer than
+  /// two affordances, or kAbsolute).
+  double spread() const { return spread_; }
 
  private:
   void RemoveRow(size_t row);
+  // kRelativeToSpread: the nearest instance of another affordance of `row`,
+  // from scratch; and the spread and threshold from those.
+  void RescanNearestOther(size_t row);
+  void UpdateThreshold();
+  // After removing the instances `gone`: rescans the rows whose nearest of
+  // another affordance was one of them, then UpdateThreshold.
+  void RepairNearestOther(const std::vector<int64_t>& gone);
   double ExactSquaredDistance(size_t row,
                               const std::vector<float>& descriptor) const;
 
@@ -116,6 +163,12 @@ class AffordanceMemory {
   std::vector<double> half_norms_;
   std::vector<double> half_errors_;
   std::map<int64_t, size_t> row_of_;
+  // Per row (kRelativeToSpread only): squared distance to, and id of, the
+  // nearest instance of another affordance (inf and -1 when none).
+  std::vector<double> nearest_other_sq_;
+  std::vector<int64_t> nearest_other_id_;
+  double spread_ = 0.0;
+  double threshold_ = 0.0;
   // Row-major exact values (the answer, and the fallback scan).
   std::vector<float> rows_;
   // Row-major IEEE half-precision copy: half the bytes to stream per query.

@@ -105,6 +105,27 @@ std::vector<int> CoarseCandidates(const PointCloud& cloud,
   return out;
 }
 
+perception::NormalParams NormalParamsOf(const GraspParams& params) {
+  perception::NormalParams normal_params;
+  normal_params.radius = params.normal_radius;
+  normal_params.viewpoint = params.viewpoint;
+  return normal_params;
+}
+
+// Height above the table plane (along the unit normal `up`, relative to
+// `table_height`) of the lowest point of the open fingers of X_WG.
+double LowestFingerHeight(const Pose& X_WG, const Eigen::Vector3d& up,
+                          double table_height, const FingerGeometry& f) {
+  const Eigen::Matrix3d R = X_WG.orientation.normalized().toRotationMatrix();
+  const double x = std::abs(R.col(0).dot(up)) * f.half_width;
+  const double y = std::abs(R.col(1).dot(up)) * f.half_span;
+  const double along = R.col(2).dot(up);
+  // The fingers span depths [tip - length, tip] along z_G.
+  const double z = std::min(along * f.fingertip_depth,
+                            along * (f.fingertip_depth - f.finger_length));
+  return X_WG.position.dot(up) - table_height + z - x - y;
+}
+
 struct Match {
   double score;
   int64_t template_id;
@@ -189,6 +210,23 @@ Status ValidateParams(const GraspParams& p) {
       !std::isfinite(p.alternative_separation)) {
     return InvalidArgumentError(
         "alternative_separation must be non-negative and finite");
+  }
+  if (p.viewpoint && !p.viewpoint->allFinite()) {
+    return InvalidArgumentError("viewpoint must be finite");
+  }
+  const FingerGeometry& f = p.fingers;
+  for (const auto& [name, v] :
+       {std::pair<const char*, double>{"fingers.fingertip_depth",
+                                       f.fingertip_depth},
+        {"fingers.finger_length", f.finger_length},
+        {"fingers.half_width", f.half_width},
+        {"fingers.half_span", f.half_span},
+        {"table_clearance", p.table_clearance},
+        {"max_table_backoff", p.max_table_backoff}}) {
+    if (!(v >= 0.0) || !std::isfinite(v)) {
+      return InvalidArgumentError(std::string(name) +
+                                  " must be non-negative and finite");
+    }
   }
   return OkStatus();
 }
@@ -301,8 +339,7 @@ StatusOr<GraspTemplate> MakeGraspTemplate(const PointCloud& object,
   wanted.insert(wanted.end(), samples.begin(), samples.end());
   std::sort(wanted.begin(), wanted.end());
   wanted.erase(std::unique(wanted.begin(), wanted.end()), wanted.end());
-  perception::NormalParams normal_params;
-  normal_params.radius = params.normal_radius;
+  const perception::NormalParams normal_params = NormalParamsOf(params);
   ASSIGN_OR_RETURN(std::vector<Eigen::Vector3d> normals,
                    perception::EstimateNormalsAt(cloud, wanted, normal_params));
 
@@ -542,8 +579,7 @@ StatusOr<GraspPlan> GraspMemory::Plan(const PointCloud& object,
   }
 
   const Eigen::Matrix3d R_TW = frame.X_TW.linear();
-  perception::NormalParams normal_params;
-  normal_params.radius = params.normal_radius;
+  const perception::NormalParams normal_params = NormalParamsOf(params);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<Eigen::Vector3d> normals(cloud.size(),
                                        Eigen::Vector3d::Constant(nan));
@@ -670,6 +706,13 @@ StatusOr<GraspPlan> GraspMemory::Plan(const PointCloud& object,
     return candidate;
   };
 
+  // The table plane: through the object's lowest point along the normal.
+  const Eigen::Vector3d up = table_normal.normalized();
+  double table_height = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& p : cloud.points) {
+    table_height = std::min(table_height, p.dot(up));
+  }
+
   std::vector<GraspCandidate> picked;
   const size_t wanted = 1 + static_cast<size_t>(params.max_alternatives);
   for (const Match& m : matches) {
@@ -684,6 +727,27 @@ StatusOr<GraspPlan> GraspMemory::Plan(const PointCloud& object,
     }
     if (near_picked) continue;
     GraspCandidate candidate = transfer(m);
+    if (params.check_table) {
+      const double clearance =
+          LowestFingerHeight(candidate.X_WG, up, table_height, params.fingers) -
+          params.table_clearance;
+      if (clearance < 0.0) {
+        // Back off along the approach when it points down enough for that
+        // to lift the fingers.
+        const Eigen::Vector3d a_W =
+            candidate.X_WG.orientation.normalized() * params.approach_axis_G;
+        const double down = -a_W.dot(up);
+        const double backoff = down >= 0.5
+                                   ? -clearance / down
+                                   : std::numeric_limits<double>::infinity();
+        if (backoff > params.max_table_backoff) {
+          ++plan.below_table;
+          continue;
+        }
+        candidate.X_WG.position -= backoff * a_W;
+        ++plan.backed_off;
+      }
+    }
     if (workspace && !workspace->Contains(candidate.X_WG.position)) {
       ++plan.unreachable;
       continue;
@@ -691,8 +755,11 @@ StatusOr<GraspPlan> GraspMemory::Plan(const PointCloud& object,
     picked.push_back(candidate);
   }
   if (picked.empty()) {
-    plan.reason = "none of the " + std::to_string(matches.size()) +
-                  " matched grasps is reachable in the workspace";
+    plan.reason =
+        "none of the " + std::to_string(matches.size()) +
+        " matched grasps is reachable: " + std::to_string(plan.below_table) +
+        " would put the fingers below the table plane, " +
+        std::to_string(plan.unreachable) + " are outside the workspace";
     return plan;
   }
   plan.found = true;

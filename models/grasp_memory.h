@@ -60,6 +60,21 @@ enum class GraspSelection {
 std::string_view GraspSelectionName(GraspSelection selection);
 StatusOr<GraspSelection> ParseGraspSelection(std::string_view name);
 
+/// The fingers, for the table check of Plan: G's origin is the tool centre
+/// point, z_G the approach axis, y_G the closing axis. The defaults are a
+/// Robotiq 2F-85 (the gripper of the grasp benchmark, docs/grasp_bench.md).
+struct FingerGeometry {
+  /// From the tool centre point to the fingertips along z_G, metres.
+  double fingertip_depth = 0.015;
+  /// Finger length along z_G (from the tips back to the palm), metres.
+  double finger_length = 0.055;
+  /// Half the fingers' width along x_G, metres.
+  double half_width = 0.011;
+  /// Half the distance between the fingers' outer faces when open, along
+  /// y_G, metres.
+  double half_span = 0.0525;
+};
+
 struct GraspParams {
   /// Spin images: width 8 (153 values), support 0.09 m (SPEC 5).
   perception::SpinImageParams spin_image;
@@ -102,6 +117,27 @@ struct GraspParams {
   int max_alternatives = 4;
   double alternative_separation = 0.01;
   GraspSelection selection = GraspSelection::kByAffordance;
+  /// Where the sensor that took the view was, in the request's frame W
+  /// (the origin for a cloud in the sensor's own frame). When set, normals
+  /// point towards it: every surface the sensor sees faces it, so the rim
+  /// and the inside of a bowl face a downward approach and get key points.
+  /// When unset (a request that does not say where its sensor was), they
+  /// point away from the view's centroid: outward on convex objects, but
+  /// inward on the inside of a container (docs/models.md). Teach and plan
+  /// must use the same rule: the spin images depend on the normals' signs.
+  std::optional<Eigen::Vector3d> viewpoint;
+  /// Plan: the table plane is taken to pass through the object's lowest
+  /// point along the table normal (the object stands on it). A transferred
+  /// pose whose open fingers (`fingers`) would reach below that plane plus
+  /// `table_clearance` is first moved back along its approach axis, by at
+  /// most `max_table_backoff` metres, when the approach points downwards
+  /// (at least 30 degrees below horizontal); otherwise, or if that is not
+  /// enough, it is dropped and the next match is tried. Off when
+  /// `check_table` is false.
+  bool check_table = true;
+  FingerGeometry fingers;
+  double table_clearance = 0.002;
+  double max_table_backoff = 0.02;
 };
 
 /// OK, or InvalidArgument naming the first bad field.
@@ -206,11 +242,14 @@ struct GraspPlan {
   GraspCandidate best;
   /// Further reachable grasps, score ascending, at distinct key points.
   std::vector<GraspCandidate> alternatives;
-  /// Templates tried, candidate key points scored, and matches dropped as
-  /// unreachable.
+  /// Templates tried, candidate key points scored, matches dropped as
+  /// outside the workspace, matches dropped because the fingers would go
+  /// below the table, and returned poses moved back to clear it.
   size_t templates_used = 0;
   size_t candidates_scored = 0;
   size_t unreachable = 0;
+  size_t below_table = 0;
+  size_t backed_off = 0;
 };
 
 class GraspMemory {
@@ -230,7 +269,9 @@ class GraspMemory {
   /// table's up direction `table_normal` in W). `affordance` is what the
   /// affordance memory recognised (used by kByAffordance). found = false
   /// with a reason, not an error, when the affordance is "Unknown", when no
-  /// template fits the selection, or when no match is reachable.
+  /// template fits the selection, or when no match is reachable (in the
+  /// workspace, and with the fingers above the table: see
+  /// GraspParams::check_table).
   /// InvalidArgument for bad params, normal or workspace, or a cloud
   /// table-frame GOOD rejects.
   StatusOr<GraspPlan> Plan(

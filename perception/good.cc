@@ -61,6 +61,7 @@ Moments ComputeMoments(const PointCloud& cloud) {
 
 // Decides the sign of one axis from the coordinates along it.
 struct AxisStats {
+  double second_moment = 0.0;
   double third_moment = 0.0;
   size_t positive = 0;  // coordinates above +threshold
   size_t negative = 0;  // coordinates below -threshold
@@ -76,6 +77,15 @@ int CountSign(const AxisStats& s, size_t n) {
 }
 
 int MomentSign(const AxisStats& s) { return s.third_moment < 0.0 ? -1 : 1; }
+
+// Scale-free skewness sum(a^3) / (N sigma^3) of one axis (0 if it has no
+// spread): comparable between axes of different extent.
+double Skewness(const AxisStats& s, size_t n) {
+  const double count = static_cast<double>(n);
+  const double variance = s.second_moment / count;
+  if (!(variance > 0.0)) return 0.0;
+  return (s.third_moment / count) / (variance * std::sqrt(variance));
+}
 
 double Entropy(const double* m, int size) {
   double h = 0.0;
@@ -120,6 +130,7 @@ LocalPoints ToLocal(const PointCloud& cloud, const Eigen::Matrix3d& R,
     local.hi = local.hi.cwiseMax(q);
     for (size_t a = 0; a < 3; ++a) {
       const double v = q[static_cast<Eigen::Index>(a)];
+      local.axis[a].second_moment += v * v;
       local.axis[a].third_moment += v * v * v;
       if (v > threshold) ++local.axis[a].positive;
       if (v < -threshold) ++local.axis[a].negative;
@@ -223,10 +234,12 @@ StatusOr<GoodDescriptor> Describe(const LocalPoints& local,
 
 StatusOr<SignRule> ParseSignRule(std::string_view name) {
   if (name == "third_moment") return SignRule::kThirdMoment;
+  if (name == "third_moment_x") return SignRule::kThirdMomentX;
   if (name == "per_axis_count") return SignRule::kPerAxisCount;
   if (name == "published") return SignRule::kPublished;
   return InvalidArgumentError(
-      "sign rule must be third_moment, per_axis_count or published, got '" +
+      "sign rule must be third_moment, third_moment_x, per_axis_count or "
+      "published, got '" +
       std::string(name) + "'");
 }
 
@@ -234,6 +247,8 @@ std::string_view SignRuleName(SignRule rule) {
   switch (rule) {
     case SignRule::kThirdMoment:
       return "third_moment";
+    case SignRule::kThirdMomentX:
+      return "third_moment_x";
     case SignRule::kPerAxisCount:
       return "per_axis_count";
     case SignRule::kPublished:
@@ -280,6 +295,7 @@ StatusOr<GoodDescriptor> ComputeGood(const PointCloud& cloud,
   int s_x = 1, s_y = 1, s_z = 1;
   switch (params.sign_rule) {
     case SignRule::kThirdMoment:
+    case SignRule::kThirdMomentX:
       s_x = MomentSign(local.axis[0]);
       s_y = MomentSign(local.axis[1]);
       s_z = s_x * s_y;
@@ -337,9 +353,27 @@ StatusOr<GoodDescriptor> ComputeTableGood(const PointCloud& cloud,
   const LocalPoints local =
       ToLocal(cloud, R, m.centroid, params.sign_threshold);
   // Flipping X flips Y = Z x X with it; Z is the table normal, never flipped.
-  const int s_x = params.sign_rule == SignRule::kThirdMoment
-                      ? MomentSign(local.axis[0])
-                      : CountSign(local.axis[0], m.count);
+  // One flip for two axes: kThirdMoment lets the more skewed axis decide, so
+  // that an axis along which the view is (nearly) mirror-symmetric, whose
+  // third moment is noise, never does. Ties (both skewnesses equal in size)
+  // go to X.
+  int s_x = 1;
+  switch (params.sign_rule) {
+    case SignRule::kThirdMoment: {
+      const double skew_x = Skewness(local.axis[0], m.count);
+      const double skew_y = Skewness(local.axis[1], m.count);
+      s_x = std::abs(skew_y) > std::abs(skew_x) ? MomentSign(local.axis[1])
+                                                : MomentSign(local.axis[0]);
+      break;
+    }
+    case SignRule::kThirdMomentX:
+      s_x = MomentSign(local.axis[0]);
+      break;
+    case SignRule::kPerAxisCount:
+    case SignRule::kPublished:
+      s_x = CountSign(local.axis[0], m.count);
+      break;
+  }
   return Describe(local, {s_x, s_x, 1}, R, m.centroid, params,
                   /*reorder=*/false);
 }

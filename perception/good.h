@@ -26,8 +26,16 @@ namespace engram::perception {
 enum class SignRule {
   /// s_a = sign of the third moment sum(a^3), for a = x and y; z follows so
   /// that the frame stays right-handed. engram's default: decisive unless the
-  /// distribution along the axis is mirror-symmetric.
+  /// distribution along the axis is mirror-symmetric. In the table frame
+  /// (where X and Y flip together) the flip is decided by the third moment
+  /// of whichever of X and Y is more skewed (larger |sum(a^3)| / (N
+  /// sigma_a^3)), so a view that is mirror-symmetric along X but one-sided
+  /// along Y (the visible half of an upright cylinder) is signed by Y.
   kThirdMoment,
+  /// Table frame only: the third moment of X alone (the rule of SPEC 3 as
+  /// first written, unstable on views that are mirror-symmetric along X);
+  /// in the object frame the same as kThirdMoment. Kept for comparison.
+  kThirdMomentX,
   /// s_a = -1 iff #{a < -t} > #{a > t} by at least N/10, per axis (x and y;
   /// z follows).
   kPerAxisCount,
@@ -36,7 +44,8 @@ enum class SignRule {
   kPublished,
 };
 
-/// Parses "third_moment", "per_axis_count" or "published".
+/// Parses "third_moment", "third_moment_x", "per_axis_count" or
+/// "published".
 StatusOr<SignRule> ParseSignRule(std::string_view name);
 std::string_view SignRuleName(SignRule rule);
 
@@ -83,7 +92,9 @@ StatusOr<GoodDescriptor> ComputeGood(const PointCloud& cloud,
 /// Computes table-frame GOOD (the affordance path): Z = `table_normal`
 /// (normalised; it must point away from the table), X = the largest-variance
 /// direction of the points projected onto the table plane, signed by
-/// `params.sign_rule` applied to X, Y = Z x X; projections in the fixed order
+/// `params.sign_rule` (kThirdMoment: the more skewed of X and Y decides the
+/// joint flip of X and Y; the other rules: X alone), Y = Z x X; projections
+/// in the fixed order
 /// YoZ, XoZ, XoY. Invariant to rotation about the normal and to translation;
 /// changes when the object is toppled. Errors as ComputeGood, and
 /// InvalidArgument for a zero or non-finite normal.

@@ -3,9 +3,12 @@
 // PCA over a radius neighbourhood (PCL's NormalEstimation) gives each normal
 // an arbitrary sign; spin images (their beta axis) and the grasp memory's
 // "surface faces the arm" test need a consistent one. engram orients every
-// normal away from a reference point: by default the centroid of the cloud
-// (outward on the convex-ish objects a robot grasps), or a given viewpoint
-// (towards the sensor, as PCL does). Pure functions: thread-safe.
+// normal by a reference point: towards a given viewpoint (the sensor, as
+// PCL does: every surface the sensor sees then faces it, the inside of a
+// bowl included; what the grasp memory uses when it knows where the sensor
+// was), or else away from the centroid of the cloud (outward on convex
+// objects, but inward on the inside of a container). Pure functions:
+// thread-safe.
 #ifndef ENGRAM_PERCEPTION_NORMALS_H_
 #define ENGRAM_PERCEPTION_NORMALS_H_
 

@@ -21,7 +21,10 @@ constexpr const char* kUsage =
     "usage: engram grasp-bench [--ycb DIR] [--generated-only] [--seed N]\n"
     "         [--trials N] [--rounds 1|2] [--objects 1,2,...]\n"
     "         [--methods engram,shafii2016,no_affordance] [--view-voxel M]\n"
-    "         [--unknown-threshold D] [--server HOST:PORT [--token T]]\n"
+    "         [--unknown-threshold D | --relative-threshold F]\n"
+    "         [--normals sensor|centroid] [--no-table-check]\n"
+    "         [--sign-rule third_moment|third_moment_x]\n"
+    "         [--server HOST:PORT [--token T]]\n"
     "         [--markdown OUT.md] [--json OUT.json] [--svg-dir DIR]\n"
     "         [--quiet]\n"
     "Runs the grasp benchmark: teaches objects 1-6 (and 7-8 in round 2) by\n"
@@ -30,8 +33,11 @@ constexpr const char* kUsage =
     "--ycb defaults to ../shared/data/meshes/ycb (objects 25-40); without\n"
     "it, --generated-only runs objects 1-24 only. --svg-dir writes a picture\n"
     "of the first trial of every object and method in the last round.\n"
-    "--unknown-threshold overrides the affordance memory's Unknown distance\n"
-    "(for sensitivity studies; the default is engram's). --server sends\n"
+    "--unknown-threshold sets a fixed Unknown distance, --relative-threshold\n"
+    "the factor of the spread rule (for sensitivity studies; the default is\n"
+    "engram's); --normals centroid, --no-table-check and --sign-rule\n"
+    "third_moment_x restore the rules before issue 8 (ablations). --server "
+    "sends\n"
     "every teach and grasp to a live engramd (a fresh knowledge base; a\n"
     "teacher token), engram's method only.\n";
 
@@ -63,8 +69,9 @@ int RunGraspBench(const std::vector<std::string>& args) {
   auto flags = Flags::Parse(
       args,
       {"ycb", "seed", "trials", "rounds", "objects", "methods", "view-voxel",
-       "unknown-threshold", "markdown", "json", "svg-dir", "server", "token"},
-      {"help", "generated-only", "quiet"});
+       "unknown-threshold", "relative-threshold", "normals", "sign-rule",
+       "markdown", "json", "svg-dir", "server", "token"},
+      {"help", "generated-only", "quiet", "no-table-check"});
   if (!flags.ok() || flags->Has("help") || !flags->positional().empty()) {
     if (!flags.ok()) {
       std::fprintf(stderr, "engram grasp-bench: %s\n",
@@ -97,10 +104,44 @@ int RunGraspBench(const std::vector<std::string>& args) {
   params.rounds = static_cast<int>(*rounds);
   params.view_voxel = *voxel;
   params.affordance.unknown_threshold = *threshold;
+  if (flags->Has("unknown-threshold")) {
+    params.affordance.unknown_rule = models::UnknownRule::kAbsolute;
+  }
+  auto relative = flags->GetDouble("relative-threshold",
+                                   params.affordance.relative_threshold);
+  if (!relative.ok()) {
+    std::fprintf(stderr, "engram grasp-bench: %s\n",
+                 relative.status().message().c_str());
+    return kExitUsage;
+  }
+  params.affordance.relative_threshold = *relative;
+  if (flags->Has("relative-threshold")) {
+    params.affordance.unknown_rule = models::UnknownRule::kRelativeToSpread;
+  }
   if (Status valid = models::ValidateParams(params.affordance); !valid.ok()) {
-    std::fprintf(stderr, "engram grasp-bench: --unknown-threshold: %s\n",
+    std::fprintf(stderr, "engram grasp-bench: affordance threshold: %s\n",
                  valid.message().c_str());
     return kExitUsage;
+  }
+  if (auto normals = flags->Get("normals")) {
+    if (*normals == "centroid") {
+      params.grasp.viewpoint.reset();
+    } else if (*normals != "sensor") {
+      std::fprintf(stderr,
+                   "engram grasp-bench: --normals must be sensor or "
+                   "centroid\n");
+      return kExitUsage;
+    }
+  }
+  if (flags->Has("no-table-check")) params.grasp.check_table = false;
+  if (auto rule = flags->Get("sign-rule")) {
+    auto parsed = perception::ParseSignRule(*rule);
+    if (!parsed.ok()) {
+      std::fprintf(stderr, "engram grasp-bench: --sign-rule: %s\n",
+                   parsed.status().message().c_str());
+      return kExitUsage;
+    }
+    params.grasp.good.sign_rule = *parsed;
   }
   if (auto methods = flags->Get("methods")) {
     params.methods.clear();
@@ -179,6 +220,9 @@ int RunGraspBench(const std::vector<std::string>& args) {
     if (!flags->Has("methods")) {
       params.methods = {grasp_bench::GraspMethod::kEngram};
     }
+    // The wire carries no viewpoint: the server orients normals away from
+    // the view's centroid, and the demonstrations must pass its test.
+    params.grasp.viewpoint.reset();
     backend = grasp_bench::MakeHttpBackend(options);
   } else {
     backend =

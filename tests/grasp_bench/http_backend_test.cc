@@ -49,8 +49,12 @@ TEST(HttpBackendTest, ProtocolOverHttpMatchesInProcess) {
   HttpBackendOptions options;
   options.port = (*server)->port();
   auto http = MakeHttpBackend(options);
-  auto local = MakeInProcessBackend();
-  const BenchmarkParams p = OneRound();
+  // The wire carries no viewpoint, so the server orients normals away from
+  // the view's centroid; the in-process side (and the demonstrations'
+  // acceptance test) must do the same for the answers to match.
+  BenchmarkParams p = OneRound();
+  p.grasp.viewpoint.reset();
+  auto local = MakeInProcessBackend(p.grasp, p.affordance);
   auto over_http = RunGraspBenchmark(Can(), p, *http);
   auto in_process = RunGraspBenchmark(Can(), p, *local);
   ASSERT_OK(over_http);

@@ -178,7 +178,11 @@ TEST(ProtocolTest, UntaughtBackendSaysUnknownAndNoTemplate) {
 TEST(ProtocolTest, TaughtGraspTransfersToTheSameScene) {
   // Teach the can's side grasp on a view, then ask for a grasp on the same
   // view: engram recognises the affordance and the simulator lifts the can.
-  auto backend = MakeInProcessBackend();
+  // The view is in the world frame here, so the normals' viewpoint is the
+  // camera's position in it.
+  models::GraspParams grasp_params;
+  grasp_params.viewpoint = Vector3d(-0.5, -0.1, 0.55);
+  auto backend = MakeInProcessBackend(grasp_params);
   auto sim = GraspSimulator::Create(Objects({7})[0]);
   ASSERT_OK(sim);
   ASSERT_OK((*sim)->PlaceObject(Pose{}).status());

@@ -93,7 +93,7 @@ INSTANTIATE_TEST_SUITE_P(Scans, NearestTest, ::testing::Bool(),
                          });
 
 TEST(AffordanceMemoryTest, UnknownWhenFarFromEverything) {
-  AffordanceMemory memory({0.25});
+  AffordanceMemory memory({0.25, UnknownRule::kAbsolute});
   ASSERT_OK(memory.Teach(1, "side_grasp", {1.0f, 0.0f, 0.0f, 0.0f}));
   ASSERT_OK(memory.Teach(2, "top_grasp", {0.0f, 1.0f, 0.0f, 0.0f}));
 
@@ -112,11 +112,82 @@ TEST(AffordanceMemoryTest, UnknownWhenFarFromEverything) {
   EXPECT_EQ(far->nearest_affordance, "side_grasp");  // tie: smallest id
 
   // Exactly at the threshold still counts as known.
-  AffordanceMemory edge({0.5});
+  AffordanceMemory edge({0.5, UnknownRule::kAbsolute});
   ASSERT_OK(edge.Teach(1, "x", {0.0f, 0.0f}));
   auto at = edge.Recognize({0.5f, 0.0f});
   ASSERT_OK(at);
   EXPECT_TRUE(at->known);
+}
+
+TEST(AffordanceMemoryTest, RelativeThresholdScalesWithTheSpreadOfTheMemory) {
+  AffordanceParams params;
+  params.unknown_rule = UnknownRule::kRelativeToSpread;
+  params.relative_threshold = 1.5;
+  params.unknown_threshold = 0.25;
+  AffordanceMemory memory(params);
+  // One affordance only: no spread, the absolute threshold applies.
+  ASSERT_OK(memory.Teach(1, "a", {0.0f, 0.0f}));
+  EXPECT_EQ(memory.spread(), 0.0);
+  EXPECT_EQ(memory.current_threshold(), 0.25);
+  // Instances 1 apart from the nearest of another affordance: spread 1.
+  ASSERT_OK(memory.Teach(2, "b", {1.0f, 0.0f}));
+  ASSERT_OK(memory.Teach(3, "c", {0.0f, 1.0f}));
+  EXPECT_DOUBLE_EQ(memory.spread(), 1.0);
+  EXPECT_DOUBLE_EQ(memory.current_threshold(), 1.5);
+  auto answer = memory.Recognize({-1.2f, 0.0f});
+  ASSERT_OK(answer);
+  EXPECT_TRUE(answer->known);
+  EXPECT_EQ(answer->affordance, "a");
+  EXPECT_DOUBLE_EQ(answer->threshold, 1.5);
+  auto far = memory.Recognize({-2.0f, -0.5f});
+  ASSERT_OK(far);
+  EXPECT_FALSE(far->known);
+
+  // The same layout shrunk tenfold gets a tenfold smaller threshold: the
+  // rule does not depend on the scale of what has been taught.
+  AffordanceMemory small(params);
+  ASSERT_OK(small.Teach(1, "a", {0.0f, 0.0f}));
+  ASSERT_OK(small.Teach(2, "b", {0.1f, 0.0f}));
+  ASSERT_OK(small.Teach(3, "c", {0.0f, 0.1f}));
+  EXPECT_NEAR(small.current_threshold(), 0.15, 1e-7);
+  auto small_far = small.Recognize({-0.2f, 0.0f});
+  ASSERT_OK(small_far);
+  EXPECT_FALSE(small_far->known);
+
+  // Another view of an affordance, no nearer to the others than its first
+  // one, leaves the spread (a median) where it was.
+  ASSERT_OK(memory.Teach(4, "a", {0.0f, -0.05f}));
+  EXPECT_DOUBLE_EQ(memory.spread(), 1.0);
+  EXPECT_THAT(ValidateParams(
+                  AffordanceParams{0.2, UnknownRule::kRelativeToSpread, 0.0}),
+              StatusIs(StatusCode::kInvalidArgument,
+                       ::testing::HasSubstr("relative_threshold")));
+}
+
+TEST(AffordanceMemoryTest, RelativeSpreadIsRepairedWhenInstancesAreForgotten) {
+  AffordanceParams params;
+  params.unknown_rule = UnknownRule::kRelativeToSpread;
+  AffordanceMemory memory(params);
+  Rng rng(5);
+  std::vector<std::vector<float>> rows;
+  for (int64_t id = 1; id <= 30; ++id) {
+    std::vector<float> v(8);
+    for (float& x : v) x = static_cast<float>(rng.Uniform());
+    rows.push_back(v);
+    ASSERT_OK(memory.Teach(id, "aff" + std::to_string(id % 4), v));
+  }
+  ASSERT_OK(memory.ForgetInstance(7));
+  EXPECT_EQ(memory.ForgetAffordance("aff2"), 8u);
+  // A memory built from scratch with what is left has the same spread.
+  AffordanceMemory fresh(params);
+  for (int64_t id = 1; id <= 30; ++id) {
+    if (id == 7 || id % 4 == 2) continue;
+    ASSERT_OK(fresh.Teach(id, "aff" + std::to_string(id % 4),
+                          rows[static_cast<size_t>(id - 1)]));
+  }
+  EXPECT_GT(fresh.spread(), 0.0);
+  EXPECT_DOUBLE_EQ(memory.spread(), fresh.spread());
+  EXPECT_DOUBLE_EQ(memory.current_threshold(), fresh.current_threshold());
 }
 
 TEST(AffordanceMemoryTest, ListAndForget) {

@@ -26,6 +26,10 @@ using nlohmann::json;
 struct LabelledView {
   size_t category = 0;
   std::string instance;
+  // The stable pose ("upright", ...) and the view's number within it (or,
+  // without "view" in the ground truth, -1: path order decides).
+  std::string pose;
+  long long view = -1;
   size_t affordance = 0;
   std::vector<float> descriptor;
 };
@@ -60,6 +64,12 @@ StatusOr<LabelledView> LoadView(const std::string& pcd, size_t category,
   LabelledView view;
   view.category = category;
   view.instance = gt["instance"].get<std::string>();
+  if (gt.contains("pose") && gt["pose"].is_string()) {
+    view.pose = gt["pose"].get<std::string>();
+  }
+  if (gt.contains("view") && gt["view"].is_number_integer()) {
+    view.view = gt["view"].get<long long>();
+  }
   view.descriptor = std::move(d.histogram);
   std::lock_guard<std::mutex> lock(mutex);
   view.affordance =
@@ -90,6 +100,7 @@ std::vector<double> MinDistancePerAffordance(
 
 struct QueryOutcome {
   double nearest = 0;  // distance to the nearest stored view
+  double spread = 0;   // the memory's spread (AffordanceMemory::spread)
   bool nearest_right = false;
   double same = 0;   // nearest of the true affordance (inf if none)
   double other = 0;  // nearest of another affordance
@@ -115,11 +126,13 @@ struct Rates {
   double correct = 0, wrong = 0, unknown = 0, decision = 0;
 };
 
-Rates RatesAt(const std::vector<QueryOutcome>& qs, double t) {
+// `relative`: t is a factor of each query's memory spread, not a distance.
+Rates RatesAt(const std::vector<QueryOutcome>& qs, double t,
+              bool relative = false) {
   Rates r;
   if (qs.empty()) return r;
   for (const auto& q : qs) {
-    const bool answered = q.nearest <= t;
+    const bool answered = q.nearest <= (relative ? t * q.spread : t);
     if (answered && q.nearest_right) {
       r.correct += 1;
       r.decision += 1;
@@ -194,8 +207,64 @@ StatusOr<AffordanceStudy> RunAffordanceStudy(
   }
   for (auto& v : views) v.affordance = remap[v.affordance];
 
-  std::vector<QueryOutcome> familiar_all, novel_all;
-  std::vector<std::vector<double>> decision_by_split(thresholds.size());
+  std::vector<double> factors = params.relative_factors;
+  if (factors.empty()) {
+    for (int i = 1; i <= 80; ++i) factors.push_back(0.05 * i);
+  }
+  // Two regimes of teaching: every view of the stored instances (~1,100
+  // views), and one view per stored (instance, pose), as the paper's
+  // teacher gives. Same queries in both.
+  struct Regime {
+    std::string name;
+    std::vector<QueryOutcome> familiar_all, novel_all;
+    std::vector<std::vector<double>> decision_by_split, relative_by_split;
+    std::vector<double> spreads;
+    std::vector<size_t> memory_sizes;
+  };
+  std::vector<Regime> regimes(2);
+  regimes[0].name = "every view";
+  regimes[1].name = "one view per (object, pose)";
+  for (Regime& r : regimes) {
+    r.decision_by_split.resize(thresholds.size());
+    r.relative_by_split.resize(factors.size());
+  }
+  // The spread of a memory: the median over its views of the distance to
+  // the nearest view of another affordance (AffordanceMemory's rule).
+  auto spread_of = [&](const std::vector<const LabelledView*>& memory) {
+    std::vector<double> nearest_other(memory.size());
+    std::atomic<size_t> next_row{0};
+    auto work = [&]() {
+      while (true) {
+        const size_t i = next_row.fetch_add(1);
+        if (i >= memory.size()) return;
+        double best = std::numeric_limits<double>::infinity();
+        for (const LabelledView* m : memory) {
+          if (m->affordance == memory[i]->affordance) continue;
+          double d = 0;
+          for (size_t j = 0; j < m->descriptor.size() && d < best; ++j) {
+            const double e = static_cast<double>(memory[i]->descriptor[j]) -
+                             m->descriptor[j];
+            d += e * e;
+          }
+          best = std::min(best, d);
+        }
+        nearest_other[i] = best;
+      }
+    };
+    std::vector<std::thread> workers;
+    for (int t = 1; t < params.threads; ++t) workers.emplace_back(work);
+    work();
+    for (auto& t : workers) t.join();
+    std::vector<double> finite;
+    for (double d : nearest_other) {
+      if (std::isfinite(d)) finite.push_back(d);
+    }
+    if (finite.empty()) return 0.0;
+    const size_t mid = (finite.size() - 1) / 2;
+    std::nth_element(finite.begin(), finite.begin() + static_cast<long>(mid),
+                     finite.end());
+    return std::sqrt(finite[mid]);
+  };
   for (int split = 0; split < params.splits; ++split) {
     Rng rng(params.seed + static_cast<uint64_t>(split));
     std::vector<size_t> order(index.categories.size());
@@ -218,61 +287,91 @@ StatusOr<AffordanceStudy> RunAffordanceStudy(
         stored_instance[instances[i]] = i < keep;
       }
     }
-    std::vector<const LabelledView*> memory;
+    std::vector<const LabelledView*> memory_all, memory_few;
+    std::map<std::pair<std::string, std::string>, const LabelledView*> first;
     std::vector<const LabelledView*> queries;
     std::vector<bool> query_familiar;
     for (const LabelledView& v : views) {
       if (familiar[v.category] && stored_instance[v.instance]) {
-        memory.push_back(&v);
+        memory_all.push_back(&v);
+        const LabelledView*& f = first[{v.instance, v.pose}];
+        if (f == nullptr || (v.view >= 0 && v.view < f->view)) f = &v;
       } else {
         queries.push_back(&v);
         query_familiar.push_back(familiar[v.category]);
       }
     }
-    std::vector<QueryOutcome> outcomes(queries.size());
-    std::atomic<size_t> next_query{0};
-    auto scan = [&]() {
-      while (true) {
-        const size_t i = next_query.fetch_add(1);
-        if (i >= queries.size()) return;
-        const auto best = MinDistancePerAffordance(
-            queries[i]->descriptor, memory, affordance_names.size());
-        QueryOutcome& o = outcomes[i];
-        const size_t truth = queries[i]->affordance;
-        o.same = best[truth];
-        o.other = std::numeric_limits<double>::infinity();
-        for (size_t a = 0; a < best.size(); ++a) {
-          if (a != truth) o.other = std::min(o.other, best[a]);
+    for (const auto& [key, v] : first) memory_few.push_back(v);
+    for (size_t regime = 0; regime < regimes.size(); ++regime) {
+      Regime& R = regimes[regime];
+      const std::vector<const LabelledView*>& memory =
+          regime == 0 ? memory_all : memory_few;
+      const double spread = spread_of(memory);
+      R.spreads.push_back(spread);
+      R.memory_sizes.push_back(memory.size());
+      std::vector<QueryOutcome> outcomes(queries.size());
+      std::atomic<size_t> next_query{0};
+      auto scan = [&]() {
+        while (true) {
+          const size_t i = next_query.fetch_add(1);
+          if (i >= queries.size()) return;
+          const auto best = MinDistancePerAffordance(
+              queries[i]->descriptor, memory, affordance_names.size());
+          QueryOutcome& o = outcomes[i];
+          const size_t truth = queries[i]->affordance;
+          o.same = best[truth];
+          o.other = std::numeric_limits<double>::infinity();
+          for (size_t a = 0; a < best.size(); ++a) {
+            if (a != truth) o.other = std::min(o.other, best[a]);
+          }
+          o.nearest = std::min(o.same, o.other);
+          o.nearest_right = o.same <= o.other;
+          o.spread = spread;
         }
-        o.nearest = std::min(o.same, o.other);
-        o.nearest_right = o.same <= o.other;
+      };
+      std::vector<std::thread> scanners;
+      for (int t = 1; t < params.threads; ++t) scanners.emplace_back(scan);
+      scan();
+      for (auto& t : scanners) t.join();
+      std::vector<QueryOutcome> fam, nov;
+      for (size_t i = 0; i < outcomes.size(); ++i) {
+        (query_familiar[i] ? fam : nov).push_back(outcomes[i]);
       }
-    };
-    std::vector<std::thread> scanners;
-    for (int t = 1; t < params.threads; ++t) scanners.emplace_back(scan);
-    scan();
-    for (auto& t : scanners) t.join();
-    std::vector<QueryOutcome> fam, nov;
-    for (size_t i = 0; i < outcomes.size(); ++i) {
-      (query_familiar[i] ? fam : nov).push_back(outcomes[i]);
+      for (size_t t = 0; t < thresholds.size(); ++t) {
+        R.decision_by_split[t].push_back(
+            0.5 * (RatesAt(fam, thresholds[t]).decision +
+                   RatesAt(nov, thresholds[t]).decision));
+      }
+      for (size_t f = 0; f < factors.size(); ++f) {
+        R.relative_by_split[f].push_back(
+            0.5 * (RatesAt(fam, factors[f], true).decision +
+                   RatesAt(nov, factors[f], true).decision));
+      }
+      R.familiar_all.insert(R.familiar_all.end(), fam.begin(), fam.end());
+      R.novel_all.insert(R.novel_all.end(), nov.begin(), nov.end());
     }
-    for (size_t t = 0; t < thresholds.size(); ++t) {
-      decision_by_split[t].push_back(0.5 *
-                                     (RatesAt(fam, thresholds[t]).decision +
-                                      RatesAt(nov, thresholds[t]).decision));
+  }
+  auto mean_of = [](const std::vector<std::vector<double>>& by_split) {
+    std::vector<double> out(by_split.size());
+    for (size_t t = 0; t < by_split.size(); ++t) {
+      double s = 0;
+      for (double d : by_split[t]) s += d;
+      out[t] = s / static_cast<double>(by_split[t].size());
     }
-    familiar_all.insert(familiar_all.end(), fam.begin(), fam.end());
-    novel_all.insert(novel_all.end(), nov.begin(), nov.end());
-  }
-
-  size_t best_t = 0;
-  std::vector<double> mean_decision(thresholds.size());
-  for (size_t t = 0; t < thresholds.size(); ++t) {
-    double s = 0;
-    for (double d : decision_by_split[t]) s += d;
-    mean_decision[t] = s / static_cast<double>(decision_by_split[t].size());
-    if (mean_decision[t] > mean_decision[best_t]) best_t = t;
-  }
+    return out;
+  };
+  auto argmax = [](const std::vector<double>& v) {
+    size_t best = 0;
+    for (size_t i = 1; i < v.size(); ++i) {
+      if (v[i] > v[best]) best = i;
+    }
+    return best;
+  };
+  const std::vector<QueryOutcome>& familiar_all = regimes[0].familiar_all;
+  const std::vector<QueryOutcome>& novel_all = regimes[0].novel_all;
+  const std::vector<double> mean_decision =
+      mean_of(regimes[0].decision_by_split);
+  const size_t best_t = argmax(mean_decision);
   AffordanceStudy study;
   study.recommended_threshold = thresholds[best_t];
 
@@ -335,6 +434,92 @@ StatusOr<AffordanceStudy> RunAffordanceStudy(
   }
   md << "\nRecommended unknown_threshold: " << Fixed(thresholds[best_t], 2)
      << " (decision accuracy " << Fixed(mean_decision[best_t], 3) << ").\n";
+
+  // Both regimes, both rules.
+  json regimes_json = json::array();
+  md << "\nFew and many taught views: a fixed threshold against the "
+        "relative rule (threshold = factor x spread; spread = median over the "
+        "stored views of the distance to the nearest stored view of another "
+        "affordance). Decision accuracy (mean of the two query sets, averaged "
+        "over splits):\n\n";
+  for (const Regime& R : regimes) {
+    const std::vector<double> absolute = mean_of(R.decision_by_split);
+    const std::vector<double> relative = mean_of(R.relative_by_split);
+    const size_t ba = argmax(absolute), br = argmax(relative);
+    double spread = 0, size = 0;
+    for (size_t i = 0; i < R.spreads.size(); ++i) {
+      spread += R.spreads[i];
+      size += static_cast<double>(R.memory_sizes[i]);
+    }
+    spread /= static_cast<double>(R.spreads.size());
+    size /= static_cast<double>(R.spreads.size());
+    md << "- " << R.name << ": " << Fixed(size, 0) << " stored views, spread "
+       << Fixed(spread, 3) << "; best fixed threshold "
+       << Fixed(thresholds[ba], 2) << " (" << Fixed(absolute[ba], 3)
+       << "), best factor " << Fixed(factors[br], 2) << " ("
+       << Fixed(relative[br], 3) << ")\n";
+    json abs_sweep = json::array(), rel_sweep = json::array();
+    for (size_t t = 0; t < thresholds.size(); ++t) {
+      const Rates f = RatesAt(R.familiar_all, thresholds[t]);
+      const Rates n = RatesAt(R.novel_all, thresholds[t]);
+      abs_sweep.push_back({{"threshold", thresholds[t]},
+                           {"decision", absolute[t]},
+                           {"familiar_unknown", f.unknown},
+                           {"novel_wrong", n.wrong},
+                           {"novel_unknown", n.unknown}});
+    }
+    for (size_t t = 0; t < factors.size(); ++t) {
+      const Rates f = RatesAt(R.familiar_all, factors[t], true);
+      const Rates n = RatesAt(R.novel_all, factors[t], true);
+      rel_sweep.push_back({{"factor", factors[t]},
+                           {"decision", relative[t]},
+                           {"familiar_correct", f.correct},
+                           {"familiar_unknown", f.unknown},
+                           {"novel_wrong", n.wrong},
+                           {"novel_unknown", n.unknown}});
+    }
+    regimes_json.push_back({{"regime", R.name},
+                            {"stored_views", size},
+                            {"spread", spread},
+                            {"best_threshold", thresholds[ba]},
+                            {"best_factor", factors[br]},
+                            {"absolute", abs_sweep},
+                            {"relative", rel_sweep}});
+  }
+  md << "\n| factor | every view: decision / familiar Unknown / novel wrong "
+        "| one view per pose: decision / familiar Unknown / novel wrong "
+        "|\n|---|---|---|\n";
+  std::vector<std::vector<double>> rel_means;
+  for (const Regime& R : regimes)
+    rel_means.push_back(mean_of(R.relative_by_split));
+  for (size_t t = 0; t < factors.size(); ++t) {
+    if (t % 2 != 1) continue;
+    md << "| " << Fixed(factors[t], 2);
+    for (size_t r = 0; r < regimes.size(); ++r) {
+      const Rates f = RatesAt(regimes[r].familiar_all, factors[t], true);
+      const Rates n = RatesAt(regimes[r].novel_all, factors[t], true);
+      md << " | " << Fixed(rel_means[r][t], 3) << " / " << Fixed(f.unknown, 3)
+         << " / " << Fixed(n.wrong, 3);
+    }
+    md << " |\n";
+  }
+  md << "\n| threshold | every view: decision / familiar Unknown / novel "
+        "wrong | one view per pose: decision / familiar Unknown / novel wrong "
+        "|\n|---|---|---|\n";
+  std::vector<std::vector<double>> abs_means;
+  for (const Regime& R : regimes)
+    abs_means.push_back(mean_of(R.decision_by_split));
+  for (size_t t = 0; t < thresholds.size(); ++t) {
+    if (t % 5 != 4) continue;
+    md << "| " << Fixed(thresholds[t], 2);
+    for (size_t r = 0; r < regimes.size(); ++r) {
+      const Rates f = RatesAt(regimes[r].familiar_all, thresholds[t]);
+      const Rates n = RatesAt(regimes[r].novel_all, thresholds[t]);
+      md << " | " << Fixed(abs_means[r][t], 3) << " / " << Fixed(f.unknown, 3)
+         << " / " << Fixed(n.wrong, 3);
+    }
+    md << " |\n";
+  }
   study.markdown = md.str();
   study.json = json{{"views", views.size()},
                     {"categories", index.categories.size()},
@@ -343,7 +528,8 @@ StatusOr<AffordanceStudy> RunAffordanceStudy(
                     {"seed", params.seed},
                     {"bins", params.good.bins},
                     {"recommended_threshold", thresholds[best_t]},
-                    {"sweep", sweep}}
+                    {"sweep", sweep},
+                    {"regimes", regimes_json}}
                    .dump(2) +
                "\n";
   return study;

@@ -12,7 +12,13 @@
 // when the answer is the true affordance, or when it is Unknown and the
 // nearest neighbour's affordance would have been wrong. The recommended
 // threshold maximises the mean of the two query sets' decision accuracy,
-// averaged over the splits. Thread-compatible.
+// averaged over the splits. The study is run twice per split: with every
+// view of the stored instances in memory, and with one view per stored
+// (instance, pose), as the paper's teacher gives; in both it sweeps a fixed
+// threshold and the relative rule (a factor times the memory's spread, the
+// median distance from a stored view to the nearest stored view of another
+// affordance), so that a rule holding in both regimes can be chosen.
+// Thread-compatible.
 #ifndef ENGRAM_TOOLS_EVAL_AFFORDANCE_THRESHOLD_H_
 #define ENGRAM_TOOLS_EVAL_AFFORDANCE_THRESHOLD_H_
 
@@ -34,6 +40,9 @@ struct AffordanceStudyParams {
   /// Candidate thresholds (Euclidean distance); empty = 0.02 to 1.50 in
   /// steps of 0.02.
   std::vector<double> thresholds;
+  /// Candidate factors of the relative rule (models::UnknownRule::
+  /// kRelativeToSpread); empty = 0.05 to 4.00 in steps of 0.05.
+  std::vector<double> relative_factors;
   std::function<void(size_t, size_t)> progress;
 };
 

@@ -47,6 +47,15 @@ Pose Yawed(const Pose& stable, double yaw, const Vector3d& offset) {
   return p;
 }
 
+// The best candidate and the alternatives of a found plan.
+std::vector<models::GraspCandidate*> AllCandidates(models::GraspPlan& plan) {
+  std::vector<models::GraspCandidate*> out;
+  if (!plan.found) return out;
+  out.push_back(&plan.best);
+  for (models::GraspCandidate& c : plan.alternatives) out.push_back(&c);
+  return out;
+}
+
 class InProcessBackend final : public EngramBackend {
  public:
   InProcessBackend(const models::GraspParams& grasp,
@@ -131,6 +140,12 @@ std::string Percent(int ok, int all) {
 }
 
 }  // namespace
+
+models::GraspParams CameraFrameGraspParams() {
+  models::GraspParams params;
+  params.viewpoint = Vector3d::Zero();
+  return params;
+}
 
 std::string_view GraspMethodName(GraspMethod method) {
   switch (method) {
@@ -237,12 +252,25 @@ StatusOr<BenchmarkResult> RunGraspBenchmark(
   };
   const Isometry3d X_WC =
       datagen::LookAt(params.camera_eye, params.camera_target);
-  const Vector3d up = Vector3d::UnitZ();
+  // engram is sent what the robot's camera sees, in the camera's frame C
+  // (so the normals of the grasp memory point at the sensor, the origin),
+  // and its poses are brought back into the world frame W.
+  const Isometry3d X_CW = X_WC.inverse();
+  const Vector3d up = X_CW.linear() * Vector3d::UnitZ();
   models::Workspace workspace;
-  workspace.base_position = params.motion.arm_base_W;
+  workspace.base_position = X_CW * params.motion.arm_base_W;
   workspace.max_reach = params.motion.arm_reach;
-  workspace.box_min = Vector3d(-1.0, -1.0, 0.0);
-  workspace.box_max = Vector3d(1.0, 1.0, 1.0);
+  auto to_camera = [&](const PointCloud& view_W) {
+    PointCloud view_C = view_W;
+    for (Eigen::Vector3d& p : view_C.points) p = X_CW * p;
+    return view_C;
+  };
+  auto pose_in_world = [&](const Pose& X_CG) {
+    return Pose::FromIsometry(X_WC * X_CG.ToIsometry());
+  };
+  auto pose_in_camera = [&](const Pose& X_WG) {
+    return Pose::FromIsometry(X_CW * X_WG.ToIsometry());
+  };
 
   BenchmarkResult result;
   using Clock = std::chrono::steady_clock;
@@ -309,17 +337,18 @@ StatusOr<BenchmarkResult> RunGraspBenchmark(
                          render(s, StreamSeed(params.seed, kTeachView,
                                               static_cast<uint64_t>(n), k)));
         record.view_points = view.size();
-        RETURN_IF_ERROR(backend.TeachAffordance(view, up, record.affordance));
+        const PointCloud view_C = to_camera(view);
+        RETURN_IF_ERROR(backend.TeachAffordance(view_C, up, record.affordance));
         auto accept = [&](const Pose& X_WG) {
-          return models::MakeGraspTemplate(view, up, X_WG, record.affordance,
-                                           params.grasp)
+          return models::MakeGraspTemplate(view_C, up, pose_in_camera(X_WG),
+                                           record.affordance, params.grasp)
               .ok();
         };
         auto demo =
             FindDemonstration(*s.sim, view, params.demonstration, accept);
         if (demo.ok()) {
-          RETURN_IF_ERROR(backend.TeachGrasp(view, up, demo->grasp.X_WG,
-                                             record.affordance));
+          RETURN_IF_ERROR(backend.TeachGrasp(
+              view_C, up, pose_in_camera(demo->grasp.X_WG), record.affordance));
           record.taught = true;
           record.grasp = demo->grasp;
           record.attempts = demo->attempts;
@@ -358,8 +387,13 @@ StatusOr<BenchmarkResult> RunGraspBenchmark(
           record.X_WO = s.settled[t];
           record.view_points = view.size();
           const auto plan_start = Clock::now();
-          ASSIGN_OR_RETURN(GraspAnswer answer,
-                           backend.Grasp(view, up, method, workspace));
+          ASSIGN_OR_RETURN(
+              GraspAnswer answer,
+              backend.Grasp(to_camera(view), up, method, workspace));
+          for (models::GraspCandidate* c : AllCandidates(answer.plan)) {
+            c->X_WG = pose_in_world(c->X_WG);
+            c->key_point_W = X_WC * c->key_point_W;
+          }
           result.plan_seconds += seconds_since(plan_start);
           const auto execute_start = Clock::now();
           record.affordance = answer.affordance;
@@ -369,7 +403,8 @@ StatusOr<BenchmarkResult> RunGraspBenchmark(
             record.detail = answer.plan.reason;
             if (answer.affordance == models::kUnknownAffordance) {
               record.outcome = GraspOutcome::kUnknownAffordance;
-            } else if (answer.plan.unreachable > 0) {
+            } else if (answer.plan.unreachable > 0 ||
+                       answer.plan.below_table > 0) {
               record.outcome = GraspOutcome::kUnreachable;
             } else {
               record.outcome = GraspOutcome::kNoTemplate;

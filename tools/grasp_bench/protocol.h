@@ -86,11 +86,15 @@ class EngramBackend {
                                       const models::Workspace& workspace) = 0;
 };
 
+/// The grasp memory's defaults with the viewpoint at the origin: the views
+/// the protocol sends are in the camera's frame.
+models::GraspParams CameraFrameGraspParams();
+
 /// engram in process: an AffordanceMemory and a GraspMemory, fed exactly as
 /// the server feeds them (table-frame GOOD of the view for affordances,
 /// MakeGraspTemplate for grasps).
 std::unique_ptr<EngramBackend> MakeInProcessBackend(
-    const models::GraspParams& grasp = {},
+    const models::GraspParams& grasp = CameraFrameGraspParams(),
     const models::AffordanceParams& affordance = {});
 
 struct BenchmarkParams {
@@ -119,7 +123,9 @@ struct BenchmarkParams {
   /// The grasp memory's parameters: a demonstration is kept only if
   /// MakeGraspTemplate accepts it with these (as teach-grasp would). The
   /// in-process backend is made with these and `affordance`.
-  models::GraspParams grasp;
+  /// The protocol sends engram the views in the camera's frame, so the
+  /// default viewpoint of the normals is the origin.
+  models::GraspParams grasp = CameraFrameGraspParams();
   models::AffordanceParams affordance;
   /// When the arm cannot reach the best grasp (from under the table, or the
   /// pre-grasp pose in collision), try the plan's alternatives in order:
