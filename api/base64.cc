@@ -55,30 +55,60 @@ StatusOr<std::string> Base64Decode(std::string_view text) {
     return InvalidArgumentError("base64 length " + std::to_string(text.size()) +
                                 " is not a multiple of 4 (truncated?)");
   }
-  std::string out;
-  out.reserve(text.size() / 4 * 3);
-  for (size_t i = 0; i < text.size(); i += 4) {
-    const bool last = i + 4 == text.size();
-    int pad = 0;
-    uint32_t v = 0;
-    for (size_t k = 0; k < 4; ++k) {
-      const char c = text[i + k];
-      if (c == '=' && last && k >= 2) {
-        ++pad;
-        v <<= 6;
-        continue;
-      }
-      const int8_t d = kTable[static_cast<unsigned char>(c)];
-      if (d < 0 || pad > 0) {
-        return InvalidArgumentError("base64: invalid character at offset " +
-                                    std::to_string(i + k));
-      }
-      v = (v << 6) | static_cast<uint32_t>(d);
-    }
-    out.push_back(static_cast<char>((v >> 16) & 0xff));
-    if (pad < 2) out.push_back(static_cast<char>((v >> 8) & 0xff));
-    if (pad < 1) out.push_back(static_cast<char>(v & 0xff));
+  if (text.empty()) return std::string();
+  // Padding only in the last quantum: at most two '=' at its end.
+  const size_t quanta = text.size() / 4;
+  const char* last = text.data() + text.size() - 4;
+  int pad = 0;
+  if (last[3] == '=') {
+    pad = last[2] == '=' ? 2 : 1;
+  } else if (last[2] == '=') {
+    // "xy=z": a character after the padding.
+    return InvalidArgumentError("base64: invalid character at offset " +
+                                std::to_string(text.size() - 1));
   }
+  std::string out(quanta * 3 - static_cast<size_t>(pad), '\0');
+  char* o = out.data();
+  const auto* in = reinterpret_cast<const unsigned char*>(text.data());
+  // Every quantum but the last: four alphabet characters to three bytes.
+  // The table maps a character outside the alphabet to -1, so one OR of the
+  // four looked-up values tells whether any was bad.
+  for (size_t q = 0; q + 1 < quanta; ++q, in += 4, o += 3) {
+    const int a = kTable[in[0]], b = kTable[in[1]], c = kTable[in[2]],
+              d = kTable[in[3]];
+    if ((a | b | c | d) < 0) {
+      for (size_t k = 0; k < 4; ++k) {
+        if (kTable[in[k]] < 0) {
+          return InvalidArgumentError("base64: invalid character at offset " +
+                                      std::to_string(4 * q + k));
+        }
+      }
+    }
+    const uint32_t v = static_cast<uint32_t>(a) << 18 |
+                       static_cast<uint32_t>(b) << 12 |
+                       static_cast<uint32_t>(c) << 6 | static_cast<uint32_t>(d);
+    o[0] = static_cast<char>((v >> 16) & 0xff);
+    o[1] = static_cast<char>((v >> 8) & 0xff);
+    o[2] = static_cast<char>(v & 0xff);
+  }
+  // The last quantum, with its padding.
+  const size_t base = text.size() - 4;
+  uint32_t v = 0;
+  for (size_t k = 0; k < 4; ++k) {
+    if (k >= 4 - static_cast<size_t>(pad)) {
+      v <<= 6;
+      continue;
+    }
+    const int8_t d = kTable[in[k]];
+    if (d < 0) {
+      return InvalidArgumentError("base64: invalid character at offset " +
+                                  std::to_string(base + k));
+    }
+    v = (v << 6) | static_cast<uint32_t>(d);
+  }
+  o[0] = static_cast<char>((v >> 16) & 0xff);
+  if (pad < 2) o[1] = static_cast<char>((v >> 8) & 0xff);
+  if (pad < 1) o[2] = static_cast<char>(v & 0xff);
   return out;
 }
 

@@ -1,7 +1,10 @@
 #include "api/scene_messages.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string_view>
+#include <vector>
 
 #include "api/base64.h"
 
@@ -10,10 +13,113 @@ namespace {
 
 Json Vec(const Vec3& v) { return Json::array({v[0], v[1], v[2]}); }
 
+// Strings at least this long are lifted out of a body before nlohmann
+// parses it (its lexer copies a string character by character: 13 ms for
+// the 4.9 MB of base64 of a 640x480 xyz32 scene, 2 ms for the lift).
+constexpr size_t kLiftedString = 4096;
+// Marks a lifted string's place; a body that contains it is parsed as is.
+constexpr std::string_view kLiftMarker = "engram:lifted-string:";
+
+// A character nlohmann takes as itself inside a string: printable ASCII
+// but the quote and the backslash.
+constexpr bool IsPlainChar(unsigned char c) {
+  return c >= 0x20 && c < 0x7f && c != '"' && c != '\\';
+}
+
+// Puts the lifted strings back in their places; false when a string looks
+// like a placeholder but is not exactly one of ours, once (a body may spell
+// the marker with escapes): the caller then parses the original.
+bool PutBack(Json& v, const std::vector<std::string_view>& lifted,
+             std::vector<bool>& used) {
+  if (v.is_string()) {
+    const std::string& s = v.get_ref<const std::string&>();
+    if (s.compare(0, kLiftMarker.size(), kLiftMarker) != 0) return true;
+    const std::string digits = s.substr(kLiftMarker.size());
+    if (digits.empty() || digits.size() > 9 ||
+        digits.find_first_not_of("0123456789") != std::string::npos) {
+      return false;
+    }
+    size_t k = 0;
+    for (char c : digits) k = 10 * k + static_cast<size_t>(c - '0');
+    if (k >= lifted.size() || used[k]) return false;
+    used[k] = true;
+    v = std::string(lifted[k]);
+    return true;
+  }
+  if (v.is_object() || v.is_array()) {
+    for (Json& child : v) {
+      if (!PutBack(child, lifted, used)) return false;
+    }
+  }
+  return true;
+}
+
+// ParseJson(body), faster for bodies with long plain strings (base64):
+// each is replaced by a short placeholder, the small rest is parsed, and
+// the strings are put back. Replacing one well-formed string token by
+// another leaves the token structure, hence validity, unchanged; any error
+// is reported by parsing the original body, so messages and byte offsets
+// are ParseJson's own.
+StatusOr<Json> ParseJsonLiftingStrings(std::string_view body) {
+  if (body.size() < kLiftedString || body.find(kLiftMarker) != body.npos) {
+    return ParseJson(body);
+  }
+  std::string rest;
+  std::vector<std::string_view> lifted;
+  size_t copied = 0, i = 0;
+  while (i < body.size()) {
+    const void* quote = std::memchr(body.data() + i, '"', body.size() - i);
+    if (quote == nullptr) break;
+    const size_t open =
+        static_cast<size_t>(static_cast<const char*>(quote) - body.data());
+    size_t j = open + 1;
+    bool plain = true;
+    while (j < body.size() && body[j] != '"') {
+      if (body[j] == '\\') {
+        plain = false;
+        j += 2;
+        continue;
+      }
+      plain = plain && IsPlainChar(static_cast<unsigned char>(body[j]));
+      ++j;
+    }
+    if (j >= body.size()) break;  // unterminated: ParseJson will say so
+    size_t next = j + 1;
+    while (next < body.size() && (body[next] == ' ' || body[next] == '\t' ||
+                                  body[next] == '\n' || body[next] == '\r')) {
+      ++next;
+    }
+    const bool is_key = next < body.size() && body[next] == ':';
+    if (plain && !is_key && j - open - 1 >= kLiftedString) {
+      rest.append(body.substr(copied, open - copied));
+      rest.append("\"");
+      rest.append(kLiftMarker);
+      rest.append(std::to_string(lifted.size()));
+      rest.append("\"");
+      lifted.push_back(body.substr(open + 1, j - open - 1));
+      copied = j + 1;
+    }
+    i = j + 1;
+  }
+  if (lifted.empty()) return ParseJson(body);
+  rest.append(body.substr(copied));
+  StatusOr<Json> json = ParseJson(rest);
+  if (!json.ok()) return ParseJson(body);
+  std::vector<bool> used(lifted.size(), false);
+  if (!PutBack(*json, lifted, used) ||
+      std::find(used.begin(), used.end(), false) != used.end()) {
+    return ParseJson(body);
+  }
+  return json;
+}
+
 // Binary float32 points, non-finite ones kept (organized clouds).
-Status DecodeBinaryKeepingNaN(const std::string& bytes, bool rgb,
+// With keep_floats the checked bytes go to out.floats, not out.cloud.
+Status DecodeBinaryKeepingNaN(std::string bytes, bool rgb,
                               const std::string& pointer,
-                              const CloudLimits& limits, WireCloud& out) {
+                              const CloudLimits& limits, bool keep_floats,
+                              SceneCloudWire& scene) {
+  WireCloud& out = scene.cloud;
   const size_t stride = rgb ? 24 : 12;
   if (bytes.size() % stride != 0) {
     return FieldError(pointer, std::to_string(bytes.size()) +
@@ -29,6 +135,23 @@ Status DecodeBinaryKeepingNaN(const std::string& bytes, bool rgb,
   if (n < limits.min_points) {
     return FieldError(pointer, "at least " + std::to_string(limits.min_points) +
                                    " points are needed");
+  }
+  if (keep_floats) {
+    if (rgb) {
+      for (size_t i = 0; i < n; ++i) {
+        float f[3];
+        std::memcpy(f, bytes.data() + i * stride + 12, 12);
+        for (float v : f) {
+          if (!(v >= 0.0f && v <= 255.0f)) {
+            return FieldError(pointer, "point " + std::to_string(i) +
+                                           ": colour outside 0..255");
+          }
+        }
+      }
+    }
+    scene.floats = std::move(bytes);
+    scene.floats_rgb = rgb;
+    return OkStatus();
   }
   out.points.resize(n);
   if (rgb) out.colors.resize(n);
@@ -52,7 +175,8 @@ Status DecodeBinaryKeepingNaN(const std::string& bytes, bool rgb,
 }
 
 StatusOr<SceneCloudWire> DecodeSceneCloud(const Json& v,
-                                          const CloudLimits& limits) {
+                                          const CloudLimits& limits,
+                                          bool keep_floats) {
   const std::string pointer = "/cloud";
   RETURN_IF_ERROR(ExpectObject(
       v, pointer, {"frame", "encoding", "points", "data", "width", "height"}));
@@ -65,9 +189,6 @@ StatusOr<SceneCloudWire> DecodeSceneCloud(const Json& v,
     return FieldError(Child(pointer, width ? "height" : "width"),
                       "width and height go together");
   }
-  Json plain = v;
-  plain.erase("width");
-  plain.erase("height");
   ASSIGN_OR_RETURN(std::optional<std::string> encoding,
                    GetOptionalString(v, "encoding", pointer));
   const std::string enc = encoding.value_or("points");
@@ -99,30 +220,30 @@ StatusOr<SceneCloudWire> DecodeSceneCloud(const Json& v,
     out.cloud.encoding =
         enc == "xyz32" ? CloudEncoding::kXyz32 : CloudEncoding::kXyzRgb32;
     RETURN_IF_ERROR(DecodeBinaryKeepingNaN(
-        *bytes, out.cloud.encoding == CloudEncoding::kXyzRgb32, data_ptr,
-        limits, out.cloud));
+        *std::move(bytes), out.cloud.encoding == CloudEncoding::kXyzRgb32,
+        data_ptr, limits, keep_floats, out));
   } else {
+    Json plain = v;
+    plain.erase("width");
+    plain.erase("height");
     ASSIGN_OR_RETURN(out.cloud, DecodeCloud(plain, pointer, limits));
   }
+  const size_t count = out.point_count();
   if (width) {
     out.width = static_cast<uint32_t>(*width);
     out.height = static_cast<uint32_t>(*height);
     if (out.cloud.encoding != CloudEncoding::kPcd &&
-        static_cast<size_t>(*width) * static_cast<size_t>(*height) !=
-            out.cloud.points.size()) {
+        static_cast<size_t>(*width) * static_cast<size_t>(*height) != count) {
       return FieldError(Child(pointer, "width"),
                         "width * height = " + std::to_string(*width * *height) +
-                            " but the " + "cloud has " +
-                            std::to_string(out.cloud.points.size()) +
+                            " but the " + "cloud has " + std::to_string(count) +
                             " points");
     }
   } else if (out.cloud.encoding != CloudEncoding::kPcd) {
-    out.width = static_cast<uint32_t>(out.cloud.points.size());
+    out.width = static_cast<uint32_t>(count);
     out.height = 1;
-    for (size_t i = 0; i < out.cloud.points.size(); ++i) {
-      const auto& p = out.cloud.points[i];
-      if (!std::isfinite(p[0]) || !std::isfinite(p[1]) ||
-          !std::isfinite(p[2])) {
+    for (size_t i = 0; i < count; ++i) {
+      if (!out.PointIsFinite(i)) {
         return FieldError(Child(pointer, "data"),
                           "point " + std::to_string(i) +
                               " is not finite; only an organized cloud "
@@ -132,6 +253,25 @@ StatusOr<SceneCloudWire> DecodeSceneCloud(const Json& v,
   }
   return out;
 }
+
+}  // namespace
+
+size_t SceneCloudWire::point_count() const {
+  if (floats.empty()) return cloud.points.size();
+  return floats.size() / (floats_rgb ? 24 : 12);
+}
+
+bool SceneCloudWire::PointIsFinite(size_t i) const {
+  if (floats.empty()) {
+    const auto& p = cloud.points[i];
+    return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+  }
+  float f[3];
+  std::memcpy(f, floats.data() + i * (floats_rgb ? 24 : 12), 12);
+  return std::isfinite(f[0]) && std::isfinite(f[1]) && std::isfinite(f[2]);
+}
+
+namespace {
 
 std::string EncodeFloats(const WireCloud& c, bool rgb) {
   const size_t stride = rgb ? 24 : 12;
@@ -166,8 +306,11 @@ StatusOr<std::vector<ScoreWire>> ParseScores(const Json& v,
 
 }  // namespace
 
-StatusOr<SceneRequest> ParseSceneRequest(const Json& body,
-                                         const CloudLimits& limits) {
+namespace {
+
+StatusOr<SceneRequest> ParseSceneRequestImpl(const Json& body,
+                                             const CloudLimits& limits,
+                                             bool keep_floats) {
   RETURN_IF_ERROR(ExpectObject(
       body, "", {"cloud", "sensor_pose", "table_normal", "include_indices"}));
   SceneRequest r;
@@ -182,8 +325,21 @@ StatusOr<SceneRequest> ParseSceneRequest(const Json& body,
   r.include_indices = indices.value_or(false);
   const Json* cloud = Find(body, "cloud");
   if (cloud == nullptr) return FieldError("/cloud", "required");
-  ASSIGN_OR_RETURN(r.cloud, DecodeSceneCloud(*cloud, limits));
+  ASSIGN_OR_RETURN(r.cloud, DecodeSceneCloud(*cloud, limits, keep_floats));
   return r;
+}
+
+}  // namespace
+
+StatusOr<SceneRequest> ParseSceneRequest(const Json& body,
+                                         const CloudLimits& limits) {
+  return ParseSceneRequestImpl(body, limits, false);
+}
+
+StatusOr<SceneRequest> ParseSceneRequestBody(std::string_view body,
+                                             const CloudLimits& limits) {
+  ASSIGN_OR_RETURN(Json json, ParseJsonLiftingStrings(body));
+  return ParseSceneRequestImpl(json, limits, true);
 }
 
 Json ToJson(const SceneRequest& r, CloudEncoding encoding) {

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "api/cloud.h"
@@ -32,6 +33,17 @@ struct SceneCloudWire {
   /// Organized layout: width * height == points (0 and 1: unorganized).
   uint32_t width = 0;
   uint32_t height = 1;
+  /// Only from ParseSceneRequestBody, for xyz32 and xyzrgb32: the decoded
+  /// and checked bytes (float32 x y z, then r g b with floats_rgb, per
+  /// point), and cloud.points and cloud.colors stay empty: a 640x480 scene
+  /// skips a 7 MB copy.
+  std::string floats;
+  bool floats_rgb = false;
+
+  /// Points in `floats` if any, else in `cloud`.
+  size_t point_count() const;
+  /// Whether point i (< point_count()) has finite coordinates.
+  bool PointIsFinite(size_t i) const;
 };
 
 /// POST /v1/robots/{robot}/scenes.
@@ -50,6 +62,12 @@ struct SceneRequest {
 /// used when the request gives none. ResourceExhausted beyond max_points.
 StatusOr<SceneRequest> ParseSceneRequest(const Json& body,
                                          const CloudLimits& limits);
+/// ParseJson(body) then ParseSceneRequest, with the same errors, faster on
+/// big binary clouds: long base64 strings are set aside while the rest of
+/// the body is parsed, and binary points are kept as `floats` (see
+/// SceneCloudWire).
+StatusOr<SceneRequest> ParseSceneRequestBody(std::string_view body,
+                                             const CloudLimits& limits);
 /// The request body with the cloud in `encoding` (kPoints needs finite
 /// points).
 Json ToJson(const SceneRequest& r, CloudEncoding encoding);

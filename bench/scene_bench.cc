@@ -7,15 +7,27 @@
 //     worst case, as when five new objects appear at once.
 //   Tracking: the same scene again and again, as a still table at 30 Hz:
 //     tracks are matched and their cached recognition is kept.
+//   TrackingPcdBinary / TrackingPcdCompressed: the same, the cloud sent as
+//     a PCD file (with colours, as a Kinect's XYZRGB) in the two binary
+//     encodings.
+//   PcdDecode/{engram,pcl}: ParsePcd of that file alone, engram's reader of
+//     the common layouts against PCL's (CloudReadOptions::use_pcl_reader).
+//   Segment/{engram,euclidean,lccp}: detection alone on the decoded cloud,
+//     against the stock PCL pipelines of perception/scene_baselines.h (the
+//     alternative a user would pick), on the same table.
 // The knowledge holds 25 categories (the scene's 5 objects, one view each,
 // and 20 synthetic ones) and 5 affordance instances.
 #include <benchmark/benchmark.h>
 
 #include <memory>
 #include <string>
+#include <tuple>
 
 #include "bench/bench_util.h"
 #include "common/check.h"
+#include "perception/cloud_io.h"
+#include "perception/detection.h"
+#include "perception/scene_baselines.h"
 #include "server/knowledge_service.h"
 #include "server/scene_service.h"
 #include "storage/sqlite_store.h"
@@ -27,7 +39,11 @@ namespace {
 struct SceneFixture {
   std::unique_ptr<storage::KnowledgeStore> store;
   std::unique_ptr<server::KnowledgeService> knowledge;
-  std::string body;
+  std::string body;              // xyz32
+  std::string body_pcd;          // binary PCD with rgb
+  std::string body_pcd_z;        // binary_compressed PCD with rgb
+  std::string pcd, pcd_z;        // the two files themselves
+  perception::PointCloud cloud;  // the organized scene, as decoded
   size_t objects = 0;
 };
 
@@ -56,6 +72,26 @@ SceneFixture& Fixture() {
     r.cloud.width = frame.cloud.width;
     r.cloud.height = frame.cloud.height;
     fx->body = api::ToJson(r, api::CloudEncoding::kXyz32).dump();
+    perception::PointCloud rgb = frame.cloud;
+    rgb.labels.clear();
+    if (!rgb.has_colors()) {
+      rgb.colors.assign(rgb.size(), perception::Rgb{200, 180, 160});
+    }
+    fx->cloud = rgb;
+    fx->cloud.colors.clear();
+    for (auto [encoding, file, body] :
+         {std::tuple{perception::PcdEncoding::kBinary, &fx->pcd, &fx->body_pcd},
+          std::tuple{perception::PcdEncoding::kBinaryCompressed, &fx->pcd_z,
+                     &fx->body_pcd_z}}) {
+      StatusOr<std::string> bytes = perception::EncodePcd(rgb, encoding);
+      KS_CHECK(bytes.ok());
+      *file = *bytes;
+      api::SceneRequest p;
+      p.cloud.cloud.frame = "camera";
+      p.cloud.cloud.encoding = api::CloudEncoding::kPcd;
+      p.cloud.cloud.pcd = *bytes;
+      *body = api::ToJson(p, api::CloudEncoding::kPcd).dump();
+    }
     // Teach the scene's objects through a scratch robot, then 20 more
     // categories.
     server::SceneService teach(fx->knowledge.get());
@@ -87,7 +123,8 @@ SceneFixture& Fixture() {
   return *f;
 }
 
-void RunScene(benchmark::State& state, bool force_refresh) {
+void RunScene(benchmark::State& state, bool force_refresh,
+              const std::string SceneFixture::*body = &SceneFixture::body) {
   SceneFixture& fx = Fixture();
   server::SceneOptions options;
   if (force_refresh) options.refresh.min_move = -1.0;
@@ -95,7 +132,7 @@ void RunScene(benchmark::State& state, bool force_refresh) {
   api::SceneTimingWire sum;
   size_t categorised = 0;
   for (auto _ : state) {
-    StatusOr<api::SceneResponse> out = scenes.PostScene("r1", fx.body);
+    StatusOr<api::SceneResponse> out = scenes.PostScene("r1", fx.*body);
     KS_CHECK(out.ok());
     const api::SceneTimingWire& t = out->timing_ms;
     sum.decode += t.decode;
@@ -127,6 +164,82 @@ void BM_SceneTracking640x480x5(benchmark::State& state) {
   RunScene(state, false);
 }
 BENCHMARK(BM_SceneTracking640x480x5)->Unit(benchmark::kMillisecond);
+
+void BM_SceneTrackingPcdBinary640x480x5(benchmark::State& state) {
+  RunScene(state, false, &SceneFixture::body_pcd);
+}
+BENCHMARK(BM_SceneTrackingPcdBinary640x480x5)->Unit(benchmark::kMillisecond);
+
+void BM_SceneTrackingPcdCompressed640x480x5(benchmark::State& state) {
+  RunScene(state, false, &SceneFixture::body_pcd_z);
+}
+BENCHMARK(BM_SceneTrackingPcdCompressed640x480x5)
+    ->Unit(benchmark::kMillisecond);
+
+// Arg 0: binary, 1: binary_compressed.
+void PcdDecode(benchmark::State& state, bool pcl_reader) {
+  SceneFixture& fx = Fixture();
+  const std::string& file = state.range(0) == 0 ? fx.pcd : fx.pcd_z;
+  perception::CloudReadOptions options;
+  options.keep_non_finite = true;
+  options.use_pcl_reader = pcl_reader;
+  for (auto _ : state) {
+    StatusOr<perception::CloudReadResult> r =
+        perception::ParsePcd(file, options);
+    KS_CHECK(r.ok());
+    benchmark::DoNotOptimize(r->cloud.points.data());
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) *
+                          static_cast<int64_t>(file.size()));
+}
+void BM_ScenePcdDecode_engram(benchmark::State& state) {
+  PcdDecode(state, false);
+}
+void BM_ScenePcdDecode_pcl(benchmark::State& state) { PcdDecode(state, true); }
+BENCHMARK(BM_ScenePcdDecode_engram)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ScenePcdDecode_pcl)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+void BM_SceneSegment_engram(benchmark::State& state) {
+  SceneFixture& fx = Fixture();
+  size_t segments = 0;
+  for (auto _ : state) {
+    auto d = perception::DetectObjects(fx.cloud);
+    KS_CHECK(d.ok());
+    segments += d->objects.size();
+  }
+  state.counters["segments"] =
+      static_cast<double>(segments) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_SceneSegment_engram)->Unit(benchmark::kMillisecond);
+
+void BM_SceneSegment_euclidean(benchmark::State& state) {
+  SceneFixture& fx = Fixture();
+  size_t segments = 0;
+  for (auto _ : state) {
+    auto s = perception::EuclideanClusterSegments(fx.cloud);
+    KS_CHECK(s.ok());
+    segments += s->size();
+  }
+  state.counters["segments"] =
+      static_cast<double>(segments) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_SceneSegment_euclidean)->Unit(benchmark::kMillisecond);
+
+void BM_SceneSegment_lccp(benchmark::State& state) {
+  SceneFixture& fx = Fixture();
+  size_t segments = 0;
+  for (auto _ : state) {
+    auto s = perception::LccpSegments(fx.cloud);
+    KS_CHECK(s.ok());
+    segments += s->size();
+  }
+  state.counters["segments"] =
+      static_cast<double>(segments) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_SceneSegment_lccp)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace engram

@@ -2,6 +2,7 @@
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
+#include <pcl/io/lzf.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
@@ -13,6 +14,7 @@
 #include <exception>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -48,7 +50,11 @@ struct PcdHeaderSummary {
   uint64_t points = 0;
   uint64_t point_step = 0;
   uint64_t values_per_point = 0;
+  uint64_t width = 0, height = 1;
   std::string data;  // ascii, binary, binary_compressed
+  // The field lines, checked: as many of each as of fields.
+  std::vector<std::string> fields, types;
+  std::vector<uint64_t> sizes, counts;
 };
 
 StatusOr<uint64_t> ParseCount(const std::string& token, const char* what) {
@@ -151,7 +157,11 @@ StatusOr<PcdHeaderSummary> ScanPcdHeader(std::string_view bytes) {
     }
     summary.point_step += size * count;
     summary.values_per_point += count;
+    summary.sizes.push_back(size);
+    summary.counts.push_back(count);
   }
+  summary.fields = fields;
+  summary.types = types;
   if (!have_width) return InvalidArgumentError("PCD header: no WIDTH");
   if (!have_height) height = 1;
   if (!have_points) summary.points = width * height;
@@ -159,6 +169,8 @@ StatusOr<PcdHeaderSummary> ScanPcdHeader(std::string_view bytes) {
     return InvalidArgumentError(
         "PCD header: WIDTH * HEIGHT differs from POINTS");
   }
+  summary.width = width;
+  summary.height = height;
   return summary;
 }
 
@@ -272,6 +284,90 @@ const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& cloud,
   return nullptr;
 }
 
+// PCL's datatype of a PCD TYPE and SIZE; 0 when PCL has none.
+uint8_t PclDatatype(const std::string& type, uint64_t size) {
+  if (type == "F") {
+    return size == 4   ? pcl::PCLPointField::FLOAT32
+           : size == 8 ? pcl::PCLPointField::FLOAT64
+                       : 0;
+  }
+  const bool is_signed = type == "I";
+  switch (size) {
+    case 1:
+      return is_signed ? pcl::PCLPointField::INT8 : pcl::PCLPointField::UINT8;
+    case 2:
+      return is_signed ? pcl::PCLPointField::INT16 : pcl::PCLPointField::UINT16;
+    case 4:
+      return is_signed ? pcl::PCLPointField::INT32 : pcl::PCLPointField::UINT32;
+    default:
+      return 0;
+  }
+}
+
+// The common layouts (binary or binary_compressed, one value per field, no
+// padding fields) read straight from the bytes, without PCL's reader: it
+// copies the whole file into a stream for the header and this is 10 times
+// faster on a 640x480 scene (docs/performance.md). nullopt: not such a
+// layout, PCL reads it. The header has passed ScanPcdHeader and
+// CheckBodyFits.
+StatusOr<std::optional<pcl::PCLPointCloud2>> ReadCommonBinaryPcd(
+    const PcdHeaderSummary& h, std::string_view bytes) {
+  if (h.data == "ascii") return std::optional<pcl::PCLPointCloud2>();
+  pcl::PCLPointCloud2 blob;
+  uint32_t offset = 0;
+  for (size_t i = 0; i < h.fields.size(); ++i) {
+    const uint8_t datatype = PclDatatype(h.types[i], h.sizes[i]);
+    if (h.counts[i] != 1 || datatype == 0 || h.fields[i] == "_") {
+      return std::optional<pcl::PCLPointCloud2>();
+    }
+    pcl::PCLPointField f;
+    f.name = h.fields[i];
+    f.offset = offset;
+    f.datatype = datatype;
+    f.count = 1;
+    blob.fields.push_back(f);
+    offset += static_cast<uint32_t>(h.sizes[i]);
+  }
+  blob.width = static_cast<uint32_t>(h.width);
+  blob.height = static_cast<uint32_t>(h.height);
+  blob.point_step = offset;
+  blob.row_step = offset * blob.width;
+  blob.is_dense = false;
+  const size_t n = static_cast<size_t>(h.points);
+  const size_t total = n * offset;
+  const char* body = bytes.data() + h.header_bytes;
+  if (h.data == "binary") {
+    blob.data.assign(body, body + total);
+    return std::optional<pcl::PCLPointCloud2>(std::move(blob));
+  }
+  // binary_compressed: sizes, then LZF of the fields one after the other
+  // (all x, then all y, ...); CheckBodyFits has checked both sizes.
+  uint32_t compressed = 0;
+  std::memcpy(&compressed, body, 4);
+  std::vector<uint8_t> columns(total);
+  if (total > 0) {
+    const unsigned int got = pcl::lzfDecompress(
+        body + 8, compressed, columns.data(), static_cast<unsigned int>(total));
+    if (got != total) {
+      return InvalidArgumentError(
+          "PCD: the compressed body does not decompress to " +
+          std::to_string(total) + " bytes");
+    }
+  }
+  blob.data.resize(total);
+  size_t column = 0;
+  for (const pcl::PCLPointField& f : blob.fields) {
+    const size_t size = FieldBytes(f.datatype);
+    const uint8_t* src = columns.data() + column;
+    uint8_t* dst = blob.data.data() + f.offset;
+    for (size_t i = 0; i < n; ++i) {
+      std::memcpy(dst + i * offset, src + i * size, size);
+    }
+    column += n * size;
+  }
+  return std::optional<pcl::PCLPointCloud2>(std::move(blob));
+}
+
 StatusOr<CloudReadResult> FromPcl(const pcl::PCLPointCloud2& in,
                                   const CloudReadOptions& options) {
   const size_t n = static_cast<size_t>(in.width) * in.height;
@@ -310,9 +406,25 @@ StatusOr<CloudReadResult> FromPcl(const pcl::PCLPointCloud2& in,
   cloud.points.reserve(n);
   if (frgb != nullptr || separate_rgb) cloud.colors.reserve(n);
   if (flabel != nullptr) cloud.labels.reserve(n);
+  const bool float_xyz = fx->datatype == pcl::PCLPointField::FLOAT32 &&
+                         fy->datatype == pcl::PCLPointField::FLOAT32 &&
+                         fz->datatype == pcl::PCLPointField::FLOAT32;
+  const bool uint_label =
+      flabel != nullptr && flabel->datatype == pcl::PCLPointField::UINT32;
   for (size_t i = 0; i < n; ++i) {
-    const Point p(ReadScalar(in, *fx, i), ReadScalar(in, *fy, i),
-                  ReadScalar(in, *fz, i));
+    Point p;
+    if (float_xyz) {
+      // The common layout without the per-field type switch.
+      const uint8_t* at = in.data.data() + i * in.point_step;
+      float x, y, z;
+      std::memcpy(&x, at + fx->offset, 4);
+      std::memcpy(&y, at + fy->offset, 4);
+      std::memcpy(&z, at + fz->offset, 4);
+      p = Point(x, y, z);
+    } else {
+      p = Point(ReadScalar(in, *fx, i), ReadScalar(in, *fy, i),
+                ReadScalar(in, *fz, i));
+    }
     if (!IsFinite(p)) {
       ++result.non_finite;
       if (!options.keep_non_finite) continue;
@@ -331,7 +443,11 @@ StatusOr<CloudReadResult> FromPcl(const pcl::PCLPointCloud2& in,
       };
       cloud.colors.push_back({channel(fr), channel(fg), channel(fb)});
     }
-    if (flabel != nullptr) {
+    if (uint_label) {
+      uint32_t v;
+      std::memcpy(&v, in.data.data() + i * in.point_step + flabel->offset, 4);
+      cloud.labels.push_back(v);
+    } else if (flabel != nullptr) {
       const double v = ReadScalar(in, *flabel, i);
       cloud.labels.push_back(v < 0 ? 0u : static_cast<uint32_t>(v));
     }
@@ -420,6 +536,11 @@ StatusOr<CloudReadResult> ParsePcd(std::string_view bytes,
                                   std::to_string(options.max_points));
   }
   RETURN_IF_ERROR(CheckBodyFits(header, bytes));
+  if (!options.use_pcl_reader) {
+    ASSIGN_OR_RETURN(std::optional<pcl::PCLPointCloud2> common,
+                     ReadCommonBinaryPcd(header, bytes));
+    if (common) return FromPcl(*common, options);
+  }
   pcl::PCLPointCloud2 blob;
   try {
     pcl::PCDReader reader;

@@ -1,9 +1,13 @@
 // Reading and writing point cloud files: PCD, PLY and the Washington RGB-D
 // Object Dataset's text layout.
 //
-// PCD goes through PCL's reader (ascii, binary, binary_compressed); this file
-// checks the header against the bytes first, so a truncated file or a header
-// that lies about its size is an error, never a crash or a huge allocation.
+// PCD goes through PCL's reader (ascii, binary, binary_compressed), except
+// the common binary layouts (one value per field: x y z [rgb] [label] float32
+// or uint32 and the like), which are read straight from the bytes because
+// PCL's reader is slow on 640x480 scenes (docs/performance.md). Either way
+// this file checks the header against the bytes first, so a truncated file
+// or a header that lies about its size is an error, never a crash or a huge
+// allocation.
 // Fields x, y, z are required; rgb/rgba and label are read when present.
 // Thread-safe (no shared state).
 #ifndef ENGRAM_PERCEPTION_CLOUD_IO_H_
@@ -24,6 +28,10 @@ struct CloudReadOptions {
   bool keep_non_finite = false;
   /// Refuse clouds with more points than this (ResourceExhausted).
   size_t max_points = 10'000'000;
+  /// PCD only: read the body with PCL's reader even for the common binary
+  /// layouts that engram reads itself (for comparisons and tests; the
+  /// results are the same, PCL's reader is slower).
+  bool use_pcl_reader = false;
 };
 
 struct CloudReadResult {

@@ -77,6 +77,26 @@ StatusOr<perception::PointCloud> SceneCloud(const api::SceneCloudWire& wire,
     }
     return cloud;
   }
+  if (!wire.floats.empty()) {
+    // The checked bytes of xyz32 / xyzrgb32 (api::ParseSceneRequestBody).
+    const size_t stride = wire.floats_rgb ? 24 : 12;
+    const size_t n = wire.floats.size() / stride;
+    cloud.points.resize(n);
+    if (wire.floats_rgb) cloud.colors.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      float f[6];
+      std::memcpy(f, wire.floats.data() + i * stride, stride);
+      cloud.points[i] = perception::Point(f[0], f[1], f[2]);
+      if (wire.floats_rgb) {
+        for (size_t k = 0; k < 3; ++k) {
+          cloud.colors[i][k] = static_cast<uint8_t>(std::lround(f[3 + k]));
+        }
+      }
+    }
+    cloud.width = wire.width;
+    cloud.height = wire.height;
+    return cloud;
+  }
   cloud.points.reserve(wire.cloud.points.size());
   for (const auto& p : wire.cloud.points) {
     cloud.points.emplace_back(p[0], p[1], p[2]);
@@ -114,9 +134,8 @@ StatusOr<api::SceneResponse> SceneService::PostScene(const std::string& robot,
   const Clock::time_point start = Clock::now();
   const double t0 = ThreadSeconds();
   RETURN_IF_ERROR(api::ValidateName(robot, "/robot"));
-  ASSIGN_OR_RETURN(api::Json json, api::ParseJson(body));
   ASSIGN_OR_RETURN(api::SceneRequest request,
-                   api::ParseSceneRequest(json, knowledge_->limits()));
+                   api::ParseSceneRequestBody(body, knowledge_->limits()));
   const double parse = ThreadSeconds() - t0;
   ASSIGN_OR_RETURN(api::SceneResponse out, PostScene(robot, request));
   out.timing_ms.decode += 1e3 * parse;
