@@ -66,6 +66,9 @@ foreach(layer common perception models storage migrations api server clients
   endif()
 endforeach()
 
+# The web console (docs/web.md; skipped with a message when npm is missing).
+add_subdirectory(web)
+
 if(ENGRAM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

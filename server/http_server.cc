@@ -139,6 +139,21 @@ class HttpServer::Impl {
     server_.set_keep_alive_timeout(2);
     server_.set_read_timeout(10, 0);
     server_.set_write_timeout(10, 0);
+    // Debian's cpp-httplib compresses answers with brotli whenever the
+    // client offers "br" (every browser does), at quality 11: 7.4 s for a
+    // 1.8 MB scene answer, where gzip takes 0.26 s (docs/web.md). Offer the
+    // library gzip only. The request is httplib's own mutable object, passed
+    // here as const; the handler runs before anything reads the header.
+    server_.set_pre_routing_handler([](const httplib::Request& req,
+                                       httplib::Response&) {
+      auto& headers = const_cast<httplib::Request&>(req).headers;
+      auto [lo, hi] = headers.equal_range("Accept-Encoding");
+      for (auto it = lo; it != hi; ++it) {
+        it->second =
+            it->second.find("gzip") != std::string::npos ? "gzip" : "identity";
+      }
+      return httplib::Server::HandlerResponse::Unhandled;
+    });
     server_.set_exception_handler([this](const httplib::Request& req,
                                          httplib::Response& res,
                                          std::exception_ptr ep) {

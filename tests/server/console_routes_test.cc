@@ -4,8 +4,12 @@
 // /v1/categories/{name}/views (a few stored views as thinned xyz32 points),
 // and the console's files at / and /assets/ (content types, a page saying
 // how to build it when the directory is missing, no path escapes).
+#include <arpa/inet.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <filesystem>
@@ -196,6 +200,44 @@ TEST_F(ConsoleRoutesTest, ServesTheConsoleFilesWithTheirContentTypes) {
   EXPECT_EQ(Get("/assets/../secret.txt", "").status, 404);
   EXPECT_EQ(Get("/assets/..", "").status, 404);
   EXPECT_EQ(Get("/secret.txt", "").status, 404);
+}
+
+// The raw answer to a GET sent over a plain socket with the given
+// Accept-Encoding (the C++ client offers none).
+std::string RawGet(int port, const std::string& path,
+                   const std::string& accept_encoding) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  KS_CHECK(fd >= 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  KS_CHECK(connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0);
+  const std::string request = "GET " + path +
+                              " HTTP/1.1\r\nHost: localhost\r\n"
+                              "Accept-Encoding: " +
+                              accept_encoding + "\r\nConnection: close\r\n\r\n";
+  KS_CHECK(write(fd, request.data(), request.size()) ==
+           static_cast<ssize_t>(request.size()));
+  std::string answer;
+  char buf[4096];
+  ssize_t n;
+  while ((n = read(fd, buf, sizeof buf)) > 0) {
+    answer.append(buf, static_cast<size_t>(n));
+  }
+  close(fd);
+  return answer.substr(0, answer.find("\r\n\r\n"));
+}
+
+TEST_F(ConsoleRoutesTest, BrowsersOfferingBrotliGetGzip) {
+  // Brotli at cpp-httplib's quality costs seconds per megabyte; a browser
+  // always offers it.
+  const std::string head =
+      RawGet(server_->port(), "/", "gzip, deflate, br, zstd");
+  EXPECT_THAT(head, StartsWith("HTTP/1.1 200"));
+  EXPECT_THAT(head, HasSubstr("Content-Encoding: gzip"));
+  EXPECT_THAT(RawGet(server_->port(), "/", "br"),
+              ::testing::Not(HasSubstr("Content-Encoding")));
 }
 
 TEST(ConsoleRoutesMissingTest, WithoutABuiltConsoleTheRootSaysHowToBuildIt) {
