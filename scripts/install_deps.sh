@@ -15,7 +15,13 @@ PACKAGES=(
   libembree-dev libtinyobjloader-dev
   libmujoco-dev
   python3 python3-pip python3-venv python3-numpy
+  chromium
 )
+# The web console builds with node and npm (Debian 12's nodejs is 18); a
+# node already on PATH (from NodeSource, nvm, ...) is used as it is.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  PACKAGES+=(nodejs npm)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
