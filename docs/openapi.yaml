@@ -111,6 +111,42 @@ paths:
   /v1/categories/{name}/views:
     parameters:
       - $ref: "#/components/parameters/Name"
+    get:
+      tags: [categories]
+      summary: The newest stored views with thinned xyz32 points (role reader; the web console)
+      parameters:
+        - {name: limit, in: query, schema: {type: integer, minimum: 1, maximum: 50, default: 3}}
+        - {name: points, in: query, schema: {type: integer, minimum: 1, maximum: 20000, default: 2000}}
+      responses:
+        "200":
+          description: newest first
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  name: {type: string}
+                  views: {type: integer}
+                  view_list:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        id: {type: integer}
+                        points: {type: integer, description: points stored}
+                        frame: {type: string}
+                        correction: {type: boolean}
+                        taught_by: {type: string}
+                        taught_at: {type: string}
+                        cloud:
+                          type: object
+                          properties:
+                            frame: {type: string}
+                            encoding: {type: string, enum: [xyz32]}
+                            count: {type: integer}
+                            data: {type: string, format: byte}
+        "400": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
     post:
       tags: [categories]
       summary: teach-category / correct-category (role teacher)
@@ -344,6 +380,83 @@ paths:
       responses:
         "200":
           description: deleted
+        "404": {$ref: "#/components/responses/Error"}
+  /v1/whoami:
+    get:
+      tags: [service]
+      summary: The token's name, role and what it may do (the web console)
+      responses:
+        "200":
+          description: the caller
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  name: {type: string}
+                  role: {$ref: "#/components/schemas/Role"}
+                  may:
+                    type: object
+                    properties:
+                      ask: {type: boolean}
+                      plan: {type: boolean}
+                      teach: {type: boolean}
+                      transfer: {type: boolean}
+                      admin: {type: boolean}
+        "401": {$ref: "#/components/responses/Error"}
+  /v1/audit:
+    get:
+      tags: [service]
+      summary: The audit log, newest first, paged backwards (role teacher)
+      parameters:
+        - {name: limit, in: query, schema: {type: integer, minimum: 1, maximum: 1000, default: 50}}
+        - {name: before, in: query, description: only rows with a smaller id, schema: {type: integer, minimum: 1}}
+      responses:
+        "200":
+          description: one page
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  entries:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        id: {type: integer}
+                        at: {type: string}
+                        actor: {type: string}
+                        action: {type: string}
+                        subject: {type: string}
+                        detail: {type: object}
+                  next_before: {type: integer, nullable: true}
+        "400": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+  /:
+    get:
+      tags: [console]
+      summary: The web console's index.html (docs/web.md)
+      security: []
+      responses:
+        "200":
+          description: the console
+          content:
+            text/html: {schema: {type: string}}
+        "404":
+          description: the console is not built; a plain page says how to build it
+          content:
+            text/plain: {schema: {type: string}}
+  /assets/{file}:
+    get:
+      tags: [console]
+      summary: The web console's built assets (js, css, images)
+      security: []
+      parameters:
+        - {name: file, in: path, required: true, schema: {type: string, pattern: "^[A-Za-z0-9_.-]{1,128}$"}}
+      responses:
+        "200":
+          description: the file, with its content type
         "404": {$ref: "#/components/responses/Error"}
 components:
   securitySchemes:
