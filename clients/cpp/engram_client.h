@@ -81,8 +81,8 @@ class Client {
   /// objects on the table. The cloud goes in its own encoding when that is
   /// kPcd (the file's bytes, with its own layout), else in the client's;
   /// an organized cloud (height > 1, NaN points kept) always goes as xyz32.
-  /// NotFound when the scene shows no table; InvalidArgument naming the
-  /// field for a bad robot name or body.
+  /// A scene without a table answers `table` absent and no objects;
+  /// InvalidArgument naming the field for a bad robot name or body.
   StatusOr<api::SceneResponse> PostScene(const std::string& robot,
                                          const api::SceneRequest& r);
   /// GET /v1/robots: {"robots": [{"robot", "frames", "objects",

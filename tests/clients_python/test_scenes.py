@@ -22,6 +22,7 @@ from engramd_testing import (ADMIN, READER, ROBOT, TEACHER, Engramd, binary,
                              read_scene_pcd)
 
 from engram_client import Client, Cloud, EngramError, Pose
+from engram_client.pose import _quaternion_of_columns
 
 
 def top_down_grasp(obj, normal):
@@ -143,6 +144,34 @@ class SceneTest(unittest.TestCase):
                                    self.robot.post_scene, "organized_bot",
                                    xyz)
         self.assertTrue(e.field.startswith("/cloud"), e)
+
+    def test_sensor_pose_gives_the_up_direction(self):
+        # X_WS with the table frame as the world: the inverse of the
+        # generator's X_CT (row-major 4x4).
+        m = self.truth["table"]["X_CT"]
+        R_CT = [[m[4 * r + c] for c in range(3)] for r in range(3)]
+        t_CT = [m[4 * r + 3] for r in range(3)]
+        columns = [R_CT[r] for r in range(3)]  # columns of R_TC = R_CT^T
+        position = [-sum(R_CT[r][c] * t_CT[r] for r in range(3))
+                    for c in range(3)]
+        X_TC = Pose(tuple(position), _quaternion_of_columns(*columns))
+        out = self.robot.post_scene("pose_bot",
+                                    Cloud.from_pcd(self.pcd, "camera"),
+                                    sensor_pose=X_TC)
+        n = out["table"]["normal"]
+        self.assertGreater(sum(a * b for a, b in zip(n, self.normal)), 0.95)
+        self.assertEqual(len(out["objects"]), len(self.truth["objects"]))
+        # The pose is used: a sensor said to look along the world's up
+        # direction (identity) sees no table within 30 degrees of up, and
+        # the answer says so (table null, no objects).
+        wrong = self.robot.post_scene("pose_bot",
+                                      Cloud.from_pcd(self.pcd, "camera"),
+                                      sensor_pose=((0, 0, 0), (0, 0, 0, 1)))
+        self.assertIsNone(wrong["table"])
+        self.assertEqual(wrong["objects"], [])
+        with self.assertRaisesRegex(ValueError, "sensor_pose"):
+            self.robot.post_scene("pose_bot", Cloud.from_pcd(self.pcd),
+                                  sensor_pose=((0, 0, 0), (0, 0, 0, 2)))
 
     def test_latest_scene_and_polling(self):
         out = self.post("display_bot")

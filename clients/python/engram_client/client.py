@@ -320,8 +320,8 @@ class Client:
         Returns ``{"robot", "frame", "table": {"normal", "point"} or None,
         "objects": [{"track_id", "box": {"center", "dimensions",
         "orientation"}, "points", "category", "confidence", "scores",
-        "affordance", "first_frame", "last_frame", "missed"}], "timing_ms"}``.
-        NOT_FOUND when no table is found in the scene.
+        "affordance", "first_frame", "last_frame", "missed"}], "timing_ms"}``;
+        ``table`` is None (and ``objects`` empty) when no table is found.
         """
         if (width is None) != (height is None):
             raise ValueError("width and height: give both or neither")

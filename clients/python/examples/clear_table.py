@@ -137,6 +137,9 @@ def clear_table(engram: Client, world: GeneratedWorld, robot: str,
     world.render()
     first = engram.post_scene(robot, Cloud.from_pcd(world.pcd, "camera"),
                               table_normal=world.table_normal)
+    if first["table"] is None:
+        print("clear_table: the first scene shows no table", file=sys.stderr)
+        return 1
     normal = first["table"]["normal"]
     print(f"scene {first['frame']}: {len(first['objects'])} objects on the "
           f"table (the generator placed {len(world.on_table())}; detection "
