@@ -21,7 +21,7 @@ import unittest
 from engramd_testing import (ADMIN, READER, ROBOT, TEACHER, Engramd, binary,
                              read_scene_pcd)
 
-from engram_client import Client, Cloud, EngramError, Pose
+from engram_client import Client, Cloud, EngramError, Pose, decode_points
 from engram_client.pose import _quaternion_of_columns
 
 
@@ -180,6 +180,13 @@ class SceneTest(unittest.TestCase):
         self.assertEqual(scene["encoding"], "xyzrgb32")
         self.assertGreater(scene["count"], 1000)
         self.assertLessEqual(scene["count"], 60000)
+        points = decode_points(scene)
+        self.assertEqual(len(points), scene["count"])
+        self.assertTrue(all(len(p) == 6 and all(math.isfinite(v) for v in p)
+                            for p in points))
+        self.assertTrue(all(0 <= v <= 255 for p in points for v in p[3:]))
+        with self.assertRaisesRegex(ValueError, "encoding"):
+            decode_points({"encoding": "pcd", "data": ""})
         self.assertIsNone(self.reader.latest_scene("display_bot",
                                                    after=out["frame"]))
         self.assertEqual(self.reader.latest_scene(

@@ -11,7 +11,7 @@ docs/clients.md.
 """
 
 from engram_client.client import DEFAULT_URL, Client
-from engram_client.cloud import Cloud, CloudLike, as_cloud
+from engram_client.cloud import Cloud, CloudLike, as_cloud, decode_points
 from engram_client.errors import EngramError, code_for_http_status
 from engram_client.pose import Pose, as_pose
 
@@ -27,5 +27,6 @@ __all__ = [
     "as_cloud",
     "as_pose",
     "code_for_http_status",
+    "decode_points",
     "__version__",
 ]

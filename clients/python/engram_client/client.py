@@ -362,9 +362,9 @@ class Client:
                      after: Optional[int] = None) -> Optional[Json]:
         """``GET /v1/robots/{robot}/scene``: the latest scene for display,
         ``{"frame", "encoding": "xyzrgb32", "count", "data"}`` (base64,
-        voxel-downsampled to at most 60,000 points). With ``after`` equal to
-        the latest frame the server answers 204 and this returns None (cheap
-        polling)."""
+        voxel-downsampled to at most 60,000 points; :func:`decode_points`
+        gives the rows). With ``after`` equal to the latest frame the server
+        answers 204 and this returns None (cheap polling)."""
         path = self._robot_path(robot) + "/scene"
         if after is not None:
             if isinstance(after, bool) or not isinstance(after, int) or \

@@ -23,7 +23,7 @@ import os
 import sys
 from typing import Any, Dict, Iterable, List, Optional, Sequence, Union
 
-__all__ = ["Cloud", "as_cloud", "CloudLike"]
+__all__ = ["Cloud", "as_cloud", "CloudLike", "decode_points"]
 
 _ENCODINGS = ("points", "xyz32", "xyzrgb32", "pcd")
 
@@ -283,3 +283,27 @@ def as_cloud(value: CloudLike, frame: str = "world",
         return Cloud.from_buffer(value, frame)
     return Cloud.from_points(value, frame, encoding=encoding)
 
+
+
+def decode_points(answer: Dict[str, Any]) -> List[Sequence[float]]:
+    """The points of a cloud in an answer (``{"encoding": "xyz32" or
+    "xyzrgb32", "data": "<base64>"}``, as ``Client.latest_scene`` returns):
+    rows ``(x, y, z)`` or ``(x, y, z, r, g, b)``.
+
+    Raises:
+        ValueError: another encoding, or data that is not whole points.
+    """
+    encoding = answer.get("encoding")
+    if encoding not in ("xyz32", "xyzrgb32"):
+        raise ValueError(f"encoding: {encoding!r}; expected xyz32 or "
+                         "xyzrgb32")
+    width = 3 if encoding == "xyz32" else 6
+    data = base64.b64decode(answer.get("data", ""))
+    if len(data) % (4 * width) != 0:
+        raise ValueError(f"data: {len(data)} bytes is not a whole number of "
+                         f"{4 * width}-byte points")
+    values = array.array("f")
+    values.frombytes(data)
+    if sys.byteorder == "big":
+        values.byteswap()
+    return [tuple(values[i:i + width]) for i in range(0, len(values), width)]
