@@ -81,6 +81,39 @@ async function api(method, route, tokenName, body) {
 let sceneBody;
 let truth;
 
+// A kinesthetic grasp for a track: the gripper 12 cm before the box centre
+// on the line from the sensor, approaching along it (+z of G), as
+// {position, orientation [qx, qy, qz, qw]} in the cloud's frame.
+function graspToward(track) {
+  const c = track.box.center;
+  const n = Math.hypot(...c);
+  const z = c.map((v) => v / n);
+  const up = Math.abs(z[1]) < 0.9 ? [0, 1, 0] : [1, 0, 0];
+  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+  let x = cross(up, z);
+  const xn = Math.hypot(...x);
+  x = x.map((v) => v / xn);
+  const y = cross(z, x);
+  // Rotation matrix columns x, y, z to a quaternion.
+  const [m00, m01, m02, m10, m11, m12, m20, m21, m22] = [x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]];
+  const tr = m00 + m11 + m22;
+  let q;
+  if (tr > 0) {
+    const S = Math.sqrt(tr + 1) * 2;
+    q = [(m21 - m12) / S, (m02 - m20) / S, (m10 - m01) / S, 0.25 * S];
+  } else if (m00 > m11 && m00 > m22) {
+    const S = Math.sqrt(1 + m00 - m11 - m22) * 2;
+    q = [0.25 * S, (m01 + m10) / S, (m02 + m20) / S, (m21 - m12) / S];
+  } else if (m11 > m22) {
+    const S = Math.sqrt(1 + m11 - m00 - m22) * 2;
+    q = [(m01 + m10) / S, 0.25 * S, (m12 + m21) / S, (m02 - m20) / S];
+  } else {
+    const S = Math.sqrt(1 + m22 - m00 - m11) * 2;
+    q = [(m02 + m20) / S, (m12 + m21) / S, 0.25 * S, (m10 - m01) / S];
+  }
+  return { position: c.map((v, k) => v - 0.12 * z[k]), orientation: q };
+}
+
 // The generated object nearest to a track's box centre (scene_1.json: X_CO
 // row-major, bounds in the object's frame O): what the teacher calls it.
 function truthOf(track) {
@@ -200,6 +233,10 @@ test('a teacher sees the tracked objects, teaches one, and the view is stored', 
   await page.fill('#affordance-input', affordance);
   await page.click('#act-affordance');
   await page.waitForFunction((a) => document.querySelector('#answer').textContent.includes(a), affordance);
+  // A grasp shown for that object (through the API: the console has no
+  // arm to move), so that Plan grasp has a template to find.
+  await api('POST', `/v1/robots/r1/objects/${ids[2]}/grasps`, 'teacher',
+            { pose: graspToward(first.objects[2]), affordance });
 
   // The update cost of a new 640x480 frame, over FRAMES frames posted by
   // the robot while the console polls.
@@ -226,9 +263,23 @@ test('a teacher sees the tracked objects, teaches one, and the view is stored', 
   // The labels now carry the taught categories.
   await page.waitForFunction(([id, name]) => document.querySelector(`.obj-label[data-track-id="${id}"]`)
     ?.textContent.includes(` ${name} `), [target, names[0]], { timeout: 5000 });
-  await page.click(`.obj-label[data-track-id="${target}"]`);
+  // Plan the grasp of the object taught one: drawn as a gripper.
+  await page.click(`.obj-label[data-track-id="${ids[2]}"]`);
   await page.click('#act-plan');
-  await page.waitForFunction(() => /grasp/.test(document.querySelector('#answer').textContent));
+  await page.waitForFunction(() => /^(no )?grasp/.test(document.querySelector('#answer').textContent));
+  const planned = await page.textContent('#answer');
+  assert.match(planned, /^grasp: template /, planned);
+  assert.ok(await page.evaluate(() => window.engram.view.grippers.children.length >= 1),
+            'the planned grasp is drawn');
+  // Orbit a little and zoom, as a user would, so that the gripper is seen
+  // from the side (the first view looks along its approach).
+  await page.mouse.move(560, 420);
+  await page.mouse.down();
+  await page.mouse.move(470, 400, { steps: 8 });
+  await page.mouse.up();
+  await page.mouse.wheel(0, -250);
+  await sleep(500);
+  assert.equal(await page.textContent('#sel-title'), `Track ${ids[2]}`, 'orbiting selects nothing');
   await page.screenshot({ path: path.join(ARTIFACTS, 'console_scene.png') });
 
   await page.click('#tab-knowledge');

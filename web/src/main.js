@@ -265,7 +265,7 @@ const sceneView = new SceneView($('#scene-canvas'), {
 });
 const knowledge = new KnowledgeView($('#view-knowledge'), { onError: showError, may });
 // For the browser test and for curious users: the update timings.
-window.engram = { stats: sceneView.stats, state };
+window.engram = { stats: sceneView.stats, state, view: sceneView };
 
 applyRole();
 if (token()) {
