@@ -178,6 +178,10 @@ async function openConsole(tokenName) {
   const page = await context.newPage();
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
+  // Everything comes from engramd: no CDN, works on a closed network.
+  page.on('request', (r) => {
+    if (!r.url().startsWith(base + '/')) errors.push(`request outside engramd: ${r.url()}`);
+  });
   await page.goto(base + '/');
   await page.fill('#token-input', TOKENS[tokenName]);
   await page.click('#login-ok');
