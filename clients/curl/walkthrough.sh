@@ -102,3 +102,24 @@ curl -sS -H "$AUTH" -H "$JSON" --data '{"cloud":{"points":[[0,0,0]]}}' "$URL/v1/
 
 step "metrics (Prometheus text)"
 get /metrics | grep -E '^engram_knowledge_'
+
+# Scenes need a scene: `engram datagen` renders one (the engram CLI of the
+# build, or $ENGRAM). Without it these steps are left out.
+engram=${ENGRAM:-$(dirname "$0")/../../build/tools/engram}
+if [[ -x "$engram" ]]; then
+  step "scenes: robot r1 posts what its camera sees (an organized 640x480 PCD, NaN kept)"
+  "$engram" datagen "$work/scene" --mode scenes --scenes 1 --objects 3,3 \
+    --categories can,cereal_box,jar --seed 1 > /dev/null 2>&1
+  normal=$(python3 -c 'import json,sys; print(json.dumps(json.load(open(sys.argv[1]))["table_normal"]))' "$work/scene/scene_1.json")
+  printf '{"cloud": {"frame": "camera", "encoding": "pcd", "data": "%s"}, "table_normal": %s}' \
+    "$(base64 -w0 "$work/scene/scene_1.pcd")" "$normal" > "$work/scene.json"
+  post /v1/robots/r1/scenes "$work/scene.json" | python3 -c 'import json,sys; a=json.load(sys.stdin); print("frame", a["frame"], "objects:", [(o["track_id"], [round(v, 3) for v in o["box"]["center"]], o["category"]) for o in a["objects"]])'
+
+  step "the world model (what clear_table reads) and the robots"
+  get /v1/robots/r1/objects | python3 -c 'import json,sys; a=json.load(sys.stdin); print("world model of", a["robot"], "at frame", a["frame"], "tracks", [o["track_id"] for o in a["objects"]])'
+  get /v1/robots
+
+  step "teach by TrackID: track 1 is a cereal_box; then ask about it"
+  curl -fsS -H "$AUTH" -H "$JSON" --data '{"category": "cereal_box"}' "$URL/v1/robots/r1/objects/1/category"; echo
+  curl -fsS -H "$AUTH" -H "$JSON" --data '{}' "$URL/v1/robots/r1/objects/1/recognize"; echo
+fi

@@ -107,7 +107,8 @@ TEST(CurlWalkthroughTest, TheReadmeStepsRunAgainstALiveServer) {
   ASSERT_OK(server);
   const std::string command =
       "ENGRAM_URL=http://127.0.0.1:" + std::to_string((*server)->port()) +
-      " ENGRAM_TOKEN=" + kTeacherToken + " bash " + ENGRAM_SOURCE_DIR +
+      " ENGRAM_TOKEN=" + kTeacherToken + " ENGRAM=" + ENGRAM_BINARY_DIR +
+      "/tools/engram bash " + ENGRAM_SOURCE_DIR +
       "/clients/curl/walkthrough.sh 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
@@ -125,6 +126,14 @@ TEST(CurlWalkthroughTest, TheReadmeStepsRunAgainstALiveServer) {
   EXPECT_THAT(output, HasSubstr("\"found\":true"));
   EXPECT_THAT(output, HasSubstr("bundle: 7 views"));
   EXPECT_THAT(output, HasSubstr("engram_knowledge_views 7"));
+  // The scene steps: a generated scene's three objects with TrackIDs, the
+  // world model, and teaching and asking by TrackID.
+  EXPECT_THAT(output, HasSubstr("frame 1 objects: [(1, "));
+  EXPECT_THAT(output,
+              HasSubstr("world model of r1 at frame 1 tracks [1, 2, 3]"));
+  EXPECT_THAT(output, HasSubstr("\"robots\":[{"));
+  EXPECT_THAT(output,
+              HasSubstr("\"category\":\"cereal_box\",\"category_views\":1"));
 }
 
 }  // namespace
