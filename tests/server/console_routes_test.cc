@@ -17,6 +17,7 @@
 
 #include "api/base64.h"
 #include "clients/cpp/engram_client.h"
+#include "server/config.h"
 #include "tests/server/engramd_testing.h"
 #include "tests/testing/status_matchers.h"
 
@@ -238,6 +239,17 @@ TEST_F(ConsoleRoutesTest, BrowsersOfferingBrotliGetGzip) {
   EXPECT_THAT(head, HasSubstr("Content-Encoding: gzip"));
   EXPECT_THAT(RawGet(server_->port(), "/", "br"),
               ::testing::Not(HasSubstr("Content-Encoding")));
+}
+
+TEST(ConsoleConfigTest, WebRootDefaultsToThisBuildsConsole) {
+  StatusOr<server::ServerConfig> c = server::ParseServerFlags({});
+  ASSERT_OK(c.status());
+  EXPECT_EQ(c->web_root, std::string(ENGRAM_BINARY_DIR) + "/web/dist");
+  c = server::ParseServerFlags({"--web-root", "/srv/console"});
+  ASSERT_OK(c.status());
+  EXPECT_EQ(c->web_root, "/srv/console");
+  EXPECT_THAT(server::ParseServerFlags({"--web-root", ""}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("--web-root")));
 }
 
 TEST(ConsoleRoutesMissingTest, WithoutABuiltConsoleTheRootSaysHowToBuildIt) {
