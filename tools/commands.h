@@ -39,6 +39,7 @@ int RunGraspBench(const std::vector<std::string>& args);
 int RunSegmentEval(const std::vector<std::string>& args);
 int RunDatagen(const std::vector<std::string>& args);
 int RunEval(const std::vector<std::string>& args);
+int RunDemoTeach(const std::vector<std::string>& args);
 
 /// Remote mode (tools/remote_command.cc): `engram --server URL [--token T]
 /// [--json] [--timeout S] COMMAND ARGS` runs COMMAND against engramd.

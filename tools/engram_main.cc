@@ -35,6 +35,9 @@ const std::vector<Command>& AllCommands() {
       {"segment-eval",
        "score scene segmentation on the mOSD scenes (engram, PCL baselines)",
        &RunSegmentEval},
+      {"demo-teach",
+       "demonstration: prior knowledge, then scenes taught online by TrackID",
+       &RunDemoTeach},
   };
   return commands;
 }
