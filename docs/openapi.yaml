@@ -17,6 +17,7 @@ tags:
   - name: grasps
   - name: knowledge
   - name: tokens
+  - name: scenes
 paths:
   /healthz:
     get:
@@ -458,6 +459,245 @@ paths:
         "200":
           description: the file, with its content type
         "404": {$ref: "#/components/responses/Error"}
+  /v1/robots/{robot}/scenes:
+    post:
+      tags: [scenes]
+      summary: Post what the robot's camera sees; the objects on the table with TrackIDs (role robot)
+      description: >
+        Detects the table and the objects on it, associates them with the
+        robot's tracks (its working memory) and answers each with its box,
+        category and affordance (recognised once per track, again when the
+        view changed enough or the knowledge changed). docs/scenes.md.
+      parameters:
+        - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/SceneRequest"}
+      responses:
+        "200":
+          description: the objects of this frame
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/SceneResponse"}
+        "400": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "404":
+          description: no table found in the scene (the robot's tracks count a missed frame)
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+  /v1/robots:
+    get:
+      tags: [scenes]
+      summary: The robots that have posted scenes (role reader)
+      responses:
+        "200":
+          description: one entry per robot
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  robots:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        robot: {type: string}
+                        frames: {type: integer}
+                        objects: {type: integer}
+                        updated: {type: string, format: date-time}
+  /v1/robots/{robot}/objects:
+    get:
+      tags: [scenes]
+      summary: The robot's world model, every active track (role reader)
+      parameters:
+        - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
+      responses:
+        "200":
+          description: the tracked objects
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  robot: {type: string}
+                  frame: {type: integer}
+                  objects:
+                    type: array
+                    items: {$ref: "#/components/schemas/SceneObject"}
+        "404": {$ref: "#/components/responses/Error"}
+  /v1/robots/{robot}/objects/{track_id}:
+    get:
+      tags: [scenes]
+      summary: One tracked object (role reader)
+      parameters:
+        - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
+        - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+      responses:
+        "200":
+          description: the object
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/SceneObject"}
+        "404": {$ref: "#/components/responses/Error"}
+  /v1/robots/{robot}/scene:
+    get:
+      tags: [scenes]
+      summary: The latest scene for display, voxel-downsampled to at most 60,000 points (role reader)
+      parameters:
+        - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
+        - {name: after, in: query, required: false, description: "answer 204 when this is still the latest frame", schema: {type: integer, minimum: 0}}
+      responses:
+        "200":
+          description: the scene
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  frame: {type: integer}
+                  encoding: {type: string, enum: [xyzrgb32]}
+                  count: {type: integer}
+                  data: {type: string, format: byte}
+        "204":
+          description: no newer frame than `after`
+        "400": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
+  /v1/robots/{robot}/objects/{track_id}/category:
+    post:
+      tags: [scenes]
+      summary: teach-category or correct-category by TrackID (role teacher)
+      parameters:
+        - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
+        - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [category]
+              properties:
+                category: {$ref: "#/components/schemas/NameString"}
+                correction: {type: boolean, default: false}
+      responses:
+        "201":
+          description: done with the track's latest view
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/TeachViewResponse"}
+        "400": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
+  /v1/robots/{robot}/objects/{track_id}/recognize:
+    post:
+      tags: [scenes]
+      summary: ask-category by TrackID (role reader)
+      parameters:
+        - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
+        - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              properties:
+                top: {type: integer, minimum: 1, maximum: 100, default: 5}
+      responses:
+        "200":
+          description: done with the track's latest view
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/RecognizeResponse"}
+        "400": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
+  /v1/robots/{robot}/objects/{track_id}/affordance:
+    post:
+      tags: [scenes]
+      summary: teach-affordance by TrackID (role teacher)
+      parameters:
+        - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
+        - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [affordance]
+              properties:
+                affordance: {$ref: "#/components/schemas/NameString"}
+      responses:
+        "201":
+          description: done with the track's latest view
+          content:
+            application/json:
+              schema: {type: object}
+        "400": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
+  /v1/robots/{robot}/objects/{track_id}/grasps:
+    post:
+      tags: [scenes]
+      summary: teach-grasp by TrackID, X_WG in the scene cloud's frame (role teacher)
+      parameters:
+        - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
+        - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [pose, affordance]
+              properties:
+                pose: {$ref: "#/components/schemas/Pose"}
+                affordance: {$ref: "#/components/schemas/NameString"}
+      responses:
+        "201":
+          description: done with the track's latest view
+          content:
+            application/json:
+              schema: {type: object}
+        "400": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
+  /v1/robots/{robot}/objects/{track_id}/grasps/plan:
+    post:
+      tags: [scenes]
+      summary: grasp (plan) by TrackID (role robot)
+      parameters:
+        - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
+        - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              properties:
+                affordance: {$ref: "#/components/schemas/NameString"}
+                workspace: {$ref: "#/components/schemas/Workspace"}
+      responses:
+        "200":
+          description: done with the track's latest view
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/PlanResponse"}
+        "400": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
 components:
   securitySchemes:
     bearer:
@@ -733,3 +973,74 @@ components:
             corrections: {type: integer}
             affordance_instances: {type: integer}
             grasp_templates: {type: integer}
+    SceneRequest:
+      type: object
+      additionalProperties: false
+      required: [cloud]
+      properties:
+        cloud:
+          description: >
+            A Cloud plus, for an organized cloud from an RGB-D camera, width
+            and height (width * height points, row-major). The binary
+            encodings and PCD keep NaN points in an organized cloud, so that
+            point indices are pixel indices; a PCD's own layout is used when
+            width and height are not given.
+          allOf:
+            - {$ref: "#/components/schemas/Cloud"}
+            - type: object
+              properties:
+                width: {type: integer, minimum: 1, maximum: 100000}
+                height: {type: integer, minimum: 1, maximum: 100000}
+        sensor_pose: {$ref: "#/components/schemas/Pose"}
+        table_normal: {$ref: "#/components/schemas/Vec3"}
+        include_indices: {type: boolean, default: false}
+    SceneObject:
+      type: object
+      properties:
+        track_id: {type: integer}
+        box:
+          type: object
+          properties:
+            center: {$ref: "#/components/schemas/Vec3"}
+            dimensions: {$ref: "#/components/schemas/Vec3"}
+            orientation: {type: array, items: {type: number}, minItems: 4, maxItems: 4, description: "R_SB, x y z w"}
+        points: {type: integer}
+        category: {type: string, nullable: true}
+        confidence: {type: number, nullable: true}
+        scores:
+          type: array
+          items:
+            type: object
+            properties:
+              category: {type: string}
+              posterior: {type: number}
+        affordance: {type: string, nullable: true}
+        first_frame: {type: integer}
+        last_frame: {type: integer}
+        missed: {type: integer}
+        indices: {type: array, items: {type: integer}, description: "only with include_indices"}
+    SceneResponse:
+      type: object
+      properties:
+        robot: {type: string}
+        frame: {type: integer}
+        table:
+          type: object
+          nullable: true
+          properties:
+            normal: {$ref: "#/components/schemas/Vec3"}
+            point: {$ref: "#/components/schemas/Vec3"}
+        objects:
+          type: array
+          items: {$ref: "#/components/schemas/SceneObject"}
+        timing_ms:
+          type: object
+          description: server-side milliseconds per stage (thread CPU time)
+          properties:
+            decode: {type: number}
+            filter: {type: number}
+            plane: {type: number}
+            clusters: {type: number}
+            descriptors: {type: number}
+            recognition: {type: number}
+            total: {type: number, description: wall time}
