@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -106,7 +107,10 @@ const char* WebContentType(const std::string& file) {
   return "application/octet-stream";
 }
 
+// A regular file's bytes; nullopt for anything else (missing, a folder).
 std::optional<std::string> ReadWholeFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
   std::ostringstream s;

@@ -196,6 +196,8 @@ TEST_F(ConsoleRoutesTest, ServesTheConsoleFilesWithTheirContentTypes) {
   EXPECT_THAT(Get("/assets/index-abc123.css", "").content_type,
               StartsWith("text/css"));
   EXPECT_EQ(Get("/assets/missing.js", "").status, 404);
+  std::filesystem::create_directories(web_ + "/assets/folder.js");
+  EXPECT_EQ(Get("/assets/folder.js", "").status, 404);
   // Nothing outside the web root: the route admits no '/', and '..' is
   // refused.
   EXPECT_EQ(Get("/assets/../secret.txt", "").status, 404);
