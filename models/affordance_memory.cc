@@ -109,6 +109,9 @@ Status CheckDescriptor(const std::vector<float>& descriptor, size_t length) {
   return OkStatus();
 }
 
+// nearest_other_id_ of a sample row whose nearest is not known yet.
+constexpr int64_t kNeedsRescan = std::numeric_limits<int64_t>::min();
+
 template <typename T>
 void AppendGrowing(std::vector<T>& v, size_t extra) {
   const size_t needed = v.size() + extra;
@@ -146,6 +149,9 @@ Status ValidateParams(const AffordanceParams& params) {
     return InvalidArgumentError(
         "relative_threshold must be positive and finite");
   }
+  if (params.spread_sample < 1) {
+    return InvalidArgumentError("spread_sample must be at least 1");
+  }
   if (params.unknown_rule != UnknownRule::kAbsolute &&
       params.unknown_rule != UnknownRule::kRelativeToSpread) {
     return InvalidArgumentError("unknown_rule is not a known rule");
@@ -182,9 +188,13 @@ void AffordanceMemory::UpdateThreshold() {
   threshold_ = params_.unknown_threshold;
   if (params_.unknown_rule != UnknownRule::kRelativeToSpread) return;
   std::vector<double> finite;
-  finite.reserve(nearest_other_sq_.size());
-  for (double d : nearest_other_sq_) {
-    if (std::isfinite(d)) finite.push_back(d);
+  const size_t sample = std::min(nearest_other_sq_.size(),
+                                 static_cast<size_t>(params_.spread_sample));
+  finite.reserve(sample);
+  for (size_t r = 0; r < sample; ++r) {
+    if (std::isfinite(nearest_other_sq_[r])) {
+      finite.push_back(nearest_other_sq_[r]);
+    }
   }
   if (finite.empty()) return;
   // The median (the lower one of an even count: no interpolation, so the
@@ -253,12 +263,14 @@ Status AffordanceMemory::Teach(int64_t instance_id,
   labels_.push_back(affordance);
   row_of_.emplace(instance_id, ids_.size() - 1);
   if (params_.unknown_rule == UnknownRule::kRelativeToSpread) {
-    // The new row against every other: its own nearest of another
-    // affordance, and theirs if it is nearer.
+    // The new row against the sample rows (the first spread_sample rows):
+    // theirs is updated if it is nearer, and while the memory is no larger
+    // than the sample, the new row is a sample row and gets its own.
     const size_t row = ids_.size() - 1;
+    const size_t sample = static_cast<size_t>(params_.spread_sample);
     double best = std::numeric_limits<double>::infinity();
     int64_t best_id = -1;
-    for (size_t r = 0; r < row; ++r) {
+    for (size_t r = 0; r < std::min(row, sample); ++r) {
       if (labels_[r] == affordance) continue;
       const double d = ExactSquaredDistance(r, descriptor);
       if (d < best || (d == best && ids_[r] < best_id)) {
@@ -382,6 +394,12 @@ void AffordanceMemory::RemoveRow(size_t row) {
     if (!nearest_other_sq_.empty()) {
       nearest_other_sq_[row] = nearest_other_sq_[last];
       nearest_other_id_[row] = nearest_other_id_[last];
+      // A row moved into the sample has no nearest of its own yet.
+      if (row < static_cast<size_t>(params_.spread_sample) &&
+          last >= static_cast<size_t>(params_.spread_sample)) {
+        nearest_other_sq_[row] = std::numeric_limits<double>::infinity();
+        nearest_other_id_[row] = kNeedsRescan;
+      }
     }
     row_of_[ids_[row]] = row;
   }
@@ -430,8 +448,13 @@ size_t AffordanceMemory::ForgetAffordance(const std::string& affordance) {
 void AffordanceMemory::RepairNearestOther(const std::vector<int64_t>& gone) {
   if (params_.unknown_rule != UnknownRule::kRelativeToSpread) return;
   const std::set<int64_t> removed(gone.begin(), gone.end());
-  for (size_t row = 0; row < ids_.size(); ++row) {
-    if (removed.count(nearest_other_id_[row]) > 0) RescanNearestOther(row);
+  const size_t sample =
+      std::min(ids_.size(), static_cast<size_t>(params_.spread_sample));
+  for (size_t row = 0; row < sample; ++row) {
+    if (nearest_other_id_[row] == kNeedsRescan ||
+        removed.count(nearest_other_id_[row]) > 0) {
+      RescanNearestOther(row);
+    }
   }
   UpdateThreshold();
 }

@@ -67,6 +67,12 @@ struct AffordanceParams {
   /// stored, on two generated datasets (docs/evaluation.md, "The affordance
   /// Unknown threshold").
   double relative_threshold = 1.0;
+  /// kRelativeToSpread: the spread is the median over the first
+  /// `spread_sample` stored instances (in storage order; exact while the
+  /// memory is no larger), each with its nearest instance of another
+  /// affordance among all of them, so that a teach costs O(spread_sample x
+  /// descriptor length) however large the memory grows.
+  int spread_sample = 256;
   /// Score rows from the half-precision copy when the CPU has AVX2, FMA and
   /// F16C (the answer is exact either way; this only changes the speed).
   /// False forces the float matrix-vector product.
@@ -104,9 +110,9 @@ class AffordanceMemory {
   /// id). InvalidArgument for an empty affordance, the reserved name
   /// "Unknown", an empty descriptor, a length other than
   /// descriptor_length() once one is known, or a non-finite value;
-  /// AlreadyExists if the id is in use. O(descriptor length) amortised
-  /// with kAbsolute; kRelativeToSpread also keeps every instance's nearest
-  /// instance of another affordance, O(size() x descriptor length).
+  /// AlreadyExists if the id is in use. O(descriptor length) amortised;
+  /// kRelativeToSpread adds O(spread_sample x descriptor length) to keep
+  /// the sample's nearest instances of another affordance.
   Status Teach(int64_t instance_id, const std::string& affordance,
                const std::vector<float>& descriptor);
 
@@ -117,8 +123,8 @@ class AffordanceMemory {
       const std::vector<float>& descriptor) const;
 
   /// NotFound if the id is unknown. O(descriptor length), plus with
-  /// kRelativeToSpread a rescan for each instance whose nearest instance of
-  /// another affordance it was.
+  /// kRelativeToSpread an O(size() x descriptor length) rescan for each
+  /// sample instance whose nearest instance of another affordance it was.
   Status ForgetInstance(int64_t instance_id);
   /// Removes every instance of `affordance`; returns how many went (costs
   /// as ForgetInstance, per instance).

@@ -3,8 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "common/random.h"
 #include "tests/testing/status_matchers.h"
@@ -188,6 +190,47 @@ TEST(AffordanceMemoryTest, RelativeSpreadIsRepairedWhenInstancesAreForgotten) {
   EXPECT_GT(fresh.spread(), 0.0);
   EXPECT_DOUBLE_EQ(memory.spread(), fresh.spread());
   EXPECT_DOUBLE_EQ(memory.current_threshold(), fresh.current_threshold());
+}
+
+TEST(AffordanceMemoryTest, SpreadIsTheMedianOverTheSampleOfStoredInstances) {
+  AffordanceParams params;
+  params.unknown_rule = UnknownRule::kRelativeToSpread;
+  params.spread_sample = 5;
+  AffordanceMemory memory(params);
+  Rng rng(9);
+  std::map<int64_t, std::pair<std::string, std::vector<float>>> rows;
+  for (int64_t id = 1; id <= 40; ++id) {
+    std::vector<float> v(6);
+    for (float& x : v) x = static_cast<float>(rng.Uniform());
+    rows[id] = {"aff" + std::to_string(id % 3), v};
+    ASSERT_OK(memory.Teach(id, rows[id].first, v));
+  }
+  // Storage order is teaching order until a removal swaps the last row in.
+  ASSERT_OK(memory.ForgetInstance(2));
+  std::vector<int64_t> order;
+  for (int64_t id = 1; id <= 40; ++id) order.push_back(id);
+  order[1] = 40;  // row 1 now holds the last instance
+  order.pop_back();
+  // The expected spread: the lower median, over the first 5 rows, of each
+  // one's nearest instance of another affordance among all 39.
+  std::vector<double> nearest;
+  for (size_t r = 0; r < 5; ++r) {
+    const auto& [label, v] = rows[order[r]];
+    double best = std::numeric_limits<double>::infinity();
+    for (int64_t other : order) {
+      if (rows[other].first == label) continue;
+      double d = 0;
+      for (size_t j = 0; j < v.size(); ++j) {
+        const double e = static_cast<double>(v[j]) - rows[other].second[j];
+        d += e * e;
+      }
+      best = std::min(best, d);
+    }
+    nearest.push_back(std::sqrt(best));
+  }
+  std::sort(nearest.begin(), nearest.end());
+  EXPECT_NEAR(memory.spread(), nearest[2], 1e-9);
+  EXPECT_NEAR(memory.current_threshold(), nearest[2], 1e-9);
 }
 
 TEST(AffordanceMemoryTest, ListAndForget) {
