@@ -1,31 +1,16 @@
 // Runs the real `engram` binary, as a user would.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "tests/testing/engram_cli.h"
+
 namespace {
 
-struct CliRun {
-  int exit_code;
-  std::string out;
-};
-
-CliRun Engram(const std::string& args) {
-  const std::string cmd =
-      std::string(ENGRAM_BINARY_DIR) + "/tools/engram " + args + " 2>/dev/null";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0)
-    out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WEXITSTATUS(status), out};
-}
+using engram::testing::CliRun;
+using engram::testing::Engram;
 
 class DescribeCliTest : public ::testing::Test {
  protected:

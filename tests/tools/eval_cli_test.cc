@@ -1,9 +1,7 @@
 // `engram datagen` and `engram eval` as a user runs them: exit codes, the
 // files written, and the same seed giving the same bytes and results.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,28 +9,14 @@
 #include <sstream>
 #include <string>
 
+#include "tests/testing/engram_cli.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code;
-  std::string out;
-};
-
-CliRun Engram(const std::string& args) {
-  const std::string cmd =
-      std::string(ENGRAM_BINARY_DIR) + "/tools/engram " + args + " 2>/dev/null";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) {
-    out.append(buf.data(), n);
-  }
-  const int status = pclose(pipe);
-  return {WEXITSTATUS(status), out};
-}
+using engram::testing::CliRun;
+using engram::testing::Engram;
 
 std::string Slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
