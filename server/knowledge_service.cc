@@ -113,6 +113,13 @@ KnowledgeService::KnowledgeService(storage::KnowledgeStore* store,
       categories_(options_.category),
       affordances_(options_.affordance) {}
 
+namespace {
+// Bumped when a sign rule's name comes to mean a different computation;
+// Open maps older knowledge bases to the rule their descriptors were made
+// with. 2: table-frame "third_moment" signs by the more skewed in-plane axis.
+constexpr char kSignRuleVersion[] = "2";
+}  // namespace
+
 StatusOr<std::unique_ptr<KnowledgeService>> KnowledgeService::Open(
     storage::KnowledgeStore* store, const ServiceOptions& options) {
   RETURN_IF_ERROR(models::ValidateParams(options.category));
@@ -138,6 +145,24 @@ StatusOr<std::unique_ptr<KnowledgeService>> KnowledgeService::Open(
     }
     effective.good.bins = static_cast<int>(b);
     effective.good.sign_rule = *rule;
+    // Knowledge bases written before the table-frame sign rule was fixed
+    // (no good.sign_rule_version) hold table-frame descriptors made with
+    // the X-only third moment, which "third_moment" meant then: they keep
+    // that rule, so that every stored descriptor and every new query agree
+    // and a restart changes no answer.
+    ASSIGN_OR_RETURN(std::optional<std::string> version,
+                     store->GetSetting("good.sign_rule_version"));
+    if (!version) {
+      if (effective.good.sign_rule == perception::SignRule::kThirdMoment) {
+        effective.good.sign_rule = perception::SignRule::kThirdMomentX;
+        RETURN_IF_ERROR(store->PutSetting(
+            "good.sign_rule",
+            std::string(perception::SignRuleName(effective.good.sign_rule)),
+            kSystemActor));
+      }
+      RETURN_IF_ERROR(store->PutSetting("good.sign_rule_version",
+                                        kSignRuleVersion, kSystemActor));
+    }
   } else {
     RETURN_IF_ERROR(store->PutSetting(
         "good.bins", std::to_string(options.good.bins), kSystemActor));
@@ -145,6 +170,8 @@ StatusOr<std::unique_ptr<KnowledgeService>> KnowledgeService::Open(
         "good.sign_rule",
         std::string(perception::SignRuleName(options.good.sign_rule)),
         kSystemActor));
+    RETURN_IF_ERROR(store->PutSetting("good.sign_rule_version",
+                                      kSignRuleVersion, kSystemActor));
   }
   std::unique_ptr<KnowledgeService> service(
       new KnowledgeService(store, effective));
@@ -419,7 +446,11 @@ Json KnowledgeService::ListAffordances() const {
   }
   return Json{{"affordances", std::move(list)},
               {"instances", affordances_.size()},
-              {"unknown_threshold", affordances_.params().unknown_threshold}};
+              {"unknown_rule",
+               models::UnknownRuleName(affordances_.params().unknown_rule)},
+              // The distance in force now (the relative rule's moves with
+              // what has been taught).
+              {"unknown_threshold", affordances_.current_threshold()}};
 }
 
 StatusOr<api::TeachGraspResponse> KnowledgeService::TeachGrasp(
@@ -758,7 +789,10 @@ Json KnowledgeService::Parameters() const {
        {{"count_mode", models::CountModeName(options_.category.count_mode)},
         {"scaled_mass", options_.category.scaled_mass}}},
       {"affordance",
-       {{"unknown_threshold", options_.affordance.unknown_threshold}}},
+       {{"unknown_rule",
+         models::UnknownRuleName(options_.affordance.unknown_rule)},
+        {"unknown_threshold", options_.affordance.unknown_threshold},
+        {"relative_threshold", options_.affordance.relative_threshold}}},
       {"grasp",
        {{"spin_image_width", g.spin_image.image_width},
         {"support_length", g.spin_image.support_length},

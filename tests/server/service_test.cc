@@ -180,6 +180,34 @@ TEST(KnowledgeServiceTest, StoredGoodParametersWinOverConfiguredOnes) {
   EXPECT_EQ((*service)->Parameters()["good"]["length"], 192);
 }
 
+TEST(KnowledgeServiceTest, KnowledgeBaseFromBeforeTheSignFixKeepsItsRule) {
+  testing::TempDir dir;
+  const std::string path = dir.File("k.db");
+  {
+    // What an older engramd wrote: the rule's name but no rule version.
+    auto store = storage::OpenSqliteStore(path);
+    ASSERT_OK(store);
+    ASSERT_OK((*store)->PutSetting("good.bins", "15", "test"));
+    ASSERT_OK((*store)->PutSetting("good.sign_rule", "third_moment", "test"));
+  }
+  for (int run = 0; run < 2; ++run) {
+    auto store = storage::OpenSqliteStore(path);
+    ASSERT_OK(store);
+    auto service = KnowledgeService::Open(store->get(), {});
+    ASSERT_OK(service);
+    EXPECT_EQ((*service)->Parameters()["good"]["sign_rule"], "third_moment_x");
+  }
+  // A new knowledge base gets today's rule, and keeps it.
+  const std::string fresh = dir.File("fresh.db");
+  for (int run = 0; run < 2; ++run) {
+    auto store = storage::OpenSqliteStore(fresh);
+    ASSERT_OK(store);
+    auto service = KnowledgeService::Open(store->get(), {});
+    ASSERT_OK(service);
+    EXPECT_EQ((*service)->Parameters()["good"]["sign_rule"], "third_moment");
+  }
+}
+
 TEST(KnowledgeServiceTest, DeleteAndNotFound) {
   auto store = Memory();
   auto service = KnowledgeService::Open(store.get(), {});
@@ -287,6 +315,33 @@ TEST(ConfigTest, DefaultsAndNoAuthOnlyOnLoopback) {
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("thread")));
   EXPECT_TRUE(IsLoopback("localhost"));
   EXPECT_FALSE(IsLoopback("10.0.0.1"));
+}
+
+TEST(ConfigTest, ModelFlagsAndTheirDefaults) {
+  auto c = ParseServerFlags({});
+  ASSERT_OK(c);
+  EXPECT_EQ(c->service.category.count_mode, models::CountMode::kScaledMass);
+  EXPECT_EQ(c->service.category.scaled_mass, 3000.0);
+  EXPECT_EQ(c->service.affordance.unknown_rule,
+            models::UnknownRule::kRelativeToSpread);
+  auto fixed = ParseServerFlags({"--unknown-threshold", "0.3"});
+  ASSERT_OK(fixed);
+  EXPECT_EQ(fixed->service.affordance.unknown_rule,
+            models::UnknownRule::kAbsolute);
+  EXPECT_EQ(fixed->service.affordance.unknown_threshold, 0.3);
+  auto relative = ParseServerFlags({"--relative-threshold", "1.5"});
+  ASSERT_OK(relative);
+  EXPECT_EQ(relative->service.affordance.unknown_rule,
+            models::UnknownRule::kRelativeToSpread);
+  EXPECT_EQ(relative->service.affordance.relative_threshold, 1.5);
+  EXPECT_THAT(ParseServerFlags(
+                  {"--unknown-threshold", "0.3", "--relative-threshold", "1"}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("one of")));
+  EXPECT_THAT(ParseServerFlags({"--scaled-mass", "-1"}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("scaled-mass")));
+  EXPECT_THAT(ParseServerFlags({"--relative-threshold", "0"}),
+              StatusIs(StatusCode::kInvalidArgument,
+                       HasSubstr("--relative-threshold")));
 }
 
 TEST(MetricsTest, PrometheusTextWithHistogramsAndCounts) {
