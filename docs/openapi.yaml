@@ -186,6 +186,7 @@ paths:
                         instances: {type: integer}
                         grasp_templates: {type: integer}
                   instances: {type: integer}
+                  unknown_rule: {type: string, enum: [absolute, relative_to_spread]}
                   unknown_threshold: {type: number}
   /v1/affordances/{name}/views:
     parameters:

@@ -16,9 +16,9 @@ std::string ServerUsage() {
          "               [--threads N] [--max-body-bytes N] [--max-points N]\n"
          "               [--synchronous full|normal|off] [--bins N]\n"
          "               [--count-mode point_counts|scaled_mass|normalized]\n"
-         "               [--scaled-mass X] [--unknown-threshold X] "
-         "[--keep-alive-max N] "
-         "[--quiet]\n"
+         "               [--scaled-mass X] [--unknown-threshold X | "
+         "--relative-threshold X]\n"
+         "               [--keep-alive-max N] [--quiet]\n"
          "               [--web-root DIR]\n"
          "defaults: --db var/engram.db --listen 127.0.0.1:8080 --threads 64\n"
          "          --max-body-bytes 33554432 --max-points 500000\n"
@@ -45,12 +45,12 @@ bool IsLoopback(const std::string& host) {
 StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
   ASSIGN_OR_RETURN(
       Flags flags,
-      Flags::Parse(
-          args,
-          {"db", "listen", "port-file", "tokens", "threads", "max-body-bytes",
-           "max-points", "synchronous", "bins", "count-mode", "scaled-mass",
-           "unknown-threshold", "keep-alive-max", "web-root"},
-          {"no-auth", "robots-may-teach", "quiet"}));
+      Flags::Parse(args,
+                   {"db", "listen", "port-file", "tokens", "threads",
+                    "max-body-bytes", "max-points", "synchronous", "bins",
+                    "count-mode", "scaled-mass", "unknown-threshold",
+                    "relative-threshold", "keep-alive-max", "web-root"},
+                   {"no-auth", "robots-may-teach", "quiet"}));
   if (!flags.positional().empty()) {
     return InvalidArgumentError("unexpected argument '" +
                                 flags.positional()[0] + "'");
@@ -131,11 +131,26 @@ StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
   if (Status valid = models::ValidateParams(c.service.category); !valid.ok()) {
     return valid.WithContext("--scaled-mass");
   }
-  ASSIGN_OR_RETURN(c.service.affordance.unknown_threshold,
-                   flags.GetDouble("unknown-threshold",
-                                   c.service.affordance.unknown_threshold));
-  if (!(c.service.affordance.unknown_threshold > 0)) {
+  // The affordance memory's default rule is relative to the spread of what
+  // was taught; a fixed --unknown-threshold switches to the absolute rule.
+  models::AffordanceParams& aff = c.service.affordance;
+  if (flags.Has("unknown-threshold") && flags.Has("relative-threshold")) {
+    return InvalidArgumentError(
+        "--unknown-threshold and --relative-threshold: give one of them");
+  }
+  if (flags.Has("unknown-threshold")) {
+    aff.unknown_rule = models::UnknownRule::kAbsolute;
+  }
+  ASSIGN_OR_RETURN(aff.unknown_threshold,
+                   flags.GetDouble("unknown-threshold", aff.unknown_threshold));
+  if (!(aff.unknown_threshold > 0)) {
     return InvalidArgumentError("--unknown-threshold: must be positive");
+  }
+  ASSIGN_OR_RETURN(
+      aff.relative_threshold,
+      flags.GetDouble("relative-threshold", aff.relative_threshold));
+  if (!(aff.relative_threshold > 0)) {
+    return InvalidArgumentError("--relative-threshold: must be positive");
   }
   return c;
 }

@@ -16,8 +16,9 @@
 //   --bins N               GOOD bins for a new knowledge base (default 15)
 //   --count-mode MODE      category model counts (default scaled_mass)
 //   --scaled-mass X        mass per projection in scaled_mass mode (3000)
-//   --unknown-threshold X  affordance Unknown threshold (the affordance
-//                          memory's default)
+//   --unknown-threshold X  a fixed affordance Unknown distance (switches
+//                          from the default rule, relative to the spread)
+//   --relative-threshold X the factor of the relative rule (default 1)
 //   --keep-alive-max N     requests per connection (default 10000)
 //   --quiet                no access log line per request
 //   --web-root DIR         the built web console, served at / (default:
