@@ -24,6 +24,7 @@ token() { awk -v r="$1" '$2 == r { print $3 }' var/tokens.txt; }
 cat <<MSG
 
 engramd: knowledge base var/engram.db, listening on ${URL}
+  console:  ${URL}/   (in a browser; paste a token from var/tokens.txt; docs/web.md)
   health:   curl ${URL}/healthz
   info:     curl -H "Authorization: Bearer $(token reader)" ${URL}/v1/info
   teacher:  export ENGRAM_URL=${URL} ENGRAM_TOKEN=$(token teacher)

@@ -4,6 +4,7 @@
 // Start: open (and migrate) the database, rebuild the learners from it,
 // load the tokens file, bind, write the port file, serve. SIGTERM or SIGINT:
 // stop accepting, finish in-flight requests, close the database, exit 0.
+#include <malloc.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -154,5 +155,12 @@ int Run(const std::vector<std::string>& args) {
 }  // namespace engram::server
 
 int main(int argc, char** argv) {
+  // A scene request allocates several 4-7 MB buffers. By default glibc maps
+  // each afresh and unmaps it on free, so every first touch of a page is a
+  // page fault (a sixth of a 640x480 scene's CPU on this kind of virtual
+  // machine, docs/performance.md "Scenes"). Keeping buffers up to 64 MB in
+  // the heap, and trimming it only above 256 MB free, reuses those pages.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   return engram::server::Run(std::vector<std::string>(argv + 1, argv + argc));
 }

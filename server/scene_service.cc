@@ -324,8 +324,11 @@ StatusOr<std::optional<api::Json>> SceneService::LatestScene(
     std::lock_guard<std::mutex> lock(memory->mu);
     scene = memory->scene;
     frame = memory->tracker.frame();
+    if (after && *after == frame) return std::optional<api::Json>();
+    if (memory->display && memory->display_frame == frame) {
+      return std::optional<api::Json>(*memory->display);
+    }
   }
-  if (after && *after == frame) return std::optional<api::Json>();
   perception::PointCloud display;
   if (scene) display = perception::DropNonFinite(*scene);
   // Coarser voxels until the display limit holds.
@@ -343,11 +346,21 @@ StatusOr<std::optional<api::Json>> SceneService::LatestScene(
     }
     std::memcpy(bytes.data() + i * 24, f, 24);
   }
-  return std::optional<api::Json>(
+  auto answer = std::make_shared<const api::Json>(
       api::Json{{"frame", frame},
                 {"encoding", "xyzrgb32"},
                 {"count", display.size()},
                 {"data", api::Base64Encode(bytes)}});
+  {
+    // Built outside the lock; a newer frame that arrived meanwhile keeps its
+    // own cache slot free (its display is built on its first request).
+    std::lock_guard<std::mutex> lock(memory->mu);
+    if (memory->tracker.frame() == frame) {
+      memory->display = answer;
+      memory->display_frame = frame;
+    }
+  }
+  return std::optional<api::Json>(*answer);
 }
 
 StatusOr<SceneService::ViewCopy> SceneService::CopyView(

@@ -85,6 +85,10 @@ struct RobotMemory {
   /// The latest scene (shared so that a display request copies no points
   /// under the lock).
   std::shared_ptr<const perception::PointCloud> scene;
+  /// The display answer of `display_frame` (SceneService::LatestScene),
+  /// built once per frame however many consoles poll it; null until then.
+  std::shared_ptr<const api::Json> display;
+  int64_t display_frame = -1;
   std::string scene_frame = "world";
   std::chrono::system_clock::time_point updated;
 };
