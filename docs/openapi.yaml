@@ -548,7 +548,7 @@ paths:
   /v1/robots/{robot}/scene:
     get:
       tags: [scenes]
-      summary: The latest scene for display, voxel-downsampled to at most 60,000 points (role reader)
+      summary: The latest scene for display, thinned to at most 60,000 points (role reader)
       parameters:
         - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
         - {name: after, in: query, required: false, description: "answer 204 when this is still the latest frame", schema: {type: integer, minimum: 0}}

@@ -146,18 +146,27 @@ class HttpServer::Impl {
     // Debian's cpp-httplib compresses answers with brotli whenever the
     // client offers "br" (every browser does), at quality 11: 7.4 s for a
     // 1.8 MB scene answer, where gzip takes 0.26 s (docs/web.md). Offer the
-    // library gzip only. The request is httplib's own mutable object, passed
-    // here as const; the handler runs before anything reads the header.
-    server_.set_pre_routing_handler([](const httplib::Request& req,
-                                       httplib::Response&) {
-      auto& headers = const_cast<httplib::Request&>(req).headers;
-      auto [lo, hi] = headers.equal_range("Accept-Encoding");
-      for (auto it = lo; it != hi; ++it) {
-        it->second =
-            it->second.find("gzip") != std::string::npos ? "gzip" : "identity";
-      }
-      return httplib::Server::HandlerResponse::Unhandled;
-    });
+    // library gzip only, and not even that for the display scene: base64
+    // floats shrink by a third at most, and on the robot's network gzip
+    // costs more time than the bytes it saves (0.26 s against 0.17 s
+    // uncompressed for 1.8 MB, a new answer every frame). The request is
+    // httplib's own mutable object, passed here as const; the handler runs
+    // before anything reads the header.
+    server_.set_pre_routing_handler(
+        [](const httplib::Request& req, httplib::Response&) {
+          const std::string_view path = req.path;
+          const bool display_scene =
+              path.size() >= 6 && path.substr(path.size() - 6) == "/scene";
+          auto& headers = const_cast<httplib::Request&>(req).headers;
+          auto [lo, hi] = headers.equal_range("Accept-Encoding");
+          for (auto it = lo; it != hi; ++it) {
+            it->second =
+                !display_scene && it->second.find("gzip") != std::string::npos
+                    ? "gzip"
+                    : "identity";
+          }
+          return httplib::Server::HandlerResponse::Unhandled;
+        });
     server_.set_exception_handler([this](const httplib::Request& req,
                                          httplib::Response& res,
                                          std::exception_ptr ep) {

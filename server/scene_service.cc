@@ -330,8 +330,27 @@ StatusOr<std::optional<api::Json>> SceneService::LatestScene(
     }
   }
   perception::PointCloud display;
-  if (scene) display = perception::DropNonFinite(*scene);
-  // Coarser voxels until the display limit holds.
+  if (scene && scene->is_organized()) {
+    // A depth image: every k-th pixel of every k-th row, the smallest k
+    // that keeps the valid points within the limit. O(pixels), where voxel
+    // grids over a 640x480 scene took most of a 100 ms display request.
+    size_t valid = 0;
+    for (const Eigen::Vector3d& p : scene->points) valid += p.allFinite();
+    size_t k = 1;
+    while (valid / (k * k) > options_.display_points) ++k;
+    std::vector<int> keep;
+    keep.reserve(valid / (k * k) + scene->width);
+    for (size_t v = 0; v < scene->height; v += k) {
+      for (size_t u = 0; u < scene->width; u += k) {
+        const size_t i = v * scene->width + u;
+        if (scene->points[i].allFinite()) keep.push_back(static_cast<int>(i));
+      }
+    }
+    display = perception::Select(*scene, keep);
+  } else if (scene) {
+    display = perception::DropNonFinite(*scene);
+  }
+  // Unorganized (or still too many): coarser voxels until the limit holds.
   for (double leaf = 0.004; display.size() > options_.display_points;
        leaf *= 1.5) {
     display = perception::VoxelDownsample(*scene, leaf);

@@ -40,7 +40,8 @@ struct SceneOptions {
   /// GOOD of each detection, the tracker's shape cue (bins 5: 75 values,
   /// enough to tell a mug from a box and cheap).
   int shape_bins = 5;
-  /// GET .../scene answers at most this many points (voxel-downsampled).
+  /// GET .../scene answers at most this many points (pixel stride for an
+  /// organized scene, voxel grid otherwise).
   size_t display_points = 60'000;
   /// Categories listed in each object's scores.
   int top = 5;

@@ -243,6 +243,17 @@ TEST_F(ConsoleRoutesTest, BrowsersOfferingBrotliGetGzip) {
               ::testing::Not(HasSubstr("Content-Encoding")));
 }
 
+TEST_F(ConsoleRoutesTest, DisplaySceneIsNeverCompressed) {
+  // Base64 floats hardly shrink, and gzip costs more than the bytes save.
+  // (Unauthenticated: the 401 answers show what the encoding would be.)
+  EXPECT_THAT(RawGet(server_->port(), "/v1/whoami", "gzip"),
+              HasSubstr("Content-Encoding: gzip"));
+  const std::string head =
+      RawGet(server_->port(), "/v1/robots/r1/scene", "gzip, deflate, br");
+  EXPECT_THAT(head, StartsWith("HTTP/1.1 401"));
+  EXPECT_THAT(head, ::testing::Not(HasSubstr("Content-Encoding")));
+}
+
 TEST(ConsoleConfigTest, WebRootDefaultsToThisBuildsConsole) {
   StatusOr<server::ServerConfig> c = server::ParseServerFlags({});
   ASSERT_OK(c.status());
