@@ -12,15 +12,15 @@ scripts/build.sh build Release
 echo "== tests (Release)"
 (cd build && ctest --output-on-failure -j 2 --timeout 900)
 
-# The sanitizer pass covers the test binaries below (labels = binary names).
-# The server, clients and tools suites are not in it yet: they have not been
-# run under the sanitizers (docs/testing.md). ENGRAM_SANITIZE_SUITES
+# The sanitizer pass covers every C++ test binary (labels = binary names),
+# with the engramd and engram they start built the same way. The Python and
+# browser tests drive the Release build only. ENGRAM_SANITIZE_SUITES
 # overrides the list.
-SANITIZE_SUITES=${ENGRAM_SANITIZE_SUITES:-"common_tests perception_tests models_tests storage_tests api_tests"}
+SANITIZE_SUITES=${ENGRAM_SANITIZE_SUITES:-"common_tests perception_tests models_tests storage_tests api_tests server_tests clients_tests tools_tests models_cli_tests grasp_bench_tests"}
 if [[ "${ENGRAM_SANITIZE_TESTS:-1}" != 0 ]]; then
   echo "== build (address,undefined sanitizers): $SANITIZE_SUITES"
   scripts/build.sh build-asan RelWithDebInfo -DENGRAM_SANITIZE=address,undefined \
-    -DENGRAM_BUILD_BENCH=OFF -- $SANITIZE_SUITES
+    -DENGRAM_BUILD_BENCH=OFF -- engramd engram $SANITIZE_SUITES
   echo "== tests (sanitizers)"
   labels="^($(echo $SANITIZE_SUITES | tr ' ' '|'))\$"
   (cd build-asan && ASAN_OPTIONS=detect_leaks=0 \
