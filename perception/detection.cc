@@ -1041,6 +1041,48 @@ std::vector<int> SegmentNodes(const Graph& g, const DetectionParams& params) {
   return AbsorbFragments(g, std::move(root), params);
 }
 
+// The smallest distance between a point of `a` and one of `b`, if at most
+// `limit`; otherwise some value above `limit`.
+double Gap(const std::vector<Point>& a, const std::vector<Point>& b,
+           double limit) {
+  if (a.empty() || b.empty() || !(limit > 0.0)) {
+    return std::numeric_limits<double>::infinity();
+  }
+  const std::vector<Point>& small = a.size() <= b.size() ? a : b;
+  const std::vector<Point>& large = a.size() <= b.size() ? b : a;
+  auto key = [limit](const Point& p) {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / limit)),
+                           static_cast<int>(std::floor(p.y() / limit)),
+                           static_cast<int>(std::floor(p.z() / limit)));
+  };
+  auto hash = [](const Eigen::Vector3i& k) {
+    return (static_cast<uint64_t>(static_cast<uint32_t>(k.x())) * 73856093u) ^
+           (static_cast<uint64_t>(static_cast<uint32_t>(k.y())) * 19349663u) ^
+           (static_cast<uint64_t>(static_cast<uint32_t>(k.z())) * 83492791u);
+  };
+  std::unordered_map<uint64_t, std::vector<int>> cells;
+  for (size_t i = 0; i < small.size(); ++i) {
+    cells[hash(key(small[i]))].push_back(static_cast<int>(i));
+  }
+  double best2 = std::numeric_limits<double>::infinity();
+  for (const Point& p : large) {
+    const Eigen::Vector3i k = key(p);
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = cells.find(hash(k + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells.end()) continue;
+          for (int i : it->second) {
+            best2 = std::min(best2,
+                             (small[static_cast<size_t>(i)] - p).squaredNorm());
+          }
+        }
+      }
+    }
+  }
+  return std::sqrt(best2);
+}
+
 // Step 5: parts that are no objects of their own. A segment that does not
 // stand on the table (its lowest points are higher than support_height) is
 // held up by something. It joins a larger segment that reaches lower and
@@ -1058,7 +1100,9 @@ bool LinkPartsOnce(const Graph& g, const TablePlane& table,
   struct Segment {
     double count = 0.0;
     std::vector<double> heights;
-    double low = 0.0;  // 5th percentile height
+    double low = 0.0;      // 5th percentile height
+    double top = 0.0;      // 95th percentile height
+    double highest = 0.0;  // of its nodes
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     std::vector<Point> points;
     OrientedBox box;
@@ -1078,6 +1122,10 @@ bool LinkPartsOnce(const Graph& g, const TablePlane& table,
     const size_t lo = h.size() / 20;
     std::nth_element(h.begin(), h.begin() + static_cast<long>(lo), h.end());
     s.low = h[lo];
+    const size_t hi = h.size() - 1 - lo;
+    std::nth_element(h.begin(), h.begin() + static_cast<long>(hi), h.end());
+    s.top = h[hi];
+    s.highest = *std::max_element(h.begin(), h.end());
     auto box = ComputeUprightBox(s.points, table.normal);
     if (box.ok()) s.box = *box;
   }
@@ -1150,6 +1198,27 @@ bool LinkPartsOnce(const Graph& g, const TablePlane& table,
           contact.length > best) {
         best = contact.length;
         holder = it->first.second;
+      }
+    }
+    // A part that touches nothing it could hang from may still be held
+    // across a gap: the band of missing depth along an occluding edge (a
+    // bottle's handle seen behind its neck). It joins the nearest larger
+    // segment that reaches lower, holds its centroid in its volume and
+    // reaches as high as the part does (an occluded object, seen over what
+    // hides it, rises higher), if the gap is at most part_gap.
+    if (holder < 0 && params.part_gap > 0.0) {
+      const double gap = params.part_gap * centroid.norm();
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto& [other_id, other] : segments) {
+        if (other_id == id || other.count <= s.count || other.low >= s.low ||
+            other.highest < s.top || !inside_volume(other.box, centroid)) {
+          continue;
+        }
+        const double d = Gap(s.points, other.points, gap);
+        if (d <= gap && d < nearest) {
+          nearest = d;
+          holder = other_id;
+        }
       }
     }
     if (holder >= 0) joined[id] = holder;
@@ -1261,6 +1330,9 @@ Status ValidateDetectionParams(const DetectionParams& p) {
   }
   if (!non_negative(p.support_height)) {
     return InvalidArgumentError("support_height: must be non-negative");
+  }
+  if (!non_negative(p.part_gap)) {
+    return InvalidArgumentError("part_gap: must be non-negative");
   }
   if (p.min_object_points < 1) {
     return InvalidArgumentError("min_object_points: must be at least 1");

@@ -120,6 +120,13 @@ struct DetectionParams {
   /// on another's top face (stacked boxes) stays apart.
   bool link_parts = true;
   double support_height = 0.015;
+  /// A part that touches no segment it could hang from joins the nearest
+  /// larger one that reaches lower, reaches as high, and whose volume holds
+  /// the part's centroid, across a gap of at most this at 1 m range (growing
+  /// linearly with the range), metres: depth is missing along occluding
+  /// edges, so a bottle's handle seen behind its neck is cut off from it.
+  /// 0 disables.
+  double part_gap = 0.05;
   /// An object has at least min_object_points points higher than
   /// min_object_height above the table, and is at least min_object_width
   /// wide (twice the standard deviation of its points along their second

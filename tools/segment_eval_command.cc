@@ -142,6 +142,8 @@ Status SetParam(const std::string& assignment,
       {"concavity_tolerance_deg", &p.concavity_tolerance_deg},
       {"boundary_band", &p.boundary_band},
       {"boundary_continuity_deg", &p.boundary_continuity_deg},
+      {"support_height", &p.support_height},
+      {"part_gap", &p.part_gap},
       {"min_object_height", &p.min_object_height},
       {"min_object_width", &p.min_object_width},
   };
@@ -159,6 +161,8 @@ Status SetParam(const std::string& assignment,
     *jt->second = static_cast<int>(value);
   } else if (name == "refine") {
     p.refine = value != 0.0;
+  } else if (name == "link_parts") {
+    p.link_parts = value != 0.0;
   } else {
     return InvalidArgumentError("--param: unknown detection parameter '" +
                                 name + "'");

@@ -3,4 +3,4 @@ file(GLOB ENGRAM_PERCEPTION_TESTS CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 engram_test(perception_tests
   SOURCES ${ENGRAM_PERCEPTION_TESTS}
-  LIBS engram_perception engram_synthetic)
+  LIBS engram_perception engram_synthetic engram_datagen)

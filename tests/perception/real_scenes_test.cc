@@ -155,16 +155,18 @@ TEST(RealScenesTest, PclMilkSceneFindsTheBottlesAndCartons) {
     EXPECT_GT(dims.z(), 0.18) << "object " << k << " is bottle-sized";
     EXPECT_LT(dims.z(), 0.30) << "object " << k;
   }
-  // Known limit (docs/scenes.md): the Clorox bottle's handle, which rises
-  // from the bottle's upward-facing shoulder, is found as a part of its own
-  // (an object resting on another's top stays apart, as mOSD's stacked
-  // boxes need). It is found, just not joined.
-  const int handle = ObjectAt(*d, 640, 478, 120);
-  EXPECT_GE(handle, 0);
-  if (handle != clorox) {
-    std::printf("known limit: the Clorox handle is segment %d, the bottle %d\n",
-                handle, clorox);
-  }
+  // The Clorox bottle's handle, seen behind its neck, is cut off from the
+  // bottle by the band of missing depth along the neck's edge (no graph
+  // edge joins them); it joins the bottle across that gap (part_gap).
+  EXPECT_EQ(ObjectAt(*d, 640, 478, 120), clorox)
+      << "the handle is the bottle's";
+  // Without the gap rule it is a segment of its own: the test above is the
+  // rule's, not an accident of the other defaults.
+  DetectionParams no_gap;
+  no_gap.part_gap = 0.0;
+  StatusOr<SceneDetection> apart = DetectObjects(*cloud, no_gap);
+  ASSERT_OK(apart);
+  EXPECT_NE(ObjectAt(*apart, 640, 478, 120), ObjectAt(*apart, 640, 450, 200));
 }
 
 }  // namespace
