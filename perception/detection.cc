@@ -797,6 +797,11 @@ std::vector<int> AbsorbFragments(const Graph& g, std::vector<int> root,
   auto is_object = [&](const Stats& s) {
     return s.solid >= min_points && s.Width() >= params.min_object_width;
   };
+  // A segment narrower than min_part_width is no object of its own where
+  // it touches one (a handle, a rim, a strip of a curved surface).
+  auto stands_apart = [&](const Stats& s) {
+    return is_object(s) && s.Width() >= params.min_part_width;
+  };
   // Boundary lengths between segments, as sorted (segment, other) runs.
   std::vector<std::pair<int, int>> contacts;
   for (const Edge& e : g.edges) {
@@ -808,37 +813,73 @@ std::vector<int> AbsorbFragments(const Graph& g, std::vector<int> root,
   }
   std::sort(contacts.begin(), contacts.end());
   std::vector<std::pair<double, int>> fragments;
+  // Whether each segment stands apart (kept up to date by root as
+  // fragments join: a segment that stands apart stays so).
+  std::vector<char> apart(n, 0);
   for (size_t r = 0; r < n; ++r) {
-    if (root[r] == static_cast<int>(r) && !is_object(stats[r])) {
-      fragments.push_back({stats[r].count, static_cast<int>(r)});
-    }
+    if (root[r] != static_cast<int>(r)) continue;
+    apart[r] = stands_apart(stats[r]) ? 1 : 0;
+    if (!apart[r]) fragments.push_back({stats[r].count, static_cast<int>(r)});
   }
   std::sort(fragments.begin(), fragments.end());
+  // Each fragment joins the segment that stands apart it shares the longest
+  // boundary with, smallest fragment first; a fragment that touches only
+  // fragments waits until one of them has joined a segment, so that
+  // fragments never pile up into an object of their own beside one.
   UnionFind merged(n);
-  for (const auto& [count, r] : fragments) {
-    const int self = merged.Find(r);
-    if (is_object(stats[static_cast<size_t>(self)])) continue;
-    int best = -1, best_length = 0;
-    auto it = std::lower_bound(contacts.begin(), contacts.end(),
-                               std::make_pair(r, -1));
-    while (it != contacts.end() && it->first == r) {
-      const int other = it->second;
-      int length = 0;
-      while (it != contacts.end() && it->first == r && it->second == other) {
-        ++length;
-        ++it;
+  std::vector<char> placed(fragments.size(), 0);
+  std::vector<std::pair<int, int>> lengths;  // segment, boundary length
+  for (bool progress = true; progress;) {
+    progress = false;
+    for (size_t f = 0; f < fragments.size(); ++f) {
+      if (placed[f]) continue;
+      const int r = fragments[f].second;
+      const int self = merged.Find(r);
+      lengths.clear();
+      for (auto it = std::lower_bound(contacts.begin(), contacts.end(),
+                                      std::make_pair(r, -1));
+           it != contacts.end() && it->first == r; ++it) {
+        const int other = merged.Find(it->second);
+        if (other == self || !apart[static_cast<size_t>(other)]) continue;
+        auto jt = std::find_if(lengths.begin(), lengths.end(),
+                               [&](const auto& l) { return l.first == other; });
+        if (jt == lengths.end()) {
+          lengths.push_back({other, 1});
+        } else {
+          ++jt->second;
+        }
       }
-      const int other_root = merged.Find(other);
-      if (other_root != self && length > best_length) {
-        best_length = length;
-        best = other_root;
-      }
+      if (lengths.empty()) continue;
+      const int best = std::max_element(lengths.begin(), lengths.end(),
+                                        [](const auto& x, const auto& y) {
+                                          return x.second < y.second;
+                                        })
+                           ->first;
+      Stats total = stats[static_cast<size_t>(self)];
+      total.Add(stats[static_cast<size_t>(best)]);
+      merged.Union(self, best);
+      stats[static_cast<size_t>(merged.Find(self))] = total;
+      apart[static_cast<size_t>(merged.Find(self))] = 1;
+      placed[f] = 1;
+      progress = true;
     }
-    if (best < 0) continue;
-    Stats total = stats[static_cast<size_t>(self)];
-    total.Add(stats[static_cast<size_t>(best)]);
-    merged.Union(self, best);
-    stats[static_cast<size_t>(merged.Find(self))] = total;
+  }
+  // Fragments that touch no segment standing apart: the touching ones join
+  // each other (a small object seen as several small patches); what is
+  // then an object stays.
+  for (size_t f = 0; f < fragments.size(); ++f) {
+    if (placed[f]) continue;
+    const int r = fragments[f].second;
+    for (auto it = std::lower_bound(contacts.begin(), contacts.end(),
+                                    std::make_pair(r, -1));
+         it != contacts.end() && it->first == r; ++it) {
+      const int a = merged.Find(r), b = merged.Find(it->second);
+      if (a == b) continue;
+      Stats total = stats[static_cast<size_t>(a)];
+      total.Add(stats[static_cast<size_t>(b)]);
+      merged.Union(a, b);
+      stats[static_cast<size_t>(merged.Find(a))] = total;
+    }
   }
   std::vector<int> label(n, -1);
   std::vector<char> keep(n, -1);
@@ -1327,6 +1368,9 @@ Status ValidateDetectionParams(const DetectionParams& p) {
   }
   if (!non_negative(p.min_object_width)) {
     return InvalidArgumentError("min_object_width: must be non-negative");
+  }
+  if (!non_negative(p.min_part_width)) {
+    return InvalidArgumentError("min_part_width: must be non-negative");
   }
   if (!non_negative(p.support_height)) {
     return InvalidArgumentError("support_height: must be non-negative");

@@ -130,11 +130,19 @@ struct DetectionParams {
   /// An object has at least min_object_points points higher than
   /// min_object_height above the table, and is at least min_object_width
   /// wide (twice the standard deviation of its points along their second
-  /// principal axis). Other segments are fragments: they join the neighbour
-  /// they share the longest boundary with, or are dropped.
+  /// principal axis). Segments that are no object, or narrower than
+  /// min_part_width, are fragments: each joins the wider neighbour it shares
+  /// the longest boundary with; fragments touching only fragments join each
+  /// other, and are kept if they then make an object.
   int min_object_points = 100;
-  double min_object_height = 0.015;
+  double min_object_height = 0.012;
   double min_object_width = 0.01;
+  /// A segment narrower than this (measured as min_object_width is) that
+  /// touches a wider one is a part of it, not an object (a handle, a rim,
+  /// the inside of a cup, a strip of a curved surface its noisy normals cut
+  /// out). On its own, a segment min_object_width wide is an object (a
+  /// marker).
+  double min_part_width = 0.03;
 };
 
 /// OK, or InvalidArgument naming the first bad field.

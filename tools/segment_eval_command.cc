@@ -27,27 +27,45 @@ constexpr const char* kSegmentEvalUsage =
     "                           [--unit object|part] [--iou T] [--json]\n"
     "                           [--param NAME=VALUE]... [--verbose]\n"
     "Runs each method on every learnN.pcd of DIR (default\n"
-    "../shared/data/scenes/mosd), matches its segments to the ground-truth\n"
+    "../shared/data/scenes/mosd) and every scene_N.pcd that `engram\n"
+    "datagen --mode scenes` wrote, matches its segments to the ground-truth\n"
     "objects of the `label` field at IoU >= T (default 0.5) and prints\n"
     "precision, recall, F1, over- and under-segmentation counts and the\n"
     "milliseconds per scene (CPU time of the thread, and wall time),\n"
-    "overall and per scene group (boxes 0-16,\n"
-    "stacked 17-24, occluded 25-32, cylinders 33-44). Without --method all\n"
-    "three run. --unit part scores every label on its own instead of whole\n"
-    "objects. --param sets a field of DetectionParams (engram's detection,\n"
-    "and the table finding that all three methods share). Times cover\n"
-    "segmentation only (the file is read first).\n";
+    "overall and per scene group (mOSD: boxes 0-16, stacked 17-24,\n"
+    "occluded 25-32, cylinders 33-44; datagen's: generated). Without\n"
+    "--method all three run. --unit part scores every label on its own\n"
+    "instead of whole objects. --param sets a field of DetectionParams\n"
+    "(engram's detection, and the table finding that all three methods\n"
+    "share). Times cover segmentation only (the file is read first).\n";
 
 struct Scene {
   int number = 0;
   std::string path;
+  bool generated = false;  // scene_N.pcd of `engram datagen --mode scenes`
 };
 
-const char* GroupOf(int number) {
-  if (number <= 16) return "boxes";
-  if (number <= 24) return "stacked";
-  if (number <= 32) return "occluded";
+const char* GroupOf(const Scene& scene) {
+  if (scene.generated) return "generated";
+  if (scene.number <= 16) return "boxes";
+  if (scene.number <= 24) return "stacked";
+  if (scene.number <= 32) return "occluded";
   return "cylinders";
+}
+
+// The N of PREFIX N .pcd, or -1.
+int SceneNumber(const std::string& name, const std::string& prefix) {
+  if (name.rfind(prefix, 0) != 0 || name.size() < prefix.size() + 5 ||
+      name.substr(name.size() - 4) != ".pcd") {
+    return -1;
+  }
+  const std::string digits =
+      name.substr(prefix.size(), name.size() - prefix.size() - 4);
+  if (digits.empty() || digits.size() > 6 ||
+      digits.find_first_not_of("0123456789") != std::string::npos) {
+    return -1;
+  }
+  return std::stoi(digits);
 }
 
 StatusOr<std::vector<Scene>> ListScenes(const std::string& dir) {
@@ -56,21 +74,19 @@ StatusOr<std::vector<Scene>> ListScenes(const std::string& dir) {
   std::vector<Scene> scenes;
   while (dirent* entry = readdir(d)) {
     const std::string name = entry->d_name;
-    if (name.rfind("learn", 0) != 0 || name.size() < 10 ||
-        name.substr(name.size() - 4) != ".pcd") {
-      continue;
+    if (const int n = SceneNumber(name, "learn"); n >= 0) {
+      scenes.push_back({n, dir + "/" + name, false});
+    } else if (const int m = SceneNumber(name, "scene_"); m >= 0) {
+      scenes.push_back({m, dir + "/" + name, true});
     }
-    const std::string digits = name.substr(5, name.size() - 9);
-    if (digits.empty() ||
-        digits.find_first_not_of("0123456789") != std::string::npos) {
-      continue;
-    }
-    scenes.push_back({std::stoi(digits), dir + "/" + name});
   }
   closedir(d);
-  std::sort(scenes.begin(), scenes.end(),
-            [](const Scene& a, const Scene& b) { return a.number < b.number; });
-  if (scenes.empty()) return NotFoundError(dir + ": no learnN.pcd scenes");
+  std::sort(scenes.begin(), scenes.end(), [](const Scene& a, const Scene& b) {
+    return a.generated != b.generated ? !a.generated : a.number < b.number;
+  });
+  if (scenes.empty()) {
+    return NotFoundError(dir + ": no learnN.pcd or scene_N.pcd scenes");
+  }
   return scenes;
 }
 
@@ -146,6 +162,7 @@ Status SetParam(const std::string& assignment,
       {"part_gap", &p.part_gap},
       {"min_object_height", &p.min_object_height},
       {"min_object_width", &p.min_object_width},
+      {"min_part_width", &p.min_part_width},
   };
   const std::map<std::string, int*> ints = {
       {"cell_size", &p.cell_size},
@@ -293,7 +310,7 @@ int RunSegmentEval(const std::vector<std::string>& args) {
                      scene.path.c_str(), method.c_str(),
                      segments.status().ToString().c_str());
       }
-      for (const char* group : {"all", GroupOf(scene.number)}) {
+      for (const char* group : {"all", GroupOf(scene)}) {
         Tally& t = tallies[method][group];
         t.score.Add(score);
         t.seconds += seconds;
@@ -301,7 +318,7 @@ int RunSegmentEval(const std::vector<std::string>& args) {
         ++t.scenes;
       }
       per_scene.push_back({{"scene", scene.number},
-                           {"group", GroupOf(scene.number)},
+                           {"group", GroupOf(scene)},
                            {"method", method},
                            {"objects", score.objects},
                            {"segments", score.segments},
@@ -312,17 +329,17 @@ int RunSegmentEval(const std::vector<std::string>& args) {
                            {"wall_ms", 1e3 * wall_seconds}});
       if (verbose) {
         std::fprintf(stderr,
-                     "learn%-3d %-10s %-9s objects %d segments %d matched %d "
+                     "%s%-3d %-10s %-9s objects %d segments %d matched %d "
                      "over %d under %d  %.1f ms cpu\n",
-                     scene.number, GroupOf(scene.number), method.c_str(),
-                     score.objects, score.segments, score.matched,
-                     score.over_segmented, score.under_segmented,
-                     1e3 * seconds);
+                     scene.generated ? "scene_" : "learn", scene.number,
+                     GroupOf(scene), method.c_str(), score.objects,
+                     score.segments, score.matched, score.over_segmented,
+                     score.under_segmented, 1e3 * seconds);
       }
     }
   }
-  const std::vector<std::string> groups = {"all", "boxes", "stacked",
-                                           "occluded", "cylinders"};
+  const std::vector<std::string> groups = {
+      "all", "boxes", "stacked", "occluded", "cylinders", "generated"};
   if (flags->Has("json")) {
     nlohmann::json out;
     out["iou_threshold"] = scoring.iou_threshold;

@@ -34,9 +34,9 @@ struct SceneSequenceParams {
   std::vector<int> remove_at = {7};
   std::vector<int> add_at = {11};
   /// Categories objects are drawn from (tools/datagen/household.h). The
-  /// default ones are those detection segments as one object each on these
-  /// generated views (mugs and capped bottles are split at the time of
-  /// writing; docs/scenes.md).
+  /// default ones are simple shapes, so that the tracking tests test
+  /// tracking; tests/perception/household_segmentation_test.cc detects
+  /// mugs, cups, teapots, bottles, pots and fruit in these scenes.
   std::vector<std::string> categories = {"can", "cereal_box", "jar"};
 };
 
