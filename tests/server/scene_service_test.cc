@@ -1,7 +1,8 @@
 // Scene use cases in process: tracking through detection on generated
-// scene sequences (issue 6 "Must show": no ID switches, new IDs exactly for
-// new objects), two robots sharing knowledge but not working memory, and
-// the by-TrackID teaching actions.
+// scene sequences of simple shapes and of household objects (issue 6 "Must
+// show": no ID switches, new IDs exactly for new objects), two robots
+// sharing knowledge but not working memory, and the by-TrackID teaching
+// actions.
 #include "server/scene_service.h"
 
 #include <gmock/gmock.h>
@@ -53,30 +54,44 @@ class SceneServiceTest : public ::testing::Test {
   std::unique_ptr<SceneService> scenes_;
 };
 
+std::vector<SceneFrame> MakeSequence(std::vector<std::string> categories) {
+  testing::SceneSequenceParams params;
+  params.seed = 7;
+  params.frames = 16;
+  params.remove_at = {6};
+  params.add_at = {9};
+  if (!categories.empty()) params.categories = std::move(categories);
+  auto f = testing::GenerateSceneSequence(params);
+  KS_CHECK(f.ok());
+  return *std::move(f);
+}
+
+// Cans, cereal boxes and jars: simple shapes, so that a failure is
+// tracking's.
 const std::vector<SceneFrame>& Sequence() {
-  static const std::vector<SceneFrame>* frames = [] {
-    testing::SceneSequenceParams params;
-    params.seed = 7;
-    params.frames = 16;
-    params.remove_at = {6};
-    params.add_at = {9};
-    auto f = testing::GenerateSceneSequence(params);
-    KS_CHECK(f.ok());
-    return new std::vector<SceneFrame>(*std::move(f));
-  }();
+  static const auto* frames = new std::vector<SceneFrame>(MakeSequence({}));
   return *frames;
 }
 
-TEST_F(SceneServiceTest, TracksKeepIdsThroughMotionDropsAdditionsRemovals) {
+// What a robot's table holds: handles, hollow and round objects.
+const std::vector<SceneFrame>& HouseholdSequence() {
+  static const auto* frames = new std::vector<SceneFrame>(
+      MakeSequence({"mug", "cup", "bottle", "teapot", "apple", "bowl"}));
+  return *frames;
+}
+
+// Posts every frame of `frames` as robot r1 and checks the track IDs
+// against the generator's object names.
+void ExpectIdsFollowObjects(SceneService& scenes,
+                            const std::vector<SceneFrame>& frames) {
   std::map<int, int64_t> id_of;      // object name -> track id
   std::map<int64_t, int> object_of;  // track id -> object name
   size_t detections = 0, expected = 0, added_seen = 0;
   int last_name = 0;
-  for (const SceneFrame& frame : Sequence()) {
+  for (const SceneFrame& frame : frames) {
     for (int n : frame.objects) last_name = std::max(last_name, n);
     if (frame.dropped) continue;
-    StatusOr<api::SceneResponse> out =
-        scenes_->PostScene("r1", RequestOf(frame));
+    StatusOr<api::SceneResponse> out = scenes.PostScene("r1", RequestOf(frame));
     ASSERT_OK(out.status());
     expected += frame.objects.size();
     for (const api::SceneObjectWire& o : out->objects) {
@@ -105,9 +120,17 @@ TEST_F(SceneServiceTest, TracksKeepIdsThroughMotionDropsAdditionsRemovals) {
   EXPECT_EQ(added_seen, 1u) << "the added object got a new ID";
   EXPECT_EQ(id_of.size(), static_cast<size_t>(last_name));
   // The removed object's track ended after max_missed frames.
-  StatusOr<api::ObjectListResponse> list = scenes_->ListObjects("r1");
+  StatusOr<api::ObjectListResponse> list = scenes.ListObjects("r1");
   ASSERT_OK(list.status());
-  EXPECT_EQ(list->objects.size(), Sequence().back().objects.size());
+  EXPECT_EQ(list->objects.size(), frames.back().objects.size());
+}
+
+TEST_F(SceneServiceTest, TracksKeepIdsThroughMotionDropsAdditionsRemovals) {
+  ExpectIdsFollowObjects(*scenes_, Sequence());
+}
+
+TEST_F(SceneServiceTest, HouseholdObjectsKeepTheirIdsToo) {
+  ExpectIdsFollowObjects(*scenes_, HouseholdSequence());
 }
 
 TEST_F(SceneServiceTest, TwoRobotsShareKnowledgeNotWorkingMemory) {
