@@ -311,8 +311,9 @@ namespace {
 StatusOr<SceneRequest> ParseSceneRequestImpl(const Json& body,
                                              const CloudLimits& limits,
                                              bool keep_floats) {
-  RETURN_IF_ERROR(ExpectObject(
-      body, "", {"cloud", "sensor_pose", "table_normal", "include_indices"}));
+  RETURN_IF_ERROR(ExpectObject(body, "",
+                               {"cloud", "sensor_pose", "table_normal",
+                                "viewpoint", "include_indices"}));
   SceneRequest r;
   if (const Json* pose = Find(body, "sensor_pose")) {
     ASSIGN_OR_RETURN(WirePose p, ParsePose(*pose, "/sensor_pose"));
@@ -320,6 +321,7 @@ StatusOr<SceneRequest> ParseSceneRequestImpl(const Json& body,
   }
   ASSIGN_OR_RETURN(r.table_normal,
                    ParseOptionalNormal(body, "table_normal", ""));
+  ASSIGN_OR_RETURN(r.viewpoint, GetOptionalVector<3>(body, "viewpoint", ""));
   ASSIGN_OR_RETURN(std::optional<bool> indices,
                    GetOptionalBool(body, "include_indices", ""));
   r.include_indices = indices.value_or(false);
@@ -360,6 +362,7 @@ Json ToJson(const SceneRequest& r, CloudEncoding encoding) {
   Json out = {{"cloud", std::move(cloud)}};
   if (r.sensor_pose) out["sensor_pose"] = ToJson(*r.sensor_pose);
   if (r.table_normal) out["table_normal"] = Vec(*r.table_normal);
+  if (r.viewpoint) out["viewpoint"] = Vec(*r.viewpoint);
   if (r.include_indices) out["include_indices"] = true;
   return out;
 }

@@ -53,6 +53,9 @@ struct SceneRequest {
   std::optional<WirePose> sensor_pose;
   /// The table's up direction in the cloud's frame, when known.
   std::optional<Vec3> table_normal;
+  /// Where the sensor was, in the cloud's frame, for a cloud that is not in
+  /// the sensor's own frame (a robot's base frame); unset: the origin.
+  std::optional<Vec3> viewpoint;
   /// Answer each object's point indices into the request's cloud.
   bool include_indices = false;
 };

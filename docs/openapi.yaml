@@ -992,8 +992,15 @@ components:
               properties:
                 width: {type: integer, minimum: 1, maximum: 100000}
                 height: {type: integer, minimum: 1, maximum: 100000}
-        sensor_pose: {$ref: "#/components/schemas/Pose"}
-        table_normal: {$ref: "#/components/schemas/Vec3"}
+        sensor_pose:
+          description: X_WS, the sensor in a gravity-aligned world, for a cloud in the sensor's frame (gives the up direction).
+          allOf: [{$ref: "#/components/schemas/Pose"}]
+        table_normal:
+          description: The table's up direction in the cloud's frame.
+          allOf: [{$ref: "#/components/schemas/Vec3"}]
+        viewpoint:
+          description: Where the sensor was, in the cloud's frame, for a cloud that is not in the sensor's frame (a robot's base frame; give table_normal too). Default the origin.
+          allOf: [{$ref: "#/components/schemas/Vec3"}]
         include_indices: {type: boolean, default: false}
     SceneObject:
       type: object

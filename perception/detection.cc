@@ -1375,6 +1375,9 @@ Status ValidateDetectionParams(const DetectionParams& p) {
   if (!non_negative(p.support_height)) {
     return InvalidArgumentError("support_height: must be non-negative");
   }
+  if (p.viewpoint && !p.viewpoint->allFinite()) {
+    return InvalidArgumentError("viewpoint: must be finite");
+  }
   if (!non_negative(p.part_gap)) {
     return InvalidArgumentError("part_gap: must be non-negative");
   }
@@ -1385,6 +1388,25 @@ Status ValidateDetectionParams(const DetectionParams& p) {
 }
 
 namespace {
+
+// The scene moved so that the sensor is at the origin, and the parameters
+// for it; nullopt when params.viewpoint is unset or already the origin.
+std::optional<std::pair<PointCloud, DetectionParams>> AtViewpoint(
+    const PointCloud& scene, const DetectionParams& params) {
+  if (!params.viewpoint || params.viewpoint->squaredNorm() == 0.0) {
+    return std::nullopt;
+  }
+  std::pair<PointCloud, DetectionParams> out(scene, params);
+  for (Point& p : out.first.points) p -= *params.viewpoint;
+  out.second.viewpoint.reset();
+  return out;
+}
+
+// Moves a table found at the viewpoint back into the scene's frame.
+void MoveBack(const Eigen::Vector3d& viewpoint, TablePlane& table) {
+  table.offset -= table.normal.dot(viewpoint);
+  table.pose.translation() += viewpoint;
+}
 
 Status ValidateScene(const PointCloud& scene, const DetectionParams& params) {
   RETURN_IF_ERROR(ValidateDetectionParams(params));
@@ -1402,6 +1424,12 @@ Status ValidateScene(const PointCloud& scene, const DetectionParams& params) {
 StatusOr<PointsAboveTable> FindPointsAboveTable(const PointCloud& scene,
                                                 const DetectionParams& params) {
   RETURN_IF_ERROR(ValidateScene(scene, params));
+  if (auto moved = AtViewpoint(scene, params)) {
+    ASSIGN_OR_RETURN(PointsAboveTable out,
+                     FindPointsAboveTable(moved->first, moved->second));
+    MoveBack(*params.viewpoint, out.table);
+    return out;
+  }
   size_t valid = 0;
   const NodeSet set = scene.is_organized()
                           ? OrganizedNodes(scene, params, &valid)
@@ -1427,6 +1455,18 @@ StatusOr<PointsAboveTable> FindPointsAboveTable(const PointCloud& scene,
 StatusOr<SceneDetection> DetectObjects(const PointCloud& scene,
                                        const DetectionParams& params) {
   RETURN_IF_ERROR(ValidateScene(scene, params));
+  if (auto moved = AtViewpoint(scene, params)) {
+    ASSIGN_OR_RETURN(SceneDetection out,
+                     DetectObjects(moved->first, moved->second));
+    const Eigen::Vector3d& v = *params.viewpoint;
+    MoveBack(v, out.table);
+    for (DetectedObject& o : out.objects) {
+      for (Point& p : o.points.points) p += v;
+      o.box.pose.translation() += v;
+      o.centroid += v;
+    }
+    return out;
+  }
   SceneDetection result;
   Stopwatch watch;
   // 1. Nodes and normals.

@@ -73,6 +73,11 @@ struct DetectionParams {
   /// largest plane whose normal is within max_table_tilt_deg of it.
   std::optional<Eigen::Vector3d> up;
   double max_table_tilt_deg = 30.0;
+  /// Where the sensor was, in the cloud's frame, for a cloud that is not in
+  /// the sensor's own frame (a robot's base frame, say). Detection reasons
+  /// about ranges and what faces the sensor, so it runs on the cloud moved
+  /// by -viewpoint and moves its answer back. Unset: the origin.
+  std::optional<Eigen::Vector3d> viewpoint;
 
   // --- objects
   /// Object points lie between min_height and max_height above the plane,
@@ -199,9 +204,10 @@ struct SceneDetection {
 };
 
 /// Finds the table and the objects on it in `scene`, which is in the sensor
-/// frame (the sensor at the origin). Organized clouds (width x height, with
-/// their non-finite points kept) take the organized path, others the voxel
-/// path. Errors: InvalidArgument for bad params or colours/labels not
+/// frame (the sensor at the origin) unless params.viewpoint says where the
+/// sensor was; the answer is in the scene's frame. Organized clouds (width x
+/// height, with their non-finite points kept) take the organized path, others
+/// the voxel path. Errors: InvalidArgument for bad params or colours/labels not
 /// parallel to the points; NotFound when no plane with min_table_nodes nodes
 /// is found ("no table"). An empty table is a normal answer (no objects).
 StatusOr<SceneDetection> DetectObjects(const PointCloud& scene,

@@ -172,6 +172,10 @@ StatusOr<api::SceneResponse> SceneService::PostScene(
     if (!q.ok()) return q.status().WithContext("/sensor_pose/orientation");
     params.up = q->toRotationMatrix().transpose() * Eigen::Vector3d::UnitZ();
   }
+  if (request.viewpoint) {
+    const api::Vec3& v = *request.viewpoint;
+    params.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
+  }
   StatusOr<perception::SceneDetection> detection =
       perception::DetectObjects(*scene, params);
   if (!detection.ok() && detection.status().code() != StatusCode::kNotFound) {

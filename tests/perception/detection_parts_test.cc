@@ -1,10 +1,12 @@
-// Detection's part rules on rendered scenes that need no shared data: a
-// handle cut off from its bottle by the band of missing depth along an
-// occluding edge joins the bottle (DetectionParams::part_gap), and what
-// the gap rule must not join stays apart.
+// Detection on rendered scenes that need no shared data: a handle cut off
+// from its bottle by the band of missing depth along an occluding edge joins
+// the bottle (DetectionParams::part_gap), what the gap rule must not join
+// stays apart, and a cloud in a robot's base frame is detected as in the
+// sensor's frame when the viewpoint is given.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "common/random.h"
@@ -28,7 +30,8 @@ struct Part {
 // Renders boxes on a 1 m x 1 m table from 0.8 m away, `elevation_deg` above
 // the table, looking along +y; noise and quantisation off, so that the only
 // missing depth is what occlusion hides. `labels` holds each pixel's mesh id.
-PointCloud Render(const std::vector<Part>& parts, double elevation_deg = 50.0) {
+PointCloud Render(const std::vector<Part>& parts, double elevation_deg = 50.0,
+                  Eigen::Isometry3d* X_TC_out = nullptr) {
   auto caster = datagen::RayCaster::Create();
   EXPECT_OK(caster);
   EXPECT_OK((*caster)->AddMesh(
@@ -51,6 +54,7 @@ PointCloud Render(const std::vector<Part>& parts, double elevation_deg = 50.0) {
       datagen::LookAt(Eigen::Vector3d(0, -distance * std::cos(elevation),
                                       distance * std::sin(elevation)),
                       Eigen::Vector3d(0, 0, 0.1));
+  if (X_TC_out != nullptr) *X_TC_out = X_TC;
   Rng rng(1);
   const datagen::DepthFrame frame =
       datagen::RenderDepth(**caster, X_TC, camera, rng);
@@ -134,6 +138,72 @@ TEST(DetectionPartsTest, FarAwayPartsStayApart) {
   ASSERT_OK(d);
   ASSERT_GE(ObjectOf(*d, cloud, 12), 0);
   EXPECT_NE(ObjectOf(*d, cloud, 12), ObjectOf(*d, cloud, 10));
+}
+
+// The cloud moved into frame T (the table's: a robot's base frame), as a
+// robot that transforms its clouds sends it.
+PointCloud InFrame(const PointCloud& cloud_C, const Eigen::Isometry3d& X_TC) {
+  PointCloud cloud_T = cloud_C;
+  for (Point& p : cloud_T.points) p = X_TC * p;
+  return cloud_T;
+}
+
+TEST(DetectionFramesTest, BaseFrameCloudWithViewpointMatchesSensorFrame) {
+  Eigen::Isometry3d X_TC;
+  std::vector<Part> parts = Bottle();
+  parts.push_back({{0.06, 0.06, 0.12}, {0.2, 0.05, 0}, 20});
+  const PointCloud cloud_C = Render(parts, 50.0, &X_TC);
+  StatusOr<SceneDetection> in_C = DetectObjects(cloud_C);
+  ASSERT_OK(in_C);
+  ASSERT_EQ(in_C->objects.size(), 2u);
+
+  const PointCloud cloud_T = InFrame(cloud_C, X_TC);
+  DetectionParams params;
+  params.viewpoint = X_TC.translation();
+  params.up = Eigen::Vector3d::UnitZ();
+  StatusOr<SceneDetection> in_T = DetectObjects(cloud_T, params);
+  ASSERT_OK(in_T);
+  ASSERT_EQ(in_T->objects.size(), in_C->objects.size());
+  for (size_t k = 0; k < in_C->objects.size(); ++k) {
+    const DetectedObject& a = in_C->objects[k];
+    const DetectedObject& b = in_T->objects[k];
+    EXPECT_EQ(a.indices, b.indices) << "object " << k;
+    EXPECT_LT((X_TC * a.box.center() - b.box.center()).norm(), 1e-3);
+    EXPECT_LT((X_TC * a.centroid - b.centroid).norm(), 1e-6);
+    ASSERT_EQ(a.points.size(), b.points.size());
+    EXPECT_LT((X_TC * a.points.points[0] - b.points.points[0]).norm(), 1e-6);
+    EXPECT_NEAR(a.box.dimensions.z(), b.box.dimensions.z(), 1e-3);
+  }
+  // Without the viewpoint, ranges and what faces the sensor are judged from
+  // T's origin: the objects are lost.
+  DetectionParams up_only;
+  up_only.up = Eigen::Vector3d::UnitZ();
+  StatusOr<SceneDetection> blind = DetectObjects(cloud_T, up_only);
+  if (blind.ok()) {
+    EXPECT_LT(blind->objects.size(), in_C->objects.size());
+  }
+  // The table, in T: the plane z = 0, its frame on it.
+  EXPECT_GT(in_T->table.normal.z(), 0.999);
+  EXPECT_NEAR(in_T->table.Height(Eigen::Vector3d(0.1, -0.1, 0.0)), 0.0, 3e-3);
+  EXPECT_NEAR(in_T->table.pose.translation().z(), 0.0, 3e-3);
+
+  // The same for the points alone (unorganized, the voxel path).
+  PointCloud loose_C = DropNonFinite(cloud_C);
+  PointCloud loose_T = DropNonFinite(cloud_T);
+  StatusOr<SceneDetection> loose_in_C = DetectObjects(loose_C);
+  StatusOr<SceneDetection> loose_in_T = DetectObjects(loose_T, params);
+  ASSERT_OK(loose_in_C);
+  ASSERT_OK(loose_in_T);
+  ASSERT_EQ(loose_in_T->objects.size(), loose_in_C->objects.size());
+  EXPECT_EQ(loose_in_T->objects[0].indices, loose_in_C->objects[0].indices);
+}
+
+TEST(DetectionFramesTest, NonFiniteViewpointIsRejected) {
+  DetectionParams p;
+  p.viewpoint = Eigen::Vector3d(0, std::nan(""), 0);
+  const Status s = ValidateDetectionParams(p);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("viewpoint"), std::string::npos);
 }
 
 TEST(DetectionPartsTest, NegativePartGapIsRejected) {

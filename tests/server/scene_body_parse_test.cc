@@ -73,6 +73,26 @@ TEST(SceneBodyParseTest, SameCloudAsTheJsonParse) {
   }
 }
 
+TEST(SceneBodyParseTest, ViewpointRoundTripsAndBadOnesNameTheField) {
+  SceneRequest r = Organized(8, 6, 3);
+  r.viewpoint = Vec3{0.1, -0.6, 0.8};
+  r.table_normal = Vec3{0, 0, 1};
+  StatusOr<SceneRequest> back =
+      ParseSceneRequestBody(ToJson(r, CloudEncoding::kXyz32).dump(), {});
+  ASSERT_OK(back);
+  ASSERT_TRUE(back->viewpoint.has_value());
+  EXPECT_EQ(*back->viewpoint, *r.viewpoint);
+  StatusOr<Json> j = ParseJson(ToJson(r, CloudEncoding::kXyz32).dump());
+  ASSERT_OK(j);
+  for (const Json& bad :
+       {Json::array({1, 2}), Json("up"), Json::array({0, "x", 1})}) {
+    (*j)["viewpoint"] = bad;
+    EXPECT_THAT(ParseSceneRequestBody(j->dump(), CloudLimits{}),
+                StatusIs(StatusCode::kInvalidArgument, HasSubstr("/viewpoint")))
+        << bad.dump();
+  }
+}
+
 TEST(SceneBodyParseTest, ErrorsAreThoseOfTheJsonParse) {
   const std::string body =
       ToJson(Organized(80, 60, 5), CloudEncoding::kXyz32).dump();

@@ -133,6 +133,40 @@ TEST_F(SceneServiceTest, HouseholdObjectsKeepTheirIdsToo) {
   ExpectIdsFollowObjects(*scenes_, HouseholdSequence());
 }
 
+TEST_F(SceneServiceTest, BaseFrameCloudWithViewpointFindsTheSameObjects) {
+  // A robot that sends its clouds in its base frame (here the table's, T)
+  // says where its camera was and which way is up.
+  const SceneFrame& frame = Sequence().front();
+  StatusOr<api::SceneResponse> in_C =
+      scenes_->PostScene("camera_frame", RequestOf(frame));
+  ASSERT_OK(in_C.status());
+  ASSERT_EQ(in_C->objects.size(), frame.objects.size());
+  api::SceneRequest r = RequestOf(frame);
+  for (api::Vec3& p : r.cloud.cloud.points) {
+    const Eigen::Vector3d q = frame.X_TC * Eigen::Vector3d(p[0], p[1], p[2]);
+    p = {q.x(), q.y(), q.z()};
+  }
+  r.cloud.cloud.frame = "base";
+  const Eigen::Vector3d eye = frame.X_TC.translation();
+  r.viewpoint = api::Vec3{eye.x(), eye.y(), eye.z()};
+  r.table_normal = api::Vec3{0, 0, 1};
+  StatusOr<api::SceneResponse> in_T = scenes_->PostScene("base_frame", r);
+  ASSERT_OK(in_T.status());
+  ASSERT_EQ(in_T->objects.size(), in_C->objects.size());
+  ASSERT_TRUE(in_T->table.has_value());
+  EXPECT_GT(in_T->table->normal[2], 0.999);
+  EXPECT_NEAR(in_T->table->point[2], 0.0, 0.005);
+  for (size_t k = 0; k < in_C->objects.size(); ++k) {
+    const api::Vec3& c = in_C->objects[k].box.center;
+    const api::Vec3& t = in_T->objects[k].box.center;
+    const Eigen::Vector3d expected =
+        frame.X_TC * Eigen::Vector3d(c[0], c[1], c[2]);
+    EXPECT_LT((expected - Eigen::Vector3d(t[0], t[1], t[2])).norm(), 0.002)
+        << "object " << k;
+    EXPECT_EQ(*in_T->objects[k].indices, *in_C->objects[k].indices);
+  }
+}
+
 TEST_F(SceneServiceTest, TwoRobotsShareKnowledgeNotWorkingMemory) {
   const SceneFrame& first = Sequence().front();
   StatusOr<api::SceneResponse> r1 = scenes_->PostScene("r1", RequestOf(first));

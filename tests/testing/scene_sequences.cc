@@ -150,6 +150,7 @@ StatusOr<std::vector<SceneFrame>> GenerateSceneSequence(
       frame.categories.push_back(p.model.category);
     }
     frame.table_normal = X_CT.linear().col(2);
+    frame.X_TC = X_TC;
     frames.push_back(std::move(frame));
   }
   return frames;

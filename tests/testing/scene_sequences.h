@@ -49,6 +49,9 @@ struct SceneFrame {
   std::vector<std::string> categories;
   /// The table's up direction in the camera frame.
   Eigen::Vector3d table_normal = Eigen::Vector3d::UnitZ();
+  /// The camera C in the table frame T (z up, on the table's top face): the
+  /// pose a robot's base frame would give.
+  Eigen::Isometry3d X_TC = Eigen::Isometry3d::Identity();
 };
 
 /// The whole sequence. Errors from the renderer (Internal) or the

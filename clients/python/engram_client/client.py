@@ -297,6 +297,7 @@ class Client:
         include_indices: bool = False,
         *,
         frame: str = "world",
+        viewpoint: Optional[Sequence[float]] = None,
     ) -> Json:
         """``POST /v1/robots/{robot}/scenes``: what ``robot``'s camera sees.
 
@@ -311,11 +312,17 @@ class Client:
                 of numbers then always go as ``xyz32`` (JSON has no NaN). A
                 PCD file carries its own width and height.
             width, height: the organized layout (both or neither).
-            sensor_pose: X_WS, the sensor in the cloud's frame, when known.
+            sensor_pose: X_WS, the sensor's pose in a gravity-aligned world
+                frame W, for a cloud in the sensor's own frame: it gives the
+                up direction.
             table_normal: the table's up direction in the cloud's frame.
             include_indices: each object also lists the indices of its points
                 in ``cloud`` (an image mask for organized clouds).
             frame: the frame of ``cloud`` if it is not already a Cloud.
+            viewpoint: where the sensor was, in the cloud's frame, for a
+                cloud that is not in the sensor's own frame (a robot's base
+                frame; give ``table_normal`` in that frame too). Default: the
+                origin.
 
         Returns ``{"robot", "frame", "table": {"normal", "point"} or None,
         "objects": [{"track_id", "box": {"center", "dimensions",
@@ -336,6 +343,8 @@ class Client:
             body["sensor_pose"] = as_pose(sensor_pose, "sensor_pose").to_json()
         if table_normal is not None:
             body["table_normal"] = list(vector(table_normal, "table_normal"))
+        if viewpoint is not None:
+            body["viewpoint"] = list(vector(viewpoint, "viewpoint"))
         if include_indices:
             body["include_indices"] = True
         return self._call("POST", self._robot_path(robot) + "/scenes", body)
