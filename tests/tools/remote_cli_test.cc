@@ -4,12 +4,8 @@
 // failures (4) and unreadable local files (1) apart.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <fstream>
-#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -17,6 +13,7 @@
 #include "perception/cloud_io.h"
 #include "perception/pose.h"
 #include "tests/server/engramd_testing.h"
+#include "tests/testing/remote_cli_fixture.h"
 #include "tests/testing/status_matchers.h"
 
 namespace engram::testing {
@@ -26,11 +23,7 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using Json = nlohmann::json;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using CliRun = RemoteCliRun;
 
 std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -39,7 +32,7 @@ std::string Slurp(const std::string& path) {
   return s.str();
 }
 
-class RemoteCliTest : public ::testing::Test {
+class RemoteCliTest : public RemoteCliFixture {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir();
@@ -58,20 +51,6 @@ class RemoteCliTest : public ::testing::Test {
   }
   static void TearDownTestSuite() { delete dir_; }
 
-  // A fresh server (and knowledge base) for every test.
-  void SetUp() override {
-    server_dir_ = std::make_unique<TempDir>();
-    auto server =
-        EngramdProcess::Start(server_dir_->File("k.db"), server_dir_->path(),
-                              {"--tokens", WriteTokensFile(*server_dir_)});
-    ASSERT_OK(server);
-    server_ = *std::move(server);
-  }
-  void TearDown() override {
-    server_.reset();
-    server_dir_.reset();
-  }
-
   static void Write(const std::string& name,
                     const perception::PointCloud& cloud) {
     KS_CHECK(perception::WritePcdFile(dir_->File(name), cloud).ok());
@@ -87,36 +66,7 @@ class RemoteCliTest : public ::testing::Test {
     }
   }
   static std::string File(const std::string& name) { return dir_->File(name); }
-  std::string Url() const {
-    return "http://127.0.0.1:" + std::to_string(server_->port());
-  }
-
-  // Runs `engram ARGS` with stdout and stderr captured apart.
-  static CliRun Engram(const std::string& args, const std::string& env = "") {
-    static int counter = 0;
-    const std::string err = dir_->File("stderr." + std::to_string(++counter));
-    const std::string cmd = env + " " + std::string(ENGRAM_BINARY_DIR) +
-                            "/tools/engram " + args + " 2>" + err;
-    FILE* pipe = popen(cmd.c_str(), "r");
-    KS_CHECK(pipe != nullptr);
-    CliRun run;
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) {
-      run.out.append(buf.data(), n);
-    }
-    const int status = pclose(pipe);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    run.err = Slurp(err);
-    return run;
-  }
-  CliRun As(const char* token, const std::string& args) {
-    return Engram("--server " + Url() + " --token " + token + " " + args);
-  }
-
   static TempDir* dir_;
-  std::unique_ptr<TempDir> server_dir_;
-  std::unique_ptr<EngramdProcess> server_;
 };
 
 TempDir* RemoteCliTest::dir_ = nullptr;

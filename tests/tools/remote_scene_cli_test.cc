@@ -6,18 +6,14 @@
 // unreadable file).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
-#include <fstream>
-#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
 #include "perception/cloud_io.h"
 #include "tests/server/engramd_testing.h"
+#include "tests/testing/remote_cli_fixture.h"
 #include "tests/testing/scene_sequences.h"
 #include "tests/testing/status_matchers.h"
 
@@ -27,13 +23,9 @@ namespace {
 using ::testing::HasSubstr;
 using Json = nlohmann::json;
 
-struct SceneCliRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using SceneCliRun = RemoteCliRun;
 
-class RemoteSceneCliTest : public ::testing::Test {
+class RemoteSceneCliTest : public RemoteCliFixture {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir();
@@ -61,44 +53,6 @@ class RemoteSceneCliTest : public ::testing::Test {
     delete normal_;
   }
 
-  void SetUp() override {
-    server_dir_ = std::make_unique<TempDir>();
-    auto server =
-        EngramdProcess::Start(server_dir_->File("k.db"), server_dir_->path(),
-                              {"--tokens", WriteTokensFile(*server_dir_)});
-    ASSERT_OK(server);
-    server_ = *std::move(server);
-  }
-
-  std::string Url() const {
-    return "http://127.0.0.1:" + std::to_string(server_->port());
-  }
-
-  static SceneCliRun Engram(const std::string& args) {
-    static int counter = 0;
-    const std::string err =
-        dir_->File("scene_stderr." + std::to_string(++counter));
-    const std::string cmd =
-        std::string(ENGRAM_BINARY_DIR) + "/tools/engram " + args + " 2>" + err;
-    FILE* pipe = popen(cmd.c_str(), "r");
-    KS_CHECK(pipe != nullptr);
-    SceneCliRun run;
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) {
-      run.out.append(buf.data(), n);
-    }
-    const int status = pclose(pipe);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream in(err);
-    std::stringstream s;
-    s << in.rdbuf();
-    run.err = s.str();
-    return run;
-  }
-  SceneCliRun As(const char* token, const std::string& args) {
-    return Engram("--server " + Url() + " --token " + token + " " + args);
-  }
   std::string PostArgs(const std::string& robot) const {
     return "scene --robot " + robot + " " + dir_->File("scene.pcd") +
            " --frame camera --table-normal " + *normal_;
@@ -107,8 +61,6 @@ class RemoteSceneCliTest : public ::testing::Test {
   static TempDir* dir_;
   static SceneFrame* frame_;
   static std::string* normal_;
-  std::unique_ptr<TempDir> server_dir_;
-  std::unique_ptr<EngramdProcess> server_;
 };
 
 TempDir* RemoteSceneCliTest::dir_ = nullptr;
