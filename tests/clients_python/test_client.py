@@ -16,6 +16,7 @@ import unittest
 from engramd_testing import (ADMIN, READER, ROBOT, SIDE_GRASP, TEACHER,
                              Engramd, grasp_block, moved, view,
                              write_ascii_pcd)
+from live_server import LiveServerTest
 
 from engram_client import Client, Cloud, EngramError, Pose, as_cloud
 
@@ -29,31 +30,6 @@ def float32_rows(points):
     """The rows rounded to float32, as the server will see them."""
     flat = array.array("f", (v for p in points for v in p))
     return [list(flat[i:i + 3]) for i in range(0, len(flat), 3)]
-
-
-class LiveServerTest(unittest.TestCase):
-    """One engramd for the class; each test teaches under its own names."""
-
-    @classmethod
-    def setUpClass(cls):
-        cls.server = Engramd().start()
-        cls.url = cls.server.url
-        cls.teacher = Client(cls.url, TEACHER)
-        cls.admin = Client(cls.url, ADMIN)
-        cls.robot = Client(cls.url, ROBOT)
-
-    @classmethod
-    def tearDownClass(cls):
-        for c in (cls.teacher, cls.admin, cls.robot):
-            c.close()
-        cls.server.__exit__()
-
-    def assertEngramError(self, code, http_status, call, *args, **kwargs):
-        with self.assertRaises(EngramError) as ctx:
-            call(*args, **kwargs)
-        self.assertEqual(ctx.exception.code, code, ctx.exception)
-        self.assertEqual(ctx.exception.http_status, http_status)
-        return ctx.exception
 
 
 class ServerAndCategoryTest(LiveServerTest):

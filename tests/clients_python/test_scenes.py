@@ -18,10 +18,10 @@ import subprocess
 import tempfile
 import unittest
 
-from engramd_testing import (ADMIN, READER, ROBOT, TEACHER, Engramd, binary,
-                             read_scene_pcd)
+from engramd_testing import binary, read_scene_pcd
+from live_server import LiveServerTest
 
-from engram_client import Client, Cloud, EngramError, Pose, decode_points
+from engram_client import Client, Cloud, Pose, decode_points
 from engram_client.pose import _quaternion_of_columns
 
 
@@ -34,7 +34,7 @@ def top_down_grasp(obj, normal):
                              for i in range(3)], [-v for v in normal])
 
 
-class SceneTest(unittest.TestCase):
+class SceneTest(LiveServerTest):
     @classmethod
     def setUpClass(cls):
         cls.dir = tempfile.mkdtemp(prefix="engram_scenes_")
@@ -47,25 +47,12 @@ class SceneTest(unittest.TestCase):
         with open(os.path.join(cls.dir, "scene_1.json")) as f:
             cls.truth = json.load(f)
         cls.normal = cls.truth["table_normal"]
-        cls.server = Engramd().start()
-        cls.url = cls.server.url
-        cls.robot = Client(cls.url, ROBOT)
-        cls.teacher = Client(cls.url, TEACHER)
-        cls.reader = Client(cls.url, READER)
+        super().setUpClass()
 
     @classmethod
     def tearDownClass(cls):
-        for c in (cls.robot, cls.teacher, cls.reader):
-            c.close()
-        cls.server.__exit__()
+        super().tearDownClass()
         shutil.rmtree(cls.dir, ignore_errors=True)
-
-    def assertEngramError(self, code, http_status, call, *args, **kwargs):
-        with self.assertRaises(EngramError) as ctx:
-            call(*args, **kwargs)
-        self.assertEqual(ctx.exception.code, code, ctx.exception)
-        self.assertEqual(ctx.exception.http_status, http_status)
-        return ctx.exception
 
     def post(self, robot, client=None):
         return (client or self.robot).post_scene(
