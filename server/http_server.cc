@@ -243,7 +243,7 @@ class HttpServer::Impl {
   using Handler =
       std::function<StatusOr<Reply>(const httplib::Request&, const Principal&)>;
 
-  void Add(const char* method, const char* pattern, const char* route,
+  void Add(const char* method, const std::string& pattern, std::string route,
            std::optional<Permission> permission, Handler handler) {
     auto wrapped = [this, route, permission, handler](
                        const httplib::Request& req, httplib::Response& res) {
@@ -287,7 +287,7 @@ class HttpServer::Impl {
     return who;
   }
 
-  void Handle(const char* route, std::optional<Permission> permission,
+  void Handle(const std::string& route, std::optional<Permission> permission,
               const Handler& handler, const httplib::Request& req,
               httplib::Response& res) {
     const Clock::time_point start = Clock::now();
@@ -686,65 +686,41 @@ class HttpServer::Impl {
           if (!out) return Reply{204, "", kJson};
           return JsonReply(200, *out);
         });
-    Add("POST", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18})/category)",
-        "/v1/robots/{robot}/objects/{track_id}/category", Permission::kTeach,
-        [this](const httplib::Request& req,
-               const Principal& who) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json body, JsonBody(req));
-          ASSIGN_OR_RETURN(api::TrackCategoryRequest r,
-                           api::ParseTrackCategoryRequest(body));
-          ASSIGN_OR_RETURN(
-              api::TeachViewResponse out,
-              scenes_.TeachCategory(PathName(req), TrackId(req), r.category,
-                                    r.correction, who.name));
-          return JsonReply(201, api::ToJson(out));
+    AddTrackAction(
+        "category", Permission::kTeach, 201, api::ParseTrackCategoryRequest,
+        [this](const std::string& robot, int64_t track_id,
+               const api::TrackCategoryRequest& r, const Principal& who) {
+          return scenes_.TeachCategory(robot, track_id, r.category,
+                                       r.correction, who.name);
         });
-    Add("POST", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18})/recognize)",
-        "/v1/robots/{robot}/objects/{track_id}/recognize", Permission::kAsk,
-        [this](const httplib::Request& req,
-               const Principal&) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json body, JsonBody(req));
-          ASSIGN_OR_RETURN(const int top,
-                           api::ParseTrackRecognizeRequest(body));
-          ASSIGN_OR_RETURN(api::RecognizeResponse out,
-                           scenes_.Recognize(PathName(req), TrackId(req), top));
-          return JsonReply(200, api::ToJson(out));
+    AddTrackAction("recognize", Permission::kAsk, 200,
+                   api::ParseTrackRecognizeRequest,
+                   [this](const std::string& robot, int64_t track_id,
+                          const int& top, const Principal&) {
+                     return scenes_.Recognize(robot, track_id, top);
+                   });
+    AddTrackAction(
+        "affordance", Permission::kTeach, 201, api::ParseTrackAffordanceRequest,
+        [this](const std::string& robot, int64_t track_id,
+               const std::string& affordance, const Principal& who) {
+          return scenes_.TeachAffordance(robot, track_id, affordance, who.name);
         });
-    Add("POST", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18})/affordance)",
-        "/v1/robots/{robot}/objects/{track_id}/affordance", Permission::kTeach,
-        [this](const httplib::Request& req,
-               const Principal& who) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json body, JsonBody(req));
-          ASSIGN_OR_RETURN(std::string affordance,
-                           api::ParseTrackAffordanceRequest(body));
-          ASSIGN_OR_RETURN(api::TeachAffordanceResponse out,
-                           scenes_.TeachAffordance(PathName(req), TrackId(req),
-                                                   affordance, who.name));
-          return JsonReply(201, api::ToJson(out));
-        });
-    Add("POST", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18})/grasps/plan)",
-        "/v1/robots/{robot}/objects/{track_id}/grasps/plan", Permission::kPlan,
-        [this](const httplib::Request& req,
-               const Principal&) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json body, JsonBody(req));
-          ASSIGN_OR_RETURN(api::TrackPlanRequest r,
-                           api::ParseTrackPlanRequest(body));
+    AddTrackAction(
+        "grasps/plan", Permission::kPlan, 200, api::ParseTrackPlanRequest,
+        [this](const std::string& robot, int64_t track_id,
+               const api::TrackPlanRequest& r,
+               const Principal&) -> StatusOr<api::PlanGraspResponse> {
           std::optional<models::Workspace> workspace;
           if (r.workspace) {
             ASSIGN_OR_RETURN(workspace, ToWorkspace(*r.workspace));
           }
-          ASSIGN_OR_RETURN(api::PlanGraspResponse out,
-                           scenes_.PlanGrasp(PathName(req), TrackId(req),
-                                             r.affordance, workspace));
-          return JsonReply(200, api::ToJson(out));
+          return scenes_.PlanGrasp(robot, track_id, r.affordance, workspace);
         });
-    Add("POST", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18})/grasps)",
-        "/v1/robots/{robot}/objects/{track_id}/grasps", Permission::kTeach,
-        [this](const httplib::Request& req,
-               const Principal& who) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json body, JsonBody(req));
-          ASSIGN_OR_RETURN(api::TrackGraspRequest r,
-                           api::ParseTrackGraspRequest(body));
+    AddTrackAction(
+        "grasps", Permission::kTeach, 201, api::ParseTrackGraspRequest,
+        [this](const std::string& robot, int64_t track_id,
+               const api::TrackGraspRequest& r,
+               const Principal& who) -> StatusOr<api::TeachGraspResponse> {
           StatusOr<Eigen::Quaterniond> q =
               perception::QuaternionFromXyzw(r.pose.orientation);
           if (!q.ok()) return q.status().WithContext("/pose/orientation");
@@ -752,10 +728,28 @@ class HttpServer::Impl {
           X_WG.position = Eigen::Vector3d(
               r.pose.position[0], r.pose.position[1], r.pose.position[2]);
           X_WG.orientation = *q;
-          ASSIGN_OR_RETURN(api::TeachGraspResponse out,
-                           scenes_.TeachGrasp(PathName(req), TrackId(req),
-                                              r.affordance, X_WG, who.name));
-          return JsonReply(201, api::ToJson(out));
+          return scenes_.TeachGrasp(robot, track_id, r.affordance, X_WG,
+                                    who.name);
+        });
+  }
+
+  // An action on one tracked object, POST
+  // /v1/robots/{robot}/objects/{track_id}/ACTION: the JSON body is parsed by
+  // `parse`, then `act(robot, track_id, request, principal)` gives a
+  // StatusOr of a response, answered with `status` and its api::ToJson.
+  // One place for the shape that every by-TrackID action shares.
+  template <typename Request, typename Act>
+  void AddTrackAction(const std::string& action, Permission permission,
+                      int status, StatusOr<Request> (*parse)(const Json&),
+                      Act act) {
+    Add("POST", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18})/)" + action,
+        "/v1/robots/{robot}/objects/{track_id}/" + action, permission,
+        [status, parse, act](const httplib::Request& req,
+                             const Principal& who) -> StatusOr<Reply> {
+          ASSIGN_OR_RETURN(Json body, JsonBody(req));
+          ASSIGN_OR_RETURN(Request r, parse(body));
+          ASSIGN_OR_RETURN(auto out, act(PathName(req), TrackId(req), r, who));
+          return JsonReply(status, api::ToJson(out));
         });
   }
 
