@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 
 namespace engram {
 
@@ -27,6 +28,16 @@ StatusOr<long long> ParseInt(const std::string& text) {
     return InvalidArgumentError("'" + text + "' is not an integer");
   }
   return v;
+}
+
+std::vector<std::string> SplitCommaList(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
 }
 
 StatusOr<Flags> Flags::Parse(const std::vector<std::string>& args,

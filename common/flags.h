@@ -46,6 +46,10 @@ class Flags {
 StatusOr<double> ParseDouble(const std::string& text);
 StatusOr<long long> ParseInt(const std::string& text);
 
+/// The items of a comma-separated list ("a,b,c"), empty items dropped: ""
+/// and ",," give none.
+std::vector<std::string> SplitCommaList(const std::string& text);
+
 }  // namespace engram
 
 #endif  // ENGRAM_COMMON_FLAGS_H_

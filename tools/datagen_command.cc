@@ -2,7 +2,6 @@
 // dataset generator (SPEC section 9); docs/datagen.md describes the output.
 #include <chrono>
 #include <cstdio>
-#include <sstream>
 
 #include "common/flags.h"
 #include "tools/commands.h"
@@ -28,16 +27,6 @@ constexpr const char* kDatagenUsage =
     "scenes: OUT_DIR/scene_<i>.pcd, organized 640x480 with mOSD labels, and\n"
     "  scene_<i>.json (--scenes 10, --objects 2,5); --remove K,... renders\n"
     "  the same scenes without their objects K (from 0, labels 20+10K).\n";
-
-std::vector<std::string> SplitCommas(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
 
 int Usage(const std::string& message) {
   std::fprintf(stderr, "engram datagen: %s\n%s", message.c_str(),
@@ -75,7 +64,7 @@ int RunDatagen(const std::vector<std::string>& args) {
     camera.disparity_step = 0;
   }
   const std::vector<std::string> categories =
-      SplitCommas(flags->GetOr("categories", ""));
+      SplitCommaList(flags->GetOr("categories", ""));
   ProgressBar bar("datagen");
   auto progress = [&bar](int done, int total) { bar.Update(done, total); };
   const auto start = std::chrono::steady_clock::now();
@@ -120,7 +109,7 @@ int RunDatagen(const std::vector<std::string>& args) {
       params.min_objects = static_cast<int>((*range)[0]);
       params.max_objects = static_cast<int>((*range)[1]);
     }
-    for (const std::string& k : SplitCommas(flags->GetOr("remove", ""))) {
+    for (const std::string& k : SplitCommaList(flags->GetOr("remove", ""))) {
       if (k.empty() || k.size() > 2 ||
           k.find_first_not_of("0123456789") != std::string::npos) {
         return Usage("--remove: '" + k + "' is not an object number");

@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <sstream>
 
 #include "common/flags.h"
 #include "tools/commands.h"
@@ -54,16 +53,6 @@ constexpr const char* kEvalUsage =
     "  others are refused. --compare also runs the in-process learner and\n"
     "  fails unless every run is identical. Token default $ENGRAM_TOKEN.\n"
     "  Exit codes: 3 the server answered an error, 4 no answer.\n";
-
-std::vector<std::string> SplitCommas(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
 
 int Usage(const std::string& message) {
   std::fprintf(stderr, "engram eval: %s\n%s", message.c_str(), kEvalUsage);
@@ -131,13 +120,13 @@ int RunEval(const std::vector<std::string>& args) {
   const std::string task = flags->GetOr("task", "category");
 
   std::vector<eval::DescriptorSpec> descriptors;
-  for (const auto& d : SplitCommas(flags->GetOr("descriptors", "good"))) {
+  for (const auto& d : SplitCommaList(flags->GetOr("descriptors", "good"))) {
     auto spec = eval::ParseDescriptorSpec(d);
     if (!spec.ok()) return Usage(spec.status().message());
     descriptors.push_back(*spec);
   }
   std::vector<eval::LearnerSpec> learners;
-  for (const auto& l : SplitCommas(flags->GetOr("learners", "nb"))) {
+  for (const auto& l : SplitCommaList(flags->GetOr("learners", "nb"))) {
     auto spec = eval::ParseLearnerSpec(l);
     if (!spec.ok()) return Usage(spec.status().message());
     learners.push_back(*spec);

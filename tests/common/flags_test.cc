@@ -31,6 +31,14 @@ TEST(FlagsTest, RejectsUnknownAndMissingValues) {
                        ::testing::HasSubstr("needs a value")));
 }
 
+TEST(FlagsTest, SplitsCommaListsDroppingEmptyItems) {
+  EXPECT_EQ(SplitCommaList("good:15,esf,vfh"),
+            (std::vector<std::string>{"good:15", "esf", "vfh"}));
+  EXPECT_EQ(SplitCommaList(",a,,b,"), (std::vector<std::string>{"a", "b"}));
+  EXPECT_TRUE(SplitCommaList("").empty());
+  EXPECT_TRUE(SplitCommaList(",,").empty());
+}
+
 TEST(FlagsTest, RejectsBadNumbers) {
   auto f = Flags::Parse({"--bins", "8x", "--n", "1,nan,2"}, {"bins", "n"});
   ASSERT_OK(f);
