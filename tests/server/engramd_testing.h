@@ -25,6 +25,7 @@
 #include "common/status.h"
 #include "perception/point_cloud.h"
 #include "perception/pose.h"
+#include "tests/testing/temp_dir.h"
 #include "tools/synthetic_shapes.h"
 
 namespace engram::testing {
@@ -33,25 +34,6 @@ inline constexpr const char* kAdminToken = "admin-secret-0123456789";
 inline constexpr const char* kTeacherToken = "teacher-secret-0123456789";
 inline constexpr const char* kRobotToken = "robot-secret-0123456789";
 inline constexpr const char* kReaderToken = "reader-secret-0123456789";
-
-class TempDir {
- public:
-  TempDir() {
-    char tmpl[] = "/tmp/engramd_test_XXXXXX";
-    const char* made = mkdtemp(tmpl);
-    KS_CHECK(made != nullptr) << "mkdtemp failed";
-    path_ = made;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  const std::string& path() const { return path_; }
-  std::string File(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
 
 /// Writes a tokens file with one token of each role; returns its path.
 inline std::string WriteTokensFile(const TempDir& dir) {

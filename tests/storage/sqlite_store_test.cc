@@ -15,26 +15,15 @@
 #include "common/random.h"
 #include "migrations/migrations.h"
 #include "tests/testing/status_matchers.h"
+#include "tests/testing/temp_dir.h"
 #include "tools/synthetic_shapes.h"
 
 namespace engram::storage {
 namespace {
 
 using ::engram::testing::StatusIs;
+using ::engram::testing::TempDir;
 using ::testing::HasSubstr;
-
-class TempDir {
- public:
-  TempDir() {
-    char tmpl[] = "/tmp/engram_storage_test_XXXXXX";
-    path_ = mkdtemp(tmpl);
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  std::string File(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
 
 SqliteStoreOptions FixedClock() {
   SqliteStoreOptions o;

@@ -13,27 +13,15 @@
 #include "common/check.h"
 #include "perception/cloud_io.h"
 #include "tests/testing/status_matchers.h"
+#include "tests/testing/temp_dir.h"
 #include "tools/datagen/dataset.h"
 
 namespace engram::datagen {
 namespace {
 
 namespace fs = std::filesystem;
+using ::engram::testing::TempDir;
 using ::testing::HasSubstr;
-
-class RemovalDir {
- public:
-  RemovalDir() {
-    char tmpl[] = "/tmp/engram_removal_XXXXXX";
-    KS_CHECK(mkdtemp(tmpl) != nullptr);
-    path_ = tmpl;
-  }
-  ~RemovalDir() { fs::remove_all(path_); }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
 
 nlohmann::json ReadGroundTruth(const std::string& path) {
   std::ifstream in(path);
@@ -59,7 +47,7 @@ SceneDatasetParams ThreeObjects() {
 }
 
 TEST(SceneRemovalTest, SameLayoutWithoutTheRemovedObject) {
-  RemovalDir full_dir, removed_dir;
+  TempDir full_dir, removed_dir;
   ASSERT_OK(WriteSceneDataset(full_dir.path(), ThreeObjects()));
   SceneDatasetParams without = ThreeObjects();
   without.remove = {1};
@@ -98,7 +86,7 @@ TEST(SceneRemovalTest, SameLayoutWithoutTheRemovedObject) {
 }
 
 TEST(SceneRemovalTest, AnIndexWithoutAnObjectNamesRemove) {
-  RemovalDir dir;
+  TempDir dir;
   SceneDatasetParams p = ThreeObjects();
   p.remove = {3};
   EXPECT_THAT(

@@ -15,6 +15,7 @@
 #include "perception/good.h"
 #include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
+#include "tests/testing/temp_dir.h"
 #include "tools/datagen/dataset.h"
 #include "tools/datagen/depth_camera.h"
 #include "tools/datagen/household.h"
@@ -26,21 +27,8 @@ namespace engram::datagen {
 namespace {
 
 namespace fs = std::filesystem;
+using ::engram::testing::TempDir;
 using ::testing::HasSubstr;
-
-class TempDir {
- public:
-  TempDir() {
-    char tmpl[] = "/tmp/engram_datagen_XXXXXX";
-    KS_CHECK(mkdtemp(tmpl) != nullptr);
-    path_ = tmpl;
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
 
 // Relative path -> bytes of every file under `root`.
 std::map<std::string, std::string> ReadTree(const std::string& root) {

@@ -10,6 +10,7 @@
 
 #include "tests/testing/shared_data.h"
 #include "tests/testing/status_matchers.h"
+#include "tests/testing/temp_dir.h"
 #include "tools/datagen/dataset.h"
 #include "tools/eval/affordance_threshold.h"
 #include "tools/eval/features.h"
@@ -22,22 +23,9 @@ namespace engram::eval {
 namespace {
 
 namespace fs = std::filesystem;
+using ::engram::testing::TempDir;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
-
-class TempDir {
- public:
-  TempDir() {
-    char tmpl[] = "/tmp/engram_eval_XXXXXX";
-    KS_CHECK(mkdtemp(tmpl) != nullptr);
-    path_ = tmpl;
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
 
 void Touch(const fs::path& p) {
   fs::create_directories(p.parent_path());
