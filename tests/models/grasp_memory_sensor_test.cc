@@ -10,12 +10,14 @@
 
 #include "common/random.h"
 #include "models/grasp_memory.h"
+#include "tests/testing/gripper_pose.h"
 #include "tests/testing/status_matchers.h"
 #include "tools/synthetic_shapes.h"
 
 namespace engram::models {
 namespace {
 
+using ::engram::testing::Gripper;
 using ::engram::testing::StatusIs;
 using perception::PointCloud;
 using perception::Pose;
@@ -24,20 +26,6 @@ using ::testing::HasSubstr;
 const Eigen::Vector3d kUp = Eigen::Vector3d::UnitZ();
 // A robot's head camera: 0.75 m away, 50 degrees down, on the -x side.
 const Eigen::Vector3d kEye(-0.5, -0.1, 0.55);
-
-Pose Gripper(const Eigen::Vector3d& position, const Eigen::Vector3d& approach,
-             const Eigen::Vector3d& x_hint) {
-  const Eigen::Vector3d z = approach.normalized();
-  const Eigen::Vector3d x = (x_hint - x_hint.dot(z) * z).normalized();
-  Eigen::Matrix3d R;
-  R.col(0) = x;
-  R.col(1) = z.cross(x);
-  R.col(2) = z;
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = R;
-  X.translation() = position;
-  return Pose::FromIsometry(X);
-}
 
 GraspParams SensorParams() {
   GraspParams params;

@@ -8,34 +8,20 @@
 #include "common/random.h"
 #include "models/affordance_memory.h"
 #include "perception/good.h"
+#include "tests/testing/gripper_pose.h"
 #include "tests/testing/status_matchers.h"
 #include "tools/synthetic_shapes.h"
 
 namespace engram::models {
 namespace {
 
+using ::engram::testing::Gripper;
 using ::engram::testing::StatusIs;
 using perception::PointCloud;
 using perception::Pose;
 using ::testing::HasSubstr;
 
 const Eigen::Vector3d kUp = Eigen::Vector3d::UnitZ();
-
-// A pose whose approach axis (+z of G) is `approach`, with G's x axis as
-// close to `x_hint` as possible.
-Pose Gripper(const Eigen::Vector3d& position, const Eigen::Vector3d& approach,
-             const Eigen::Vector3d& x_hint) {
-  const Eigen::Vector3d z = approach.normalized();
-  const Eigen::Vector3d x = (x_hint - x_hint.dot(z) * z).normalized();
-  Eigen::Matrix3d R;
-  R.col(0) = x;
-  R.col(1) = z.cross(x);
-  R.col(2) = z;
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = R;
-  X.translation() = position;
-  return Pose::FromIsometry(X);
-}
 
 // The moved copy of a pose: X_W'G = X_motion * X_WG.
 Pose Moved(const Eigen::Isometry3d& motion, const Pose& X_WG) {
