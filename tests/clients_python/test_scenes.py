@@ -160,6 +160,39 @@ class SceneTest(LiveServerTest):
             self.robot.post_scene("pose_bot", Cloud.from_pcd(self.pcd),
                                   sensor_pose=((0, 0, 0), (0, 0, 0, 2)))
 
+    def test_base_frame_cloud_with_viewpoint(self):
+        # The scene moved into the table frame T (a robot's base frame): the
+        # points X_TC * p, the camera at X_TC's translation.
+        import array
+        xyz, _, width, height = read_scene_pcd(self.pcd)
+        m = self.truth["table"]["X_CT"]
+        R = [[m[4 * r + c] for c in range(3)] for r in range(3)]  # R_CT
+        t = [m[4 * r + 3] for r in range(3)]
+        eye = [-sum(R[r][c] * t[r] for r in range(3)) for c in range(3)]
+        cam = array.array("f", xyz)
+        base = array.array("f", cam)
+        for i in range(0, len(cam), 3):
+            p = cam[i:i + 3]
+            for c in range(3):  # R_TC = R_CT^T
+                base[i + c] = (R[0][c] * p[0] + R[1][c] * p[1] +
+                               R[2][c] * p[2] + eye[c])
+        in_cam = self.robot.post_scene("camera_bot", xyz, width, height,
+                                       table_normal=self.normal,
+                                       frame="camera")
+        in_base = self.robot.post_scene("base_bot", base.tobytes(), width,
+                                        height, table_normal=[0, 0, 1],
+                                        frame="base", viewpoint=eye)
+        self.assertEqual(len(in_base["objects"]), len(in_cam["objects"]))
+        self.assertGreater(in_base["table"]["normal"][2], 0.999)
+        for a, b in zip(in_cam["objects"], in_base["objects"]):
+            c = a["box"]["center"]
+            moved = [sum(R[r][k] * c[r] for r in range(3)) + eye[k]
+                     for k in range(3)]
+            self.assertLess(math.dist(moved, b["box"]["center"]), 0.003)
+        with self.assertRaisesRegex(ValueError, "viewpoint"):
+            self.robot.post_scene("base_bot", base.tobytes(), width, height,
+                                  viewpoint=[0, 0, float("nan")])
+
     def test_latest_scene_and_polling(self):
         out = self.post("display_bot")
         scene = self.reader.latest_scene("display_bot")
