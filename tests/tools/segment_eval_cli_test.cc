@@ -4,29 +4,21 @@
 // input is refused with the field named.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "common/check.h"
 #include "tests/testing/engram_cli.h"
+#include "tests/testing/temp_dir.h"
 
 namespace engram::tools {
 namespace {
 
-namespace fs = std::filesystem;
 using testing::Engram;
 
 class SegmentEvalCliTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    char tmpl[] = "/tmp/engram_segment_eval_XXXXXX";
-    KS_CHECK(mkdtemp(tmpl) != nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string dir_;
+  testing::TempDir tmp_{"engram_segment_eval"};
+  const std::string& dir_ = tmp_.path();
 };
 
 TEST_F(SegmentEvalCliTest, ScoresGeneratedScenes) {
