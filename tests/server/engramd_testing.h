@@ -25,6 +25,7 @@
 #include "common/status.h"
 #include "perception/point_cloud.h"
 #include "perception/pose.h"
+#include "tests/testing/gripper_pose.h"
 #include "tests/testing/temp_dir.h"
 #include "tools/synthetic_shapes.h"
 
@@ -197,16 +198,8 @@ inline perception::PointCloud GraspObject(uint64_t seed = 21,
 }
 
 inline perception::Pose SideGrasp() {
-  const Eigen::Vector3d z = -Eigen::Vector3d::UnitX();
-  const Eigen::Vector3d x = Eigen::Vector3d::UnitZ();
-  Eigen::Matrix3d R;
-  R.col(0) = x;
-  R.col(1) = z.cross(x);
-  R.col(2) = z;
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = R;
-  X.translation() = Eigen::Vector3d(0.12, -0.01, 0.065);
-  return perception::Pose::FromIsometry(X);
+  return Gripper(Eigen::Vector3d(0.12, -0.01, 0.065), -Eigen::Vector3d::UnitX(),
+                 Eigen::Vector3d::UnitZ());
 }
 
 }  // namespace engram::testing
