@@ -1,5 +1,5 @@
 // AffordanceMemory: instance-based grasp-affordance recognition
-// (../shared/SPEC.md section 5).
+// (docs/design.md section 5, docs/models.md).
 //
 // Every taught view is kept with its table-frame GOOD (which carries the
 // object's pose on the table: an upright and a toppled bottle differ) and

@@ -1,5 +1,5 @@
 // CategoryModel: open-ended object category learning by naive Bayes
-// (Kasaei et al. ICRA 2019; ../shared/SPEC.md section 4).
+// (Kasaei et al. ICRA 2019; docs/design.md section 4, docs/models.md).
 //
 // Each category k keeps N_k (views taught) and a_k (per-bin accumulators:
 // the sum of its views' bin masses). P(C_k) = N_k / N and
@@ -27,8 +27,8 @@
 
 namespace engram::models {
 
-/// What a view contributes to the accumulators, bin by bin (SPEC 4's open
-/// question; the evaluation compares the three).
+/// What a view contributes to the accumulators, bin by bin (a question the
+/// paper leaves open; docs/evaluation.md compares the three).
 enum class CountMode {
   /// (a) Raw point counts: x'_i = round(h_i * points_used), the number of
   /// points that fell into bin i of its projection (each GOOD projection
@@ -83,7 +83,7 @@ class CategoryModel {
   explicit CategoryModel(CategoryModelParams params = {});
 
   /// Adds one view to `category`, creating it if new (teach and correct are
-  /// the same update, SPEC 4). `descriptor` = GoodDescriptor::histogram,
+  /// the same update). `descriptor` = GoodDescriptor::histogram,
   /// `points_used` = GoodDescriptor::points_used. Cost O(descriptor length).
   /// InvalidArgument (the model is unchanged) for an empty name, an empty
   /// descriptor, a length other than descriptor_length() once one is known,

@@ -4,8 +4,8 @@
 // GOOD puts a local reference frame on an object view (PCA, with the sign of
 // each axis disambiguated), projects the points onto the frame's three
 // planes, and concatenates the three normalised n x n occupancy histograms.
-// It is one pass over the points plus a 3x3 eigen-solve. The rules follow
-// ../shared/SPEC.md sections 2 and 3; docs/descriptors.md says where engram
+// It is one pass over the points plus a 3x3 eigen-solve. The rules are
+// docs/design.md sections 2 and 3; docs/descriptors.md says where engram
 // departs from the published code and why.
 //
 // All functions are pure and thread-safe.
@@ -32,8 +32,8 @@ enum class SignRule {
   /// sigma_a^3)), so a view that is mirror-symmetric along X but one-sided
   /// along Y (the visible half of an upright cylinder) is signed by Y.
   kThirdMoment,
-  /// Table frame only: the third moment of X alone (the rule of SPEC 3 as
-  /// first written, unstable on views that are mirror-symmetric along X);
+  /// Table frame only: the third moment of X alone (GOOD's sign test on X,
+  /// unstable on views that are mirror-symmetric along X);
   /// in the object frame the same as kThirdMoment. Kept for comparison.
   kThirdMomentX,
   /// s_a = -1 iff #{a < -t} > #{a > t} by at least N/10, per axis (x and y;

@@ -22,7 +22,8 @@
 namespace engram::perception {
 
 struct NormalParams {
-  /// Neighbourhood radius of the PCA, metres (SPEC 5: 0.03 m).
+  /// Neighbourhood radius of the PCA, metres (the paper's 0.03 m for grasp
+  /// features).
   double radius = 0.03;
   /// When set, normals point towards this point (for example the sensor
   /// origin); when empty, away from the centroid of the cloud.

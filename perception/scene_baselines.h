@@ -1,5 +1,5 @@
 // The two stock PCL segmentation pipelines engram's detection is measured
-// against (../shared/SPEC.md section 6), run the same way on the same
+// against (docs/design.md section 7), run the same way on the same
 // scenes: both start from the points above the table found by
 // FindPointsAboveTable, so that they differ from engram only in how they
 // cluster.

@@ -2,7 +2,7 @@
 // with its tracks, so that an object keeps its TrackID while it moves.
 //
 // Why: a robot names an object by TrackID in every teaching action
-// (../shared/SPEC.md sections 1 and 6), so the ID must survive motion,
+// (docs/design.md sections 1 and 7), so the ID must survive motion,
 // occlusion for a few frames and the arrival or removal of other objects.
 // Each track carries a constant-velocity estimate of its box centre (an
 // alpha-beta filter: the measured centre corrects the prediction with gain

@@ -1,9 +1,9 @@
 // Scoring a scene segmentation against per-point ground truth.
 //
-// The figures of the "Must show": each ground-truth object is
-// matched to at most one predicted segment whose intersection over union
-// (on point sets, the segment's table points counting against it) reaches a
-// threshold (0.5); precision = matches / segments, recall = matches /
+// The figures of docs/evaluation.md, "Scene segmentation": each ground-truth
+// object is matched to at most one predicted segment whose intersection over
+// union (on point sets, the segment's table points counting against it) reaches
+// a threshold (0.5); precision = matches / segments, recall = matches /
 // objects, F1 their harmonic mean. Over-segmentation counts the objects that
 // two or more segments lie mostly inside; under-segmentation the segments
 // that hold most of two or more objects. Labels follow mOSD (see

@@ -4,8 +4,8 @@
 // neighbour is binned by its distance from the normal line (alpha) and its
 // signed height along the normal (beta), so it is invariant to any rigid
 // motion and to rotation about the normal. The grasp memory uses them as the
-// local feature of a grasp's key point (SPEC 5). Computed by PCL's
-// SpinImageEstimation (rectangular, point domain, no support-angle
+// local feature of a grasp's key point (docs/design.md section 6). Computed by
+// PCL's SpinImageEstimation (rectangular, point domain, no support-angle
 // rejection), so with image width w the image has (w + 1) x (2 w + 1) values
 // (9 x 17 = 153 for w = 8), alpha-major, normalised to sum 1.
 // Pure functions: thread-safe.
@@ -24,7 +24,7 @@ struct SpinImageParams {
   /// Bins along alpha (the image has width + 1 rows and 2 width + 1
   /// columns).
   int image_width = 8;
-  /// Support radius of the neighbourhood, metres (SPEC 5: 0.09 m).
+  /// Support radius of the neighbourhood, metres (the paper's 0.09 m).
   double support_length = 0.09;
 };
 

@@ -1,5 +1,5 @@
-// WorkingMemory: each robot's tracked objects, the world model of
-// ../shared/SPEC.md section 6.
+// WorkingMemory: each robot's tracked objects, the world model
+// (docs/design.md section 7, docs/scenes.md).
 //
 // Why: a robot names objects by TrackID across frames, and reads "what is on
 // my table" (the paper's clear_table task) without sending anything. Per

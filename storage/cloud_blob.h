@@ -1,7 +1,7 @@
 // Cloud and descriptor blobs: how raw views and descriptors are stored.
 //
 // The knowledge base keeps every taught view's raw points so that the
-// knowledge can be rebuilt when descriptor parameters change (SPEC.md 7).
+// knowledge can be rebuilt when descriptor parameters change.
 // A cloud blob is a 16-byte header ("EGC1", flags, point count, payload
 // size, little-endian uint32 each) followed by the zlib-compressed payload:
 // float32 x, y, z per point, then r, g, b bytes per point when the flags say

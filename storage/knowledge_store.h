@@ -1,11 +1,11 @@
 // KnowledgeStore: the persistent memory of the knowledge server.
 //
-// Holds what engram has been taught (SPEC.md 7): categories and their views
-// (raw cloud, descriptor, who taught it, when, whether it corrected an
-// answer), affordance instances, grasp templates (as taught: cloud, table
-// normal, end-effector pose), bearer tokens (hashed), settings, and an audit
-// log with one row per change. The in-memory learners are rebuilt from it at
-// start; it is the source of truth.
+// Holds what engram has been taught (docs/design.md section 8): categories
+// and their views (raw cloud, descriptor, who taught it, when, whether it
+// corrected an answer), affordance instances, grasp templates (as taught:
+// cloud, table normal, end-effector pose), bearer tokens (hashed), settings,
+// and an audit log with one row per change. The in-memory learners are rebuilt
+// from it at start; it is the source of truth.
 //
 // Every mutating call is one transaction that also writes its audit row, and
 // is durable when it returns OK (the SQLite store commits with
