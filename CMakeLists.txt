@@ -57,8 +57,8 @@ function(engram_target_options target)
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
 endfunction()
 
-# The layers, bottom up (see ../shared/STYLE.md); a folder joins the build
-# when it has a CMakeLists.txt.
+# The layers, bottom up (docs/design.md section 11); a folder joins the
+# build when it has a CMakeLists.txt.
 foreach(layer common perception models storage migrations api server clients
         tools)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${layer}/CMakeLists.txt)

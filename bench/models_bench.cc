@@ -179,8 +179,8 @@ void BM_GraspTeach(benchmark::State& state) {
 BENCHMARK(BM_GraspTeach)->Unit(benchmark::kMillisecond);
 
 // Not a speed figure: how often a taught grasp transfers to another noisy
-// sample of the same object, moved on the table, within the issue's
-// tolerance (5 mm, 3 degrees), for covariance shrinkage lambda =
+// sample of the same object, moved on the table, within the tolerance of
+// the acceptance test (5 mm, 3 degrees), for covariance shrinkage lambda =
 // range(0) / 100. 5 object sizes x 6 grasps, each taught on one sample and
 // planned on another (1 mm noise) moved by a seeded motion about the table
 // normal; counters: success rate and median errors. docs/models.md.

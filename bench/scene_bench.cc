@@ -1,4 +1,4 @@
-// Scenes (issue 6): one organized 640x480 scene with 5 objects, from the
+// Scenes: one organized 640x480 scene with 5 objects, from the
 // request body to the answered objects with categories and affordances,
 // server-side on one thread, with the per-stage breakdown the answer's
 // timing_ms reports (decode, filter, plane, clusters, descriptors,

@@ -1,4 +1,4 @@
-# The learners: pure, in memory, deterministic (see ../shared/STYLE.md).
+# The learners: pure, in memory, deterministic (docs/design.md section 11).
 add_library(engram_models category_model.cc affordance_memory.cc
             grasp_memory.cc)
 engram_target_options(engram_models)

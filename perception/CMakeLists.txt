@@ -4,7 +4,7 @@ add_library(engram_perception point_cloud.cc good.cc cloud_io.cc baselines.cc
 engram_target_options(engram_perception)
 target_link_libraries(engram_perception PUBLIC engram_common Eigen3::Eigen
                       PRIVATE engram_pcl)
-# Scenes (issue 6): detection, tracking, working memory, segmentation scores.
+# Scenes: detection, tracking, working memory, segmentation scores.
 target_sources(engram_perception PRIVATE oriented_box.cc detection.cc
                segmentation_metrics.cc scene_baselines.cc)
 target_sources(engram_perception PRIVATE scene_tracker.cc)

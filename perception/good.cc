@@ -68,7 +68,7 @@ struct AxisStats {
 };
 
 int CountSign(const AxisStats& s, size_t n) {
-  // s_a = -1 if neg > pos and neg - pos >= N/10 (SPEC section 2.4).
+  // s_a = -1 if neg > pos and neg - pos >= N/10 (the published test).
   if (s.negative > s.positive && static_cast<double>(s.negative - s.positive) >=
                                      static_cast<double>(n) / 10.0) {
     return -1;

@@ -59,7 +59,7 @@ StatusOr<std::vector<std::vector<float>>> ComputeSpinImages(
     const PointCloud& cloud, const std::vector<Eigen::Vector3d>& normals,
     const std::vector<int>& indices, const SpinImageParams& params) {
   if (params.image_width != 8) {
-    // Only the SPEC's width is instantiated (PCL needs the size at compile
+    // Only the paper's width is instantiated (PCL needs the size at compile
     // time); a wider range would be a template per width.
     return InvalidArgumentError(
         "spin image image_width must be 8 (the only width built in)");

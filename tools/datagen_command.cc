@@ -1,5 +1,5 @@
 // `engram datagen OUT_DIR [--mode views|scenes] ...`: the seeded synthetic
-// dataset generator (SPEC section 9); docs/datagen.md describes the output.
+// dataset generator; docs/datagen.md describes the output.
 #include <chrono>
 #include <cstdio>
 

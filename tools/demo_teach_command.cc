@@ -1,5 +1,6 @@
 // `engram demo-teach --server URL --token T`: the paper's first
-// demonstration (issue 6, Deliver 5a) against a live engramd, step by step.
+// demonstration (docs/scenes.md, "The demonstrations") against a live
+// engramd, step by step.
 //   1. Prior knowledge from batch data: rendered views of the --prior
 //      categories (tools/datagen) taught through the API, as a batch import
 //      of labelled views would.

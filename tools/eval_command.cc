@@ -1,5 +1,5 @@
-// `engram eval DATASET ...`: the simulated-teacher evaluation (SPEC section
-// 8) of descriptor + learner configurations on a dataset directory, and
+// `engram eval DATASET ...`: the simulated-teacher evaluation (docs/design.md
+// section 9) of descriptor + learner configurations on a dataset directory, and
 // (--task affordance) the measurement behind the affordance Unknown
 // threshold. docs/evaluation.md shows the results and the commands.
 #include <chrono>
@@ -31,7 +31,7 @@ constexpr const char* kEvalUsage =
     "         [--cache DIR] [--initial-views N] [--threshold T]\n"
     "         [--breakpoint N] [--task category|affordance]\n"
     "         [--server URL [--token T] [--timeout S] [--compare]]\n"
-    "Runs the simulated teacher (SPEC 8) N times (--runs 10, seeds S..S+N-1)\n"
+    "Runs the simulated teacher N times (--runs 10, seeds S..S+N-1)\n"
     "for every descriptor x learner pair and writes to DIR (default\n"
     "out/eval): summary.md (the paper's columns), summary.json, and per\n"
     "configuration run_<seed>.json (every iteration), accuracy_<seed>.svg\n"

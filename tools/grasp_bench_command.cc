@@ -1,5 +1,6 @@
 // `engram grasp-bench`: the paper's 40-object pick-and-place experiment in
-// MuJoCo (issue 8), with the three ways of choosing a grasp side by side.
+// MuJoCo (docs/grasp_bench.md), with the three ways of choosing a grasp side
+// by side.
 #include <sys/stat.h>
 
 #include <cstdio>
@@ -36,7 +37,7 @@ constexpr const char* kUsage =
     "--unknown-threshold sets a fixed Unknown distance, --relative-threshold\n"
     "the factor of the spread rule (for sensitivity studies; the default is\n"
     "engram's); --normals centroid, --no-table-check and --sign-rule\n"
-    "third_moment_x restore the rules before issue 8 (ablations). --server "
+    "third_moment_x switch to the earlier rules (ablations). --server "
     "sends\n"
     "every teach and grasp to a live engramd (a fresh knowledge base; a\n"
     "teacher token), engram's method only.\n";

@@ -1,5 +1,5 @@
 // `engram segment-eval [DIR]`: object segmentation quality on the mOSD
-// scenes (../shared/SPEC.md section 6), for engram's detection and the two
+// scenes (docs/design.md section 7), for engram's detection and the two
 // stock PCL pipelines it must beat.
 #include <dirent.h>
 #include <time.h>

@@ -2,7 +2,8 @@
 // each in the stable poses it can rest in on a table, with the grasp
 // affordance of every pose.
 //
-// Why: SPEC section 9 asks for labelled data every machine can make. Each
+// Why: every test and the evaluation need labelled data that any machine
+// can make (docs/design.md section 10). Each
 // category draws its instances from ranges of sizes and proportions (so
 // that, for example, a mug and a cup, or a bowl and a plate, differ only in
 // proportion), and each stable pose carries an affordance class, because a

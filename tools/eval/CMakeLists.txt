@@ -1,5 +1,5 @@
-# engram_eval: the simulated teacher (SPEC section 8), the learners it can
-# drive, descriptor caching, and the reports of `engram eval`.
+# engram_eval: the simulated teacher (docs/design.md section 9), the
+# learners it can drive, descriptor caching, and the reports of `engram eval`.
 file(GLOB ENGRAM_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(engram_eval ${ENGRAM_EVAL_SOURCES})
 engram_target_options(engram_eval)

@@ -1,5 +1,5 @@
 // The measurement behind the affordance memory's Unknown threshold
-// (SPEC section 5): how far, in table-frame GOOD, a view is from the
+// (docs/design.md section 5): how far, in table-frame GOOD, a view is from the
 // nearest stored view of its own affordance and of another one, and which
 // threshold best separates "answer" from "say Unknown".
 //

@@ -1,5 +1,5 @@
 // The simulated teacher: the open-ended evaluation protocol of Chauhan and
-// Seabra Lopes as used by Kasaei et al. (../shared/SPEC.md section 8).
+// Seabra Lopes as used by Kasaei et al. (docs/design.md section 9).
 //
 // The teacher introduces categories one at a time (3 views each), asks the
 // learner about unseen views of the known categories in turn, corrects
@@ -11,7 +11,7 @@
 // threshold.
 //
 // The teacher only talks to a Learner, by view id: an in-process model over
-// cached descriptors, or (issue 7) a server over HTTP, plug in the same way.
+// cached descriptors, or engramd over HTTP, plug in the same way.
 // RunSimulatedTeacher is deterministic for a seed and thread-compatible (it
 // drives one learner; run experiments in parallel with separate learners).
 #ifndef ENGRAM_TOOLS_EVAL_SIMULATED_TEACHER_H_
@@ -45,7 +45,7 @@ class Learner {
   /// teach-category: `view` is an instance of `category` (new or known).
   virtual Status Teach(ViewId view, const std::string& category) = 0;
   /// correct-category, after a wrong answer about `view`. By default the
-  /// same update as Teach (SPEC 4).
+  /// same update as Teach (docs/design.md section 4).
   virtual Status Correct(ViewId view, const std::string& category) {
     return Teach(view, category);
   }

@@ -1,4 +1,4 @@
-# engram_grasp_bench: the MuJoCo grasp benchmark of issue 8 (objects, the
+# engram_grasp_bench: the MuJoCo grasp benchmark (objects, the
 # simulator with its ray-cast camera, demonstrations, the protocol). MuJoCo
 # and tinyobjloader stay inside the .cc files.
 find_package(mujoco 2.2 REQUIRED)

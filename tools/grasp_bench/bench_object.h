@@ -1,6 +1,6 @@
 // BenchObject: one object of the grasp benchmark, as collision geometry.
 //
-// The grasp benchmark (issue 8) reproduces the paper's 40-object
+// The grasp benchmark (docs/grasp_bench.md) reproduces the paper's 40-object
 // pick-and-place experiment in MuJoCo. Each object is a rigid body made of
 // convex collision parts: primitives (boxes, cylinders, spheres, capsules,
 // ellipsoids) for the generated household shapes, and convex hulls for the

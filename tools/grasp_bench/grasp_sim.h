@@ -1,9 +1,9 @@
 // GraspSimulator: one object on a table and a parallel-jaw gripper, in
 // MuJoCo, with a ray-cast depth camera and a scripted pick-and-place.
 //
-// The grasp benchmark (issue 8) measures engram's grasps in physics: the
-// gripper moves to the pose engram returns, closes, lifts, carries the
-// object sideways and holds it; the grasp succeeds when the object is still
+// The grasp benchmark (docs/grasp_bench.md) measures engram's grasps in
+// physics: the gripper moves to the pose engram returns, closes, lifts, carries
+// the object sideways and holds it; the grasp succeeds when the object is still
 // between the fingers at the end. This class owns the MuJoCo model (built
 // as MJCF in code: a table, the object's convex parts, the gripper) and two
 // states: the scene (the object settled at rest, the gripper parked far

@@ -1,6 +1,6 @@
-// The paper's pick-and-place protocol over the simulator (issue 8).
+// The paper's pick-and-place protocol over the simulator.
 //
-// Kasaei et al. (ICRA 2019, section IV-B; ../shared/SPEC.md section 8)
+// Kasaei et al. (ICRA 2019, section IV-B; docs/design.md section 9)
 // teach the affordance and a grasp of objects 1 to 6, try each of 40
 // objects four times, then teach objects 7 and 8 and try again, comparing
 // three ways of choosing the grasp template:

@@ -16,7 +16,8 @@ namespace {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-// The paper's success rates (SPEC 8), percent, per method and round.
+// The paper's success rates (docs/design.md section 9), percent, per method
+// and round.
 double PaperRate(GraspMethod method, int round) {
   switch (method) {
     case GraspMethod::kNoAffordance:
