@@ -1,6 +1,6 @@
 // GraspMemory: grasp templates learned by kinesthetic teaching and
 // transferred to new objects (Shafii et al. 2016 as used by Kasaei et al.
-// ICRA 2019; ../shared/SPEC.md section 5).
+// ICRA 2019; docs/design.md section 6, docs/models.md).
 //
 // Teaching: the end-effector pose X_WG shown by the teacher defines a grasp
 // line (through the end-effector centre along its approach axis); the key
@@ -49,7 +49,7 @@ enum class GraspSelection {
   /// Those of the recognised affordance (the paper's approach).
   kByAffordance,
   /// Every stored template, whatever its affordance (the "without affordance
-  /// recognition" baseline of SPEC 8).
+  /// recognition" baseline of the paper's grasp experiment).
   kAllTemplates,
   /// Those taught on the stored view most similar to the target (Euclidean
   /// on table-frame GOOD; Shafii et al. 2016).
@@ -76,9 +76,9 @@ struct FingerGeometry {
 };
 
 struct GraspParams {
-  /// Spin images: width 8 (153 values), support 0.09 m (SPEC 5).
+  /// Spin images: width 8 (153 values), support 0.09 m (the paper's).
   perception::SpinImageParams spin_image;
-  /// Radius of the normals' PCA, metres (SPEC 5: 0.03 m).
+  /// Radius of the normals' PCA, metres (the paper's 0.03 m).
   double normal_radius = 0.03;
   /// The table-frame GOOD that defines the object frame T.
   perception::GoodParams good;

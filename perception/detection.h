@@ -2,7 +2,7 @@
 //
 // A robot sends what its RGB-D camera sees; this finds the supporting plane
 // (the table) and segments the points above it, inside its convex hull, into
-// object candidates (../shared/SPEC.md section 6). The pipeline:
+// object candidates (docs/design.md section 7). The pipeline:
 //   1. filter: finite points within a range; the points are grouped into
 //      nodes (cell_size x cell_size pixel blocks of an organized cloud, or
 //      voxels of an unorganized one), each with a surface normal;

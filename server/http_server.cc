@@ -15,7 +15,7 @@
 #include "server/scene_service.h"
 #include "storage/sqlite_store.h"
 
-// cpp-httplib last: its macros clash with Eigen (../shared/STYLE.md).
+// cpp-httplib last: its macros clash with Eigen (docs/design.md section 13).
 #include <httplib.h>
 
 #ifndef ENGRAM_VERSION

@@ -11,7 +11,7 @@
 // Concurrency: a pool of `threads` workers serves connections (a keep-alive
 // connection holds its worker while it is open); handlers share the
 // service's read lock, so readers never wait for each other. Nagle is off
-// on every connection (see ../shared/STYLE.md). Bind, Serve and Stop may be
+// on every connection (docs/design.md section 13). Bind, Serve and Stop may be
 // called from different threads; Stop makes Serve return after in-flight
 // requests finish.
 #ifndef ENGRAM_SERVER_HTTP_SERVER_H_

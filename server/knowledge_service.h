@@ -1,7 +1,7 @@
 // KnowledgeService: the use cases of the knowledge server, independent of
-// HTTP (SPEC.md 1): teach-category, correct-category, ask-category,
-// teach-affordance, teach-grasp, grasp, and export/import of the whole
-// knowledge base.
+// HTTP (docs/design.md section 1): teach-category, correct-category,
+// ask-category, teach-affordance, teach-grasp, grasp, and export/import of
+// the whole knowledge base.
 //
 // It owns the three learners (category model, affordance memory, grasp
 // memory) in memory and keeps them equal to what the KnowledgeStore holds:
@@ -20,8 +20,8 @@
 //
 // Thread-safe: readers (Recognize, PlanGrasp, lists) share a lock and never
 // wait for each other; writers are serialised and hold the exclusive lock
-// only for the in-memory update. Scenes and TrackIDs (a later issue) add a
-// use-case file beside this one, reusing these learners.
+// only for the in-memory update. Scenes and TrackIDs are a use-case
+// file beside this one (scene_service.h), reusing these learners.
 #ifndef ENGRAM_SERVER_KNOWLEDGE_SERVICE_H_
 #define ENGRAM_SERVER_KNOWLEDGE_SERVICE_H_
 

@@ -1,5 +1,5 @@
-// SceneService: the scene use cases of issue 6 (../shared/SPEC.md sections
-// 1 and 6), beside KnowledgeService.
+// SceneService: the scene use cases (docs/design.md sections 1 and 7,
+// docs/scenes.md), beside KnowledgeService.
 //
 // A robot posts what its camera sees; the service detects the table and the
 // objects on it (perception::DetectObjects), associates them with the

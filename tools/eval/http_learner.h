@@ -1,5 +1,5 @@
 // HttpLearner: the simulated teacher's agent is a live engramd, driven
-// through its HTTP API (issue 7): teach and correct are
+// through its HTTP API (docs/api.md): teach and correct are
 // POST /v1/categories/{c}/views, ask is POST /v1/recognize.
 //
 // Each view is read from its file when the teacher names it and sent as
