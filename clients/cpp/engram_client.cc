@@ -2,7 +2,7 @@
 
 #include "api/errors.h"
 
-// cpp-httplib last (../shared/STYLE.md).
+// cpp-httplib last: its macros clash with Eigen.
 #include <httplib.h>
 
 namespace engram::client {
