@@ -53,7 +53,7 @@ Pose TopDown(const Vector3d& p_WG) {
   return GripperPose(p_WG, -Vector3d::UnitZ(), Vector3d::UnitY());
 }
 
-// Must show 2: a grasp known to be good succeeds...
+// The simulator can tell grasps apart: a grasp known to be good succeeds...
 TEST(GraspSimTest, KnownGoodGraspSucceeds) {
   auto sim = CanOnTable();
   auto run = sim->ExecuteGrasp(GoodSideGrasp());

@@ -63,7 +63,7 @@ const BenchmarkResult& SmallRun() {
   return *result;
 }
 
-// Must show 1: the same seed gives the same outcomes.
+// The benchmark is reproducible: the same seed gives the same outcomes.
 TEST(ProtocolTest, SameSeedSameOutcomes) {
   const BenchmarkParams p = SmallProtocol();
   const BenchmarkResult* first = &SmallRun();

@@ -37,7 +37,8 @@ std::vector<float> RandomHistogram(Rng& rng, size_t bins_per_projection) {
   return h;
 }
 
-// SPEC 4 by hand. Point-count mode, descriptors of 3 bins, 4 points each:
+// docs/design.md section 4 by hand. Point-count mode, descriptors of 3 bins, 4
+// points each:
 //   A1 = (2, 1, 1), A2 = (3, 1, 0)  =>  N_A = 2, a_A = (5, 2, 1)
 //   B1 = (0, 1, 3)                  =>  N_B = 1, a_B = (0, 1, 3)
 //   N = 3; P(A) = 2/3, P(B) = 1/3

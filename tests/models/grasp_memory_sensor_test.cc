@@ -1,5 +1,5 @@
 // The grasp memory's sensor-facing normals (GraspParams::viewpoint) and its
-// table check (GraspParams::check_table), issue 8.
+// table check (GraspParams::check_table).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 

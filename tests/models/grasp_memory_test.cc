@@ -361,8 +361,9 @@ TEST_F(GraspMemoryTest, AddRemoveAndValidateTemplates) {
   EXPECT_EQ(memory.size(), 0u);
 }
 
-// SPEC 5's example: an upright bottle is grasped from the side, a toppled one
-// from the top; each pose gets its own affordance and template.
+// The example of docs/design.md section 3: an upright bottle is grasped from
+// the side, a toppled one from the top; each pose gets its own affordance and
+// template.
 TEST(GraspTwoAffordancesTest, EachPoseGetsItsOwnTemplate) {
   Rng rng(5);
   const PointCloud upright = SampleBottle(rng);

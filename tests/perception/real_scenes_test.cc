@@ -1,5 +1,5 @@
 // Detection on the real scenes of ../shared/data (skipped when absent): the
-// issue's "Must show" on mOSD (F1 at IoU 0.5 at least 0.9, scored as
+// acceptance figure on mOSD (F1 at IoU 0.5 at least 0.9, scored as
 // `engram segment-eval` scores it) and on PCL's two test scenes.
 #include <dirent.h>
 #include <gtest/gtest.h>

@@ -94,9 +94,9 @@ TEST(SceneTrackerTest, ConstantVelocityFollowsFastObject) {
   EXPECT_NEAR(tracker.tracks()[0].velocity.x(), 0.06, 0.01);
 }
 
-// Must show (issue 6): objects moved up to 3 cm and rotated up to 10 degrees
-// per frame, frames dropped, objects added and removed: no ID switch, new
-// IDs exactly for new objects. Here on box observations with noise; the
+// What tracking must hold: objects moved up to 3 cm and rotated up to 10
+// degrees per frame, frames dropped, objects added and removed: no ID switch,
+// new IDs exactly for new objects. Here on box observations with noise; the
 // same on rendered scenes through detection is in
 // tests/server/scene_tracking_test.cc.
 TEST(SceneTrackerTest, RandomWalksKeepIdsProperty) {

@@ -1,6 +1,6 @@
 // Concurrency: 16 client threads ask and teach at once for 30 s (the
-// issue's figure; ENGRAM_CONCURRENCY_SECONDS overrides it). No request may
-// fail, and every category's view count must equal the teaches it was
+// soak engramd is held to; ENGRAM_CONCURRENCY_SECONDS overrides it). No request
+// may fail, and every category's view count must equal the teaches it was
 // acknowledged (no lost update).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

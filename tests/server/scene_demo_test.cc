@@ -1,5 +1,5 @@
-// Demonstration (a) of issue 6 run as a test: `engram demo-teach` against
-// the real engramd. Prior knowledge of two categories comes from batch
+// Demonstration (a) of docs/scenes.md run as a test: `engram demo-teach`
+// against the real engramd. Prior knowledge of two categories comes from batch
 // views; in the generated scenes the two new categories are taught online
 // by TrackID and recognised in the later scenes.
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Scene use cases in process: tracking through detection on generated
-// scene sequences of simple shapes and of household objects (issue 6 "Must
-// show": no ID switches, new IDs exactly for new objects), two robots
+// scene sequences of simple shapes and of household objects (what tracking
+// must hold: no ID switches, new IDs exactly for new objects), two robots
 // sharing knowledge but not working memory, and the by-TrackID teaching
 // actions.
 #include "server/scene_service.h"

@@ -1,5 +1,5 @@
-// The simulated teacher (SPEC section 8) against scripted fake learners: each
-// test pins one rule of the protocol with hand-computed numbers.
+// The simulated teacher (docs/design.md section 9) against scripted fake
+// learners: each test pins one rule of the protocol with hand-computed numbers.
 #include "tools/eval/simulated_teacher.h"
 
 #include <gmock/gmock.h>

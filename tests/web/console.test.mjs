@@ -1,4 +1,4 @@
-// The web console end to end (issue 9 "Must show"): the real engramd (this
+// The web console end to end (docs/web.md): the real engramd (this
 // build's binary, a temporary database, a tokens file) serving this build's
 // console, a generated organized 640x480 scene (engram datagen --mode
 // scenes) posted by a robot, and Debian's chromium driven headless by
