@@ -44,8 +44,42 @@ add_library(engram_pcl INTERFACE)
 target_include_directories(engram_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
 target_link_libraries(engram_pcl INTERFACE ${PCL_LIBRARIES})
 
-# Warnings as errors on our own code only.
+# The sanitizer build (scripts/test.sh): -O1 with line tables is what ASan
+# and UBSan need for exact reports with file:line, and compiles in half the
+# time of RelWithDebInfo's -O2 -g (docs/testing.md, "Build time").
+set(CMAKE_CXX_FLAGS_SANITIZE "-O1 -g1 -DNDEBUG" CACHE STRING
+    "Flags of the Sanitize build type")
+set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "" CACHE STRING "")
+set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "" CACHE STRING "")
+
+# Precompiled headers: most of a translation unit's compile time is parsing
+# and instantiating the same standard, Eigen, nlohmann-json and GoogleTest
+# headers (docs/testing.md, "Build time"). Each target precompiles the sets
+# its own layer may use, so a PCH never makes a header of a higher layer
+# visible (api/ sees no Eigen). -DENGRAM_PCH=OFF builds without them.
+option(ENGRAM_PCH "Precompile the common third-party headers" ON)
+set(ENGRAM_PCH_std <algorithm> <array> <cmath> <cstdint> <cstring>
+    <functional> <map> <memory> <mutex> <optional> <sstream> <string>
+    <string_view> <unordered_map> <utility> <vector>)
+set(ENGRAM_PCH_json <nlohmann/json.hpp>)
+set(ENGRAM_PCH_eigen <Eigen/Core> <Eigen/Geometry> <Eigen/Eigenvalues>)
+set(ENGRAM_PCH_gtest <gtest/gtest.h> <gmock/gmock.h>)
+
+# Warnings as errors on our own code only. PCH names the header sets
+# (std, json, eigen, gtest) the target precompiles; without it: std, eigen
+# and json, what the layers above api/ use.
 function(engram_target_options target)
+  cmake_parse_arguments(O "" "" "PCH" ${ARGN})
+  if(NOT O_PCH)
+    set(O_PCH std eigen json)
+  endif()
+  if(ENGRAM_PCH AND NOT O_PCH STREQUAL "none")
+    set(headers)
+    foreach(set ${O_PCH})
+      list(APPEND headers ${ENGRAM_PCH_${set}})
+    endforeach()
+    target_precompile_headers(${target} PRIVATE ${headers})
+  endif()
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
                                            -Wconversion -Werror)
   if(ENGRAM_SANITIZE)

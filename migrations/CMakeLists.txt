@@ -15,4 +15,4 @@ add_custom_command(
   COMMENT "Embedding migrations/*.sql"
   VERBATIM)
 add_library(engram_migrations ${ENGRAM_MIGRATIONS_CC})
-engram_target_options(engram_migrations)
+engram_target_options(engram_migrations PCH none)

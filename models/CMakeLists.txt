@@ -1,6 +1,6 @@
 # The learners: pure, in memory, deterministic (docs/design.md section 11).
 add_library(engram_models category_model.cc affordance_memory.cc
             grasp_memory.cc)
-engram_target_options(engram_models)
+engram_target_options(engram_models PCH std eigen)
 target_link_libraries(engram_models PUBLIC engram_common engram_perception
                       Eigen3::Eigen)

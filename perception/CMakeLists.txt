@@ -1,7 +1,7 @@
 # PCL stays inside the .cc files listed with it; the headers use Eigen only.
 add_library(engram_perception point_cloud.cc good.cc cloud_io.cc baselines.cc
             pose.cc normals.cc spin_image.cc)
-engram_target_options(engram_perception)
+engram_target_options(engram_perception PCH std eigen)
 target_link_libraries(engram_perception PUBLIC engram_common Eigen3::Eigen
                       PRIVATE engram_pcl)
 # Scenes: detection, tracking, working memory, segmentation scores.

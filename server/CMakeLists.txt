@@ -17,5 +17,5 @@ target_link_libraries(engram_server
   PRIVATE PkgConfig::ENGRAM_HTTPLIB PkgConfig::ENGRAM_NETTLE)
 
 add_executable(engramd engramd_main.cc)
-engram_target_options(engramd)
+engram_target_options(engramd PCH none)
 target_link_libraries(engramd PRIVATE engram_server)

@@ -3,7 +3,7 @@
 find_package(SQLite3 REQUIRED)
 find_package(ZLIB REQUIRED)
 add_library(engram_storage cloud_blob.cc sqlite_store.cc)
-engram_target_options(engram_storage)
+engram_target_options(engram_storage PCH std eigen)
 target_link_libraries(engram_storage
   PUBLIC engram_common engram_perception Eigen3::Eigen
   PRIVATE engram_migrations SQLite::SQLite3 ZLIB::ZLIB

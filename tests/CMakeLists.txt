@@ -5,7 +5,7 @@ include(GoogleTest)
 function(engram_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  engram_target_options(${name})
+  engram_target_options(${name} PCH std eigen json gtest)
   target_compile_definitions(${name} PRIVATE
       ENGRAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       ENGRAM_BINARY_DIR="${PROJECT_BINARY_DIR}")

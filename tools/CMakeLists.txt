@@ -1,5 +1,5 @@
 add_library(engram_synthetic synthetic_shapes.cc)
-engram_target_options(engram_synthetic)
+engram_target_options(engram_synthetic PCH none)
 target_link_libraries(engram_synthetic PUBLIC engram_perception)
 
 # Tool libraries, each in its own folder when present.
@@ -13,7 +13,11 @@ endforeach()
 # subcommand), linked with whatever layers exist.
 file(GLOB ENGRAM_COMMAND_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cc)
-add_executable(engram engram_main.cc ${ENGRAM_COMMAND_SOURCES})
+# The commands of remote mode (remote_command.cc), by family.
+file(GLOB ENGRAM_REMOTE_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/remote/*.cc)
+add_executable(engram engram_main.cc ${ENGRAM_COMMAND_SOURCES}
+               ${ENGRAM_REMOTE_SOURCES})
 engram_target_options(engram)
 target_link_libraries(engram PRIVATE engram_perception engram_synthetic
                       nlohmann_json::nlohmann_json Threads::Threads)

@@ -3,6 +3,6 @@
 # against a live engramd.
 foreach(example teach_from_folder batch_import clear_table)
   add_executable(engram_example_${example} ${example}.cc)
-  engram_target_options(engram_example_${example})
+  engram_target_options(engram_example_${example} PCH none)
   target_link_libraries(engram_example_${example} PRIVATE engram_client)
 endforeach()
