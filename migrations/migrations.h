@@ -26,6 +26,9 @@ struct Migration {
 /// newest schema this binary knows.
 const std::vector<Migration>& All();
 
+/// The newest schema version this binary knows.
+inline int LatestVersion() { return All().back().version; }
+
 }  // namespace engram::migrations
 
 #endif  // ENGRAM_MIGRATIONS_MIGRATIONS_H_

@@ -6,8 +6,8 @@
 
 #include "api/base64.h"
 #include "common/check.h"
+#include "common/clock.h"
 #include "server/cloud_decode.h"
-#include "storage/sqlite_store.h"
 
 namespace engram::server {
 namespace {
@@ -591,7 +591,7 @@ StatusOr<Json> KnowledgeService::Export() const {
   return Json{
       {"format", kBundleFormat},
       {"version", kBundleVersion},
-      {"exported_at", storage::UtcNowIso8601()},
+      {"exported_at", UtcNowIso8601()},
       {"good",
        {{"bins", options_.good.bins},
         {"sign_rule", perception::SignRuleName(options_.good.sign_rule)}}},

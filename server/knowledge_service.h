@@ -42,6 +42,7 @@
 #include "perception/good.h"
 #include "perception/point_cloud.h"
 #include "perception/pose.h"
+#include "server/knowledge_summary.h"
 #include "storage/knowledge_store.h"
 
 namespace engram::server {
@@ -54,14 +55,6 @@ struct ServiceOptions {
   models::GraspParams grasp;
   /// Point limits of every cloud in a request or an imported bundle.
   api::CloudLimits limits;
-};
-
-struct KnowledgeSummary {
-  size_t categories = 0;
-  size_t views = 0;
-  size_t corrections = 0;
-  size_t affordance_instances = 0;
-  size_t grasp_templates = 0;
 };
 
 class KnowledgeService {

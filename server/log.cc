@@ -1,12 +1,12 @@
 #include "server/log.h"
 
-#include "storage/sqlite_store.h"
+#include "common/clock.h"
 
 namespace engram::server {
 
 void Logger::Log(const char* level, const char* event, nlohmann::json fields) {
   nlohmann::json line = {
-      {"ts", storage::UtcNowIso8601()}, {"level", level}, {"event", event}};
+      {"ts", UtcNowIso8601()}, {"level", level}, {"event", event}};
   if (fields.is_object()) {
     for (auto it = fields.begin(); it != fields.end(); ++it) {
       line[it.key()] = std::move(it.value());

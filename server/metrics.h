@@ -15,7 +15,7 @@
 #include <string>
 #include <tuple>
 
-#include "server/knowledge_service.h"
+#include "server/knowledge_summary.h"
 
 namespace engram::server {
 

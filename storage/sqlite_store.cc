@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <utility>
 
+#include "common/clock.h"
 #include "migrations/migrations.h"
 #include "storage/cloud_blob.h"
 
@@ -659,22 +660,7 @@ StatusOr<Synchronous> ParseSynchronous(const std::string& text) {
                               "' is not one of full, normal, off");
 }
 
-int LatestSchemaVersion() { return migrations::All().back().version; }
-
-std::string UtcNowIso8601() {
-  const auto now = std::chrono::system_clock::now();
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
-                      now.time_since_epoch())
-                      .count();
-  const std::time_t secs = static_cast<std::time_t>(ms / 1000);
-  std::tm tm;
-  gmtime_r(&secs, &tm);
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ",
-                tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour,
-                tm.tm_min, tm.tm_sec, static_cast<int>(ms % 1000));
-  return buf;
-}
+int LatestSchemaVersion() { return migrations::LatestVersion(); }
 
 StatusOr<int> ReadSchemaVersion(const std::string& path) {
   struct stat st;

@@ -52,9 +52,6 @@ int LatestSchemaVersion();
 /// (0 for a new or empty file). NotFound if there is no file.
 StatusOr<int> ReadSchemaVersion(const std::string& path);
 
-/// The current UTC time as ISO 8601 with milliseconds.
-std::string UtcNowIso8601();
-
 }  // namespace engram::storage
 
 #endif  // ENGRAM_STORAGE_SQLITE_STORE_H_

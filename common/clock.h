@@ -1,0 +1,16 @@
+// The wall clock as engram writes it: UTC ISO 8601 with milliseconds
+// ("2026-12-16T18:14:51.123Z"), the one format of every stored and logged
+// time (knowledge rows, the audit log, exports, log lines). Thread-safe.
+#ifndef ENGRAM_COMMON_CLOCK_H_
+#define ENGRAM_COMMON_CLOCK_H_
+
+#include <string>
+
+namespace engram {
+
+/// The current UTC time as ISO 8601 with milliseconds.
+std::string UtcNowIso8601();
+
+}  // namespace engram
+
+#endif  // ENGRAM_COMMON_CLOCK_H_
