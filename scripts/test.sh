@@ -19,7 +19,7 @@ echo "== tests (Release)"
 SANITIZE_SUITES=${ENGRAM_SANITIZE_SUITES:-"common_tests perception_tests models_tests storage_tests api_tests server_tests clients_tests tools_tests models_cli_tests grasp_bench_tests"}
 if [[ "${ENGRAM_SANITIZE_TESTS:-1}" != 0 ]]; then
   echo "== build (address,undefined sanitizers): $SANITIZE_SUITES"
-  scripts/build.sh build-asan RelWithDebInfo -DENGRAM_SANITIZE=address,undefined \
+  scripts/build.sh build-asan Sanitize -DENGRAM_SANITIZE=address,undefined \
     -DENGRAM_BUILD_BENCH=OFF -- engramd engram $SANITIZE_SUITES
   echo "== tests (sanitizers)"
   labels="^($(echo $SANITIZE_SUITES | tr ' ' '|'))\$"
