@@ -41,144 +41,37 @@ std::string EncodePathSegment(const std::string& segment) {
   return out;
 }
 
-Client::Client(ClientOptions options)
-    : options_(std::move(options)), impl_(std::make_unique<Impl>(options_)) {}
-
-Client::~Client() = default;
-
-StatusOr<RawResponse> Client::Send(const std::string& method,
-                                   const std::string& path,
-                                   const std::string& body,
-                                   const std::string& content_type,
-                                   const std::optional<std::string>& token) {
-  httplib::Headers headers;
-  const std::string& bearer = token ? *token : options_.token;
-  if (!bearer.empty()) headers.emplace("Authorization", "Bearer " + bearer);
-  auto issue = [&]() -> httplib::Result {
-    if (method == "GET") return impl_->http.Get(path.c_str(), headers);
-    if (method == "DELETE") return impl_->http.Delete(path.c_str(), headers);
-    if (method == "PUT") {
-      return impl_->http.Put(path.c_str(), headers, body, content_type.c_str());
-    }
-    return impl_->http.Post(path.c_str(), headers, body, content_type.c_str());
-  };
-  if (method != "GET" && method != "POST" && method != "DELETE" &&
-      method != "PUT") {
-    return InvalidArgumentError("unsupported method " + method);
-  }
-  httplib::Result res = issue();
-  if (!res) {
-    return UnavailableError("engramd at " + options_.host + ":" +
-                            std::to_string(options_.port) + " did not answer " +
-                            method + " " + path + ": " +
-                            httplib::to_string(res.error()));
-  }
-  RawResponse out;
-  out.status = res->status;
-  out.body = res->body;
-  out.content_type = res->get_header_value("Content-Type");
-  return out;
-}
-
-StatusOr<Json> Client::Call(const std::string& method, const std::string& path,
-                            const Json* body) {
-  const std::string text =
-      body == nullptr
-          ? std::string()
-          : body->dump(-1, ' ', false, Json::error_handler_t::replace);
-  ASSIGN_OR_RETURN(RawResponse res, Send(method, path, text));
-  if (res.status < 200 || res.status >= 300) {
-    return api::StatusFromErrorBody(res.status, res.body);
-  }
-  StatusOr<Json> parsed = api::ParseJson(res.body);
-  if (!parsed.ok()) {
-    return DataLossError("the answer to " + method + " " + path +
-                         " is not JSON: " + parsed.status().message());
-  }
-  return parsed;
-}
-
-StatusOr<Json> Client::Health() { return Call("GET", "/healthz", nullptr); }
-StatusOr<Json> Client::Info() { return Call("GET", "/v1/info", nullptr); }
-
-StatusOr<std::string> Client::Metrics() {
-  ASSIGN_OR_RETURN(RawResponse res, Send("GET", "/metrics"));
-  if (res.status != 200) return api::StatusFromErrorBody(res.status, res.body);
-  return res.body;
-}
-
-StatusOr<api::RecognizeResponse> Client::Recognize(
-    const api::RecognizeRequest& r) {
-  const Json body = api::ToJson(r, options_.encoding);
-  ASSIGN_OR_RETURN(Json out, Call("POST", "/v1/recognize", &body));
-  return api::ParseRecognizeResponse(out);
-}
-
-StatusOr<api::TeachViewResponse> Client::TeachView(
-    const std::string& category, const api::TeachViewRequest& r) {
-  const Json body = api::ToJson(r, options_.encoding);
-  ASSIGN_OR_RETURN(
-      Json out,
-      Call("POST", "/v1/categories/" + EncodePathSegment(category) + "/views",
-           &body));
-  return api::ParseTeachViewResponse(out);
-}
-
-StatusOr<api::CategoryList> Client::ListCategories() {
-  ASSIGN_OR_RETURN(Json out, Call("GET", "/v1/categories", nullptr));
-  return api::ParseCategoryList(out);
-}
-
-StatusOr<Json> Client::GetCategory(const std::string& name) {
-  return Call("GET", "/v1/categories/" + EncodePathSegment(name), nullptr);
-}
-
-StatusOr<Json> Client::DeleteCategory(const std::string& name) {
-  return Call("DELETE", "/v1/categories/" + EncodePathSegment(name), nullptr);
-}
-
-StatusOr<api::TeachAffordanceResponse> Client::TeachAffordance(
-    const std::string& affordance, const api::TeachAffordanceRequest& r) {
-  const Json body = api::ToJson(r, options_.encoding);
-  ASSIGN_OR_RETURN(Json out, Call("POST",
-                                  "/v1/affordances/" +
-                                      EncodePathSegment(affordance) + "/views",
-                                  &body));
-  return api::ParseTeachAffordanceResponse(out);
-}
-
-StatusOr<Json> Client::ListAffordances() {
-  return Call("GET", "/v1/affordances", nullptr);
-}
-
-StatusOr<api::TeachGraspResponse> Client::TeachGrasp(
-    const api::TeachGraspRequest& r) {
-  const Json body = api::ToJson(r, options_.encoding);
-  ASSIGN_OR_RETURN(Json out, Call("POST", "/v1/grasps", &body));
-  return api::ParseTeachGraspResponse(out);
-}
-
-StatusOr<Json> Client::ListGrasps() {
-  return Call("GET", "/v1/grasps", nullptr);
-}
-
-StatusOr<api::PlanGraspResponse> Client::PlanGrasp(
-    const api::PlanGraspRequest& r) {
-  const Json body = api::ToJson(r, options_.encoding);
-  ASSIGN_OR_RETURN(Json out, Call("POST", "/v1/grasps/plan", &body));
-  return api::ParsePlanGraspResponse(out);
-}
-
-StatusOr<Json> Client::Export() { return Call("GET", "/v1/export", nullptr); }
-
-StatusOr<Json> Client::Import(const Json& bundle) {
-  return Call("POST", "/v1/import", &bundle);
-}
-
 namespace {
 
+// The paths of the API, each spelt here once.
+constexpr const char kHealthPath[] = "/healthz";
+constexpr const char kInfoPath[] = "/v1/info";
+constexpr const char kMetricsPath[] = "/metrics";
+constexpr const char kRecognizePath[] = "/v1/recognize";
+constexpr const char kCategoriesPath[] = "/v1/categories";
+constexpr const char kAffordancesPath[] = "/v1/affordances";
+constexpr const char kGraspsPath[] = "/v1/grasps";
+constexpr const char kPlanGraspPath[] = "/v1/grasps/plan";
+constexpr const char kExportPath[] = "/v1/export";
+constexpr const char kImportPath[] = "/v1/import";
+constexpr const char kRobotsPath[] = "/v1/robots";
+constexpr const char kTokensPath[] = "/v1/tokens";
+
+std::string CategoryPath(const std::string& name) {
+  return std::string(kCategoriesPath) + "/" + EncodePathSegment(name);
+}
+
+std::string CategoryViewsPath(const std::string& name) {
+  return CategoryPath(name) + "/views";
+}
+
+std::string AffordanceViewsPath(const std::string& affordance) {
+  return std::string(kAffordancesPath) + "/" + EncodePathSegment(affordance) +
+         "/views";
+}
+
 std::string RobotPath(const std::string& robot) {
-  return "/v1/robots/" + EncodePathSegment(robot);
+  return std::string(kRobotsPath) + "/" + EncodePathSegment(robot);
 }
 
 StatusOr<std::string> TrackPath(const std::string& robot, int64_t track_id) {
@@ -204,9 +97,156 @@ Json WorkspaceJson(const api::WireWorkspace& w) {
 
 }  // namespace
 
+Client::Client(ClientOptions options)
+    : options_(std::move(options)), impl_(std::make_unique<Impl>(options_)) {}
+
+Client::~Client() = default;
+
+Status Client::Issue(const std::string& method, const std::string& path,
+                     const std::string& body, const std::string& content_type,
+                     const std::optional<std::string>& token) {
+  last_.method = method;
+  last_.path = path;
+  last_.response = RawResponse();
+  if (method != "GET" && method != "POST" && method != "DELETE" &&
+      method != "PUT") {
+    return InvalidArgumentError("unsupported method " + method);
+  }
+  httplib::Headers headers;
+  const std::string& bearer = token ? *token : options_.token;
+  if (!bearer.empty()) headers.emplace("Authorization", "Bearer " + bearer);
+  auto issue = [&]() -> httplib::Result {
+    if (method == "GET") return impl_->http.Get(path.c_str(), headers);
+    if (method == "DELETE") return impl_->http.Delete(path.c_str(), headers);
+    if (method == "PUT") {
+      return impl_->http.Put(path.c_str(), headers, body, content_type.c_str());
+    }
+    return impl_->http.Post(path.c_str(), headers, body, content_type.c_str());
+  };
+  httplib::Result res = issue();
+  if (!res) {
+    return UnavailableError("engramd at " + options_.host + ":" +
+                            std::to_string(options_.port) + " did not answer " +
+                            method + " " + path + ": " +
+                            httplib::to_string(res.error()));
+  }
+  last_.response.status = res->status;
+  last_.response.body = std::move(res->body);
+  last_.response.content_type = res->get_header_value("Content-Type");
+  return OkStatus();
+}
+
+StatusOr<RawResponse> Client::Send(const std::string& method,
+                                   const std::string& path,
+                                   const std::string& body,
+                                   const std::string& content_type,
+                                   const std::optional<std::string>& token) {
+  RETURN_IF_ERROR(Issue(method, path, body, content_type, token));
+  return last_.response;
+}
+
+StatusOr<Json> Client::Call(const std::string& method, const std::string& path,
+                            const Json* body) {
+  const std::string text =
+      body == nullptr
+          ? std::string()
+          : body->dump(-1, ' ', false, Json::error_handler_t::replace);
+  RETURN_IF_ERROR(Issue(method, path, text, "application/json", std::nullopt));
+  const RawResponse& res = last_.response;
+  if (res.status < 200 || res.status >= 300) {
+    return api::StatusFromErrorBody(res.status, res.body);
+  }
+  StatusOr<Json> parsed = api::ParseJson(res.body);
+  if (!parsed.ok()) {
+    return DataLossError("the answer to " + method + " " + path +
+                         " is not JSON: " + parsed.status().message());
+  }
+  return parsed;
+}
+
+api::CloudEncoding Client::EncodingFor(const api::WireCloud& cloud) const {
+  if (options_.send_colors && options_.encoding == api::CloudEncoding::kXyz32 &&
+      !cloud.colors.empty()) {
+    return api::CloudEncoding::kXyzRgb32;
+  }
+  return options_.encoding;
+}
+
+StatusOr<Json> Client::Health() { return Call("GET", kHealthPath, nullptr); }
+StatusOr<Json> Client::Info() { return Call("GET", kInfoPath, nullptr); }
+
+StatusOr<std::string> Client::Metrics() {
+  ASSIGN_OR_RETURN(RawResponse res, Send("GET", kMetricsPath));
+  if (res.status != 200) return api::StatusFromErrorBody(res.status, res.body);
+  return res.body;
+}
+
+StatusOr<api::RecognizeResponse> Client::Recognize(
+    const api::RecognizeRequest& r) {
+  const Json body = api::ToJson(r, EncodingFor(r.cloud));
+  ASSIGN_OR_RETURN(Json out, Call("POST", kRecognizePath, &body));
+  return api::ParseRecognizeResponse(out);
+}
+
+StatusOr<api::TeachViewResponse> Client::TeachView(
+    const std::string& category, const api::TeachViewRequest& r) {
+  const Json body = api::ToJson(r, EncodingFor(r.cloud));
+  ASSIGN_OR_RETURN(Json out, Call("POST", CategoryViewsPath(category), &body));
+  return api::ParseTeachViewResponse(out);
+}
+
+StatusOr<api::CategoryList> Client::ListCategories() {
+  ASSIGN_OR_RETURN(Json out, Call("GET", kCategoriesPath, nullptr));
+  return api::ParseCategoryList(out);
+}
+
+StatusOr<Json> Client::GetCategory(const std::string& name) {
+  return Call("GET", CategoryPath(name), nullptr);
+}
+
+StatusOr<Json> Client::DeleteCategory(const std::string& name) {
+  return Call("DELETE", CategoryPath(name), nullptr);
+}
+
+StatusOr<api::TeachAffordanceResponse> Client::TeachAffordance(
+    const std::string& affordance, const api::TeachAffordanceRequest& r) {
+  const Json body = api::ToJson(r, EncodingFor(r.cloud));
+  ASSIGN_OR_RETURN(Json out,
+                   Call("POST", AffordanceViewsPath(affordance), &body));
+  return api::ParseTeachAffordanceResponse(out);
+}
+
+StatusOr<Json> Client::ListAffordances() {
+  return Call("GET", kAffordancesPath, nullptr);
+}
+
+StatusOr<api::TeachGraspResponse> Client::TeachGrasp(
+    const api::TeachGraspRequest& r) {
+  const Json body = api::ToJson(r, EncodingFor(r.cloud));
+  ASSIGN_OR_RETURN(Json out, Call("POST", kGraspsPath, &body));
+  return api::ParseTeachGraspResponse(out);
+}
+
+StatusOr<Json> Client::ListGrasps() {
+  return Call("GET", kGraspsPath, nullptr);
+}
+
+StatusOr<api::PlanGraspResponse> Client::PlanGrasp(
+    const api::PlanGraspRequest& r) {
+  const Json body = api::ToJson(r, EncodingFor(r.cloud));
+  ASSIGN_OR_RETURN(Json out, Call("POST", kPlanGraspPath, &body));
+  return api::ParsePlanGraspResponse(out);
+}
+
+StatusOr<Json> Client::Export() { return Call("GET", kExportPath, nullptr); }
+
+StatusOr<Json> Client::Import(const Json& bundle) {
+  return Call("POST", kImportPath, &bundle);
+}
+
 StatusOr<api::SceneResponse> Client::PostScene(const std::string& robot,
                                                const api::SceneRequest& r) {
-  api::CloudEncoding encoding = options_.encoding;
+  api::CloudEncoding encoding = EncodingFor(r.cloud.cloud);
   if (r.cloud.cloud.encoding == api::CloudEncoding::kPcd) {
     encoding = api::CloudEncoding::kPcd;
   } else if (encoding == api::CloudEncoding::kPcd ||
@@ -219,7 +259,7 @@ StatusOr<api::SceneResponse> Client::PostScene(const std::string& robot,
 }
 
 StatusOr<Json> Client::ListRobots() {
-  return Call("GET", "/v1/robots", nullptr);
+  return Call("GET", kRobotsPath, nullptr);
 }
 
 StatusOr<api::ObjectListResponse> Client::ListObjects(
@@ -231,6 +271,7 @@ StatusOr<api::ObjectListResponse> Client::ListObjects(
 
 StatusOr<api::SceneObjectWire> Client::GetObject(const std::string& robot,
                                                  int64_t track_id) {
+  last_ = Exchange();  // a refused TrackID sends nothing
   ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
   ASSIGN_OR_RETURN(Json out, Call("GET", path, nullptr));
   return api::ParseSceneObject(out, "");
@@ -238,6 +279,7 @@ StatusOr<api::SceneObjectWire> Client::GetObject(const std::string& robot,
 
 StatusOr<std::optional<Json>> Client::LatestScene(
     const std::string& robot, std::optional<int64_t> after) {
+  last_ = Exchange();  // a refused `after` sends nothing
   std::string path = RobotPath(robot) + "/scene";
   if (after) {
     if (*after < 0) return InvalidArgumentError("after: must be >= 0");
@@ -260,6 +302,7 @@ StatusOr<api::TeachViewResponse> Client::TeachTrack(const std::string& robot,
                                                     int64_t track_id,
                                                     const std::string& category,
                                                     bool correction) {
+  last_ = Exchange();  // a refused TrackID sends nothing
   ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
   const Json body = {{"category", category}, {"correction", correction}};
   ASSIGN_OR_RETURN(Json out, Call("POST", path + "/category", &body));
@@ -268,6 +311,7 @@ StatusOr<api::TeachViewResponse> Client::TeachTrack(const std::string& robot,
 
 StatusOr<api::RecognizeResponse> Client::RecognizeTrack(
     const std::string& robot, int64_t track_id) {
+  last_ = Exchange();  // a refused TrackID sends nothing
   ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
   const Json body = Json::object();
   ASSIGN_OR_RETURN(Json out, Call("POST", path + "/recognize", &body));
@@ -276,6 +320,7 @@ StatusOr<api::RecognizeResponse> Client::RecognizeTrack(
 
 StatusOr<api::TeachAffordanceResponse> Client::TeachTrackAffordance(
     const std::string& robot, int64_t track_id, const std::string& affordance) {
+  last_ = Exchange();  // a refused TrackID sends nothing
   ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
   const Json body = {{"affordance", affordance}};
   ASSIGN_OR_RETURN(Json out, Call("POST", path + "/affordance", &body));
@@ -285,6 +330,7 @@ StatusOr<api::TeachAffordanceResponse> Client::TeachTrackAffordance(
 StatusOr<api::TeachGraspResponse> Client::TeachTrackGrasp(
     const std::string& robot, int64_t track_id, const api::WirePose& X_WG,
     const std::string& affordance) {
+  last_ = Exchange();  // a refused TrackID sends nothing
   ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
   const Json body = {{"pose", api::ToJson(X_WG)}, {"affordance", affordance}};
   ASSIGN_OR_RETURN(Json out, Call("POST", path + "/grasps", &body));
@@ -295,6 +341,7 @@ StatusOr<api::PlanGraspResponse> Client::PlanTrackGrasp(
     const std::string& robot, int64_t track_id,
     const std::optional<std::string>& affordance,
     const std::optional<api::WireWorkspace>& workspace) {
+  last_ = Exchange();  // a refused TrackID sends nothing
   ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
   Json body = Json::object();
   if (affordance) body["affordance"] = *affordance;
@@ -306,7 +353,7 @@ StatusOr<api::PlanGraspResponse> Client::PlanTrackGrasp(
 StatusOr<Json> Client::CreateToken(const std::string& name,
                                    const std::string& role) {
   const Json body = {{"name", name}, {"role", role}};
-  return Call("POST", "/v1/tokens", &body);
+  return Call("POST", kTokensPath, &body);
 }
 
 }  // namespace engram::client

@@ -5,6 +5,9 @@
 // (its JSON error body decoded: same code, same message), or Unavailable
 // when the server cannot be reached. Clouds are sent in the encoding of
 // ClientOptions (xyz32 by default: compact and exact for float32 sensors).
+// last_exchange() keeps the last request and its answer as they went, for
+// callers that print the server's JSON verbatim or tell an error the server
+// sent from no answer at all.
 //
 // Links only engram_api and cpp-httplib. A Client keeps one keep-alive
 // connection and is not thread-safe: use one per thread (they are cheap).
@@ -30,6 +33,10 @@ struct ClientOptions {
   std::string token;
   int timeout_ms = 30000;
   api::CloudEncoding encoding = api::CloudEncoding::kXyz32;
+  /// When true, a cloud with colours goes as xyzrgb32 where `encoding` is
+  /// xyz32 (colours kept, coordinates still exact float32); a cloud without
+  /// colours goes as `encoding`.
+  bool send_colors = false;
 };
 
 /// An HTTP answer as it came, for callers (and tests) that need the status
@@ -38,6 +45,17 @@ struct RawResponse {
   int status = 0;
   std::string body;
   std::string content_type;
+};
+
+/// The last request a Client sent and what came back.
+struct Exchange {
+  std::string method;
+  /// The path with its query.
+  std::string path;
+  /// The answer as it came; `response.status` is 0 when none came (cannot
+  /// connect, connection lost, timeout) or the client refused the request
+  /// before sending it (an argument it rejects, such as a negative TrackID).
+  RawResponse response;
 };
 
 class Client {
@@ -137,14 +155,28 @@ class Client {
       const std::string& content_type = "application/json",
       const std::optional<std::string>& token = std::nullopt);
 
+  /// The request the last method call sent (Send included) and its answer:
+  /// with a typed method, the JSON the typed answer was parsed from, byte
+  /// for byte; after a failed call, whether the server answered (and with
+  /// which HTTP status) or not. Valid until the next call.
+  const Exchange& last_exchange() const { return last_; }
+
  private:
+  // Sends the request and records it and its answer in last_; Unavailable
+  // when no answer came, OK otherwise (whatever the HTTP status).
+  Status Issue(const std::string& method, const std::string& path,
+               const std::string& body, const std::string& content_type,
+               const std::optional<std::string>& token);
   // 2xx: the parsed JSON body; otherwise the server's error as a Status.
   StatusOr<api::Json> Call(const std::string& method, const std::string& path,
                            const api::Json* body);
+  // The encoding `cloud` goes in (ClientOptions::encoding, send_colors).
+  api::CloudEncoding EncodingFor(const api::WireCloud& cloud) const;
 
   class Impl;
   ClientOptions options_;
   std::unique_ptr<Impl> impl_;
+  Exchange last_;
 };
 
 /// Percent-encodes a path segment (RFC 3986 unreserved characters stay).
