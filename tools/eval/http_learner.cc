@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstring>
 
-#include "api/errors.h"
 #include "api/messages.h"
 #include "perception/cloud_io.h"
 
@@ -36,12 +35,7 @@ StatusOr<const Json*> Member(const Json& obj, const char* key,
 }  // namespace
 
 StatusOr<ServerConfiguration> CheckServerForEvaluation(client::Client& client) {
-  StatusOr<client::RawResponse> res = client.Send("GET", "/v1/info");
-  if (!res.ok()) return res.status();
-  if (res->status != 200) {
-    return api::StatusFromErrorBody(res->status, res->body);
-  }
-  ASSIGN_OR_RETURN(Json info, api::ParseJson(res->body));
+  ASSIGN_OR_RETURN(Json info, client.Info());
   ServerConfiguration out;
   ASSIGN_OR_RETURN(const Json* params, Member(info, "parameters", ""));
   ASSIGN_OR_RETURN(const Json* good, Member(*params, "good", "/parameters"));
@@ -143,25 +137,19 @@ HttpLearner::HttpLearner(client::Client* client,
                          const std::vector<std::string>& paths)
     : client_(client), paths_(paths) {}
 
-StatusOr<Json> HttpLearner::Call(const std::string& method,
-                                 const std::string& path, const Json* body) {
+template <typename T>
+StatusOr<T> HttpLearner::Checked(StatusOr<T> result) {
   ++requests_;
-  last_failure_unreachable_ = false;
-  const std::string text =
-      body == nullptr
-          ? std::string()
-          : body->dump(-1, ' ', false, Json::error_handler_t::replace);
-  StatusOr<client::RawResponse> res = client_->Send(method, path, text);
-  if (!res.ok()) {
-    last_failure_unreachable_ = true;
-    return res.status();
+  const client::Exchange& sent = client_->last_exchange();
+  const int http_status = sent.response.status;
+  last_failure_unreachable_ = !result.ok() && http_status == 0;
+  if (result.ok() || http_status == 0 ||
+      (http_status >= 200 && http_status < 300)) {
+    return result;
   }
-  if (res->status < 200 || res->status >= 300) {
-    return api::StatusFromErrorBody(res->status, res->body)
-        .WithContext(method + " " + path + " answered " +
-                     std::to_string(res->status));
-  }
-  return api::ParseJson(res->body);
+  return result.status().WithContext(sent.method + " " + sent.path +
+                                     " answered " +
+                                     std::to_string(http_status));
 }
 
 StatusOr<const api::WireCloud*> HttpLearner::Load(ViewId view) {
@@ -189,14 +177,11 @@ Status HttpLearner::TeachView(ViewId view, const std::string& category,
   api::TeachViewRequest r;
   r.cloud = *cloud;
   r.correction = correction;
-  const Json body = api::ToJson(r, api::CloudEncoding::kXyz32);
-  ASSIGN_OR_RETURN(
-      Json answer,
-      Call("POST",
-           "/v1/categories/" + client::EncodePathSegment(category) + "/views",
-           &body));
-  taught_.insert(category);
-  return api::ParseTeachViewResponse(answer).status();
+  StatusOr<api::TeachViewResponse> taught =
+      Checked(client_->TeachView(category, r));
+  const int http_status = client_->last_exchange().response.status;
+  if (http_status >= 200 && http_status < 300) taught_.insert(category);
+  return taught.status();
 }
 
 Status HttpLearner::Teach(ViewId view, const std::string& category) {
@@ -212,10 +197,7 @@ StatusOr<std::string> HttpLearner::Ask(ViewId view) {
   api::RecognizeRequest r;
   r.cloud = *cloud;
   r.top = 1;
-  const Json body = api::ToJson(r, api::CloudEncoding::kXyz32);
-  ASSIGN_OR_RETURN(Json answer, Call("POST", "/v1/recognize", &body));
-  ASSIGN_OR_RETURN(api::RecognizeResponse out,
-                   api::ParseRecognizeResponse(answer));
+  ASSIGN_OR_RETURN(api::RecognizeResponse out, Checked(client_->Recognize(r)));
   if (!out.category) {
     return FailedPreconditionError("the server gave no category: " +
                                    out.reason);
@@ -225,13 +207,10 @@ StatusOr<std::string> HttpLearner::Ask(ViewId view) {
 
 Status HttpLearner::Reset() {
   for (const std::string& category : taught_) {
-    RETURN_IF_ERROR(
-        Call("DELETE", "/v1/categories/" + client::EncodePathSegment(category),
-             nullptr)
-            .status());
+    RETURN_IF_ERROR(Checked(client_->DeleteCategory(category)).status());
   }
   taught_.clear();
-  ASSIGN_OR_RETURN(Json info, Call("GET", "/v1/info", nullptr));
+  ASSIGN_OR_RETURN(Json info, Checked(client_->Info()));
   const Json counts = info.value("counts", Json::object());
   if (counts.value("categories", -1) != 0 || counts.value("views", -1) != 0) {
     return FailedPreconditionError(

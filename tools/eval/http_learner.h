@@ -1,16 +1,17 @@
 // HttpLearner: the simulated teacher's agent is a live engramd, driven
-// through its HTTP API (docs/api.md): teach and correct are
-// POST /v1/categories/{c}/views, ask is POST /v1/recognize.
+// through the C++ client: teach and correct are teach-category
+// (Client::TeachView), ask is ask-category (Client::Recognize).
 //
 // Each view is read from its file when the teacher names it and sent as
-// little-endian float32 (xyz32), so the server computes GOOD on exactly the
-// coordinates the in-process learner sees (both drop non-finite points,
-// both keep file order): for the same seed the two give the same answers,
-// iteration by iteration. That holds only if the server's GOOD parameters
-// and naive Bayes count mode are the ones the in-process side uses, and if
-// its knowledge base starts empty (every category it holds takes part in
-// recognition and in the priors): CheckServerForEvaluation verifies both
-// and says which in-process configuration matches.
+// little-endian float32 (xyz32, the client's default encoding), so the
+// server computes GOOD on exactly the coordinates the in-process learner
+// sees (both drop non-finite points, both keep file order): for the same
+// seed the two give the same answers, iteration by iteration. That holds
+// only if the server's GOOD parameters and naive Bayes count mode are the
+// ones the in-process side uses, and if its knowledge base starts empty
+// (every category it holds takes part in recognition and in the priors):
+// CheckServerForEvaluation verifies both and says which in-process
+// configuration matches.
 //
 // Reset() deletes every category the learner taught (an admin token is
 // needed), so that the next experiment starts from an empty server again.
@@ -58,15 +59,15 @@ Status MatchServer(const ServerConfiguration& server,
 class HttpLearner : public Learner {
  public:
   /// `paths[v]` is the file of view v. @pre client and paths outlive the
-  /// learner.
+  /// learner; the client sends clouds as xyz32 (ClientOptions' default).
   HttpLearner(client::Client* client, const std::vector<std::string>& paths);
 
   Status Teach(ViewId view, const std::string& category) override;
   Status Correct(ViewId view, const std::string& category) override;
   StatusOr<std::string> Ask(ViewId view) override;
 
-  /// Deletes every category taught through this learner (DELETE
-  /// /v1/categories/{c}; admin), then checks that the server holds no view.
+  /// Deletes every category taught through this learner (Client::
+  /// DeleteCategory; admin), then checks that the server holds no view.
   Status Reset();
 
   /// True when the last failure was no answer at all (cannot connect,
@@ -78,10 +79,12 @@ class HttpLearner : public Learner {
  private:
   StatusOr<const api::WireCloud*> Load(ViewId view);
   Status TeachView(ViewId view, const std::string& category, bool correction);
-  // 2xx: the JSON answer; anything else a Status (see
-  // last_failure_unreachable).
-  StatusOr<api::Json> Call(const std::string& method, const std::string& path,
-                           const api::Json* body);
+  // Counts the request `result` answers (the client's last) and notes
+  // whether it failed for want of an answer; an error the server sent is
+  // prefixed with the request and its HTTP status ("DELETE ... answered
+  // 403").
+  template <typename T>
+  StatusOr<T> Checked(StatusOr<T> result);
 
   client::Client* client_;
   const std::vector<std::string>& paths_;
