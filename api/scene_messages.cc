@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string_view>
 #include <vector>
 
@@ -517,15 +518,32 @@ StatusOr<ObjectListResponse> ParseObjectListResponse(const Json& v) {
   return r;
 }
 
+Json ToJson(const RobotSummaryWire& r) {
+  return {{"robot", r.robot},
+          {"frames", r.frames},
+          {"objects", r.objects},
+          {"updated", r.updated}};
+}
+
 Json ToJson(const std::vector<RobotSummaryWire>& robots) {
   Json list = Json::array();
-  for (const RobotSummaryWire& r : robots) {
-    list.push_back({{"robot", r.robot},
-                    {"frames", r.frames},
-                    {"objects", r.objects},
-                    {"updated", r.updated}});
-  }
+  for (const RobotSummaryWire& r : robots) list.push_back(ToJson(r));
   return {{"robots", std::move(list)}};
+}
+
+StatusOr<RobotSummaryWire> ParseRobotSummary(const Json& body) {
+  RETURN_IF_ERROR(
+      ExpectObject(body, "", {"robot", "frames", "objects", "updated"}));
+  RobotSummaryWire r;
+  ASSIGN_OR_RETURN(r.robot, GetString(body, "robot", ""));
+  ASSIGN_OR_RETURN(r.frames, GetInt(body, "frames", "", 0,
+                                     std::numeric_limits<int64_t>::max()));
+  ASSIGN_OR_RETURN(const int64_t objects,
+                   GetInt(body, "objects", "", 0,
+                          std::numeric_limits<int64_t>::max()));
+  r.objects = static_cast<uint64_t>(objects);
+  ASSIGN_OR_RETURN(r.updated, GetString(body, "updated", ""));
+  return r;
 }
 
 StatusOr<TrackCategoryRequest> ParseTrackCategoryRequest(const Json& body) {

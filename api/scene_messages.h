@@ -141,7 +141,13 @@ struct RobotSummaryWire {
   /// RFC 3339 UTC time of the latest scene.
   std::string updated;
 };
+/// GET /v1/robots/{robot}.
+Json ToJson(const RobotSummaryWire& robot);
+/// GET /v1/robots: {"robots": [...]}.
 Json ToJson(const std::vector<RobotSummaryWire>& robots);
+/// The client's side of GET /v1/robots/{robot}; InvalidArgument naming the
+/// field.
+StatusOr<RobotSummaryWire> ParseRobotSummary(const Json& body);
 
 /// POST .../objects/{track_id}/category.
 struct TrackCategoryRequest {

@@ -511,6 +511,27 @@ paths:
                         frames: {type: integer}
                         objects: {type: integer}
                         updated: {type: string, format: date-time}
+  /v1/robots/{robot}:
+    get:
+      tags: [scenes]
+      summary: One robot's summary, as in the list (role reader)
+      parameters:
+        - {name: robot, in: path, required: true, schema: {type: string}}
+      responses:
+        "200":
+          description: the robot's frames, active tracks and latest scene time
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  robot: {type: string}
+                  frames: {type: integer}
+                  objects: {type: integer}
+                  updated: {type: string, format: date-time}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects:
     get:
       tags: [scenes]

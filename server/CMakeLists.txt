@@ -6,13 +6,15 @@ pkg_check_modules(ENGRAM_NETTLE REQUIRED IMPORTED_TARGET nettle)
 
 add_library(engram_server knowledge_service.cc cloud_decode.cc auth.cc
             metrics.cc log.cc config.cc http_server.cc working_memory.cc
-            scene_service.cc)
+            scene_service.cc http_request.cc wire.cc admin_routes.cc
+            knowledge_routes.cc scene_routes.cc console_routes.cc)
 engram_target_options(engram_server)
 target_compile_definitions(engram_server PRIVATE
     ENGRAM_VERSION="${PROJECT_VERSION}"
     ENGRAM_WEB_ROOT="${CMAKE_BINARY_DIR}/web/dist")
 target_link_libraries(engram_server
-  PUBLIC engram_api engram_storage engram_models engram_perception
+  PUBLIC engram_api engram_storage engram_migrations engram_models
+         engram_perception
          engram_common nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::ENGRAM_HTTPLIB PkgConfig::ENGRAM_NETTLE)
 

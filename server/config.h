@@ -32,6 +32,7 @@
 
 #include "common/status.h"
 #include "server/knowledge_service.h"
+#include "server/scene_service.h"
 #include "storage/sqlite_store.h"
 
 namespace engram::server {
@@ -53,6 +54,8 @@ struct ServerConfig {
   std::string web_root;
   storage::Synchronous synchronous = storage::Synchronous::kFull;
   ServiceOptions service;
+  /// Detection, tracking and display of posted scenes.
+  SceneOptions scenes;
 };
 
 /// The usage text (the flags above).

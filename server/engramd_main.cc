@@ -116,7 +116,8 @@ int Run(const std::vector<std::string>& args) {
   http.access_log = config->access_log;
   http.db_path = config->db_path;
   http.web_root = config->web_root;
-  HttpServer server(service->get(), tokens->get(), &log, http);
+  SceneService scenes(service->get(), config->scenes);
+  HttpServer server(service->get(), &scenes, tokens->get(), &log, http);
   StatusOr<int> port = server.Bind();
   if (!port.ok()) return fail("listen", port.status());
   if (!config->port_file.empty()) {

@@ -1,26 +1,18 @@
 #include "server/http_server.h"
 
 #include <chrono>
-#include <cstdlib>
 #include <exception>
-#include <filesystem>
-#include <fstream>
-#include <functional>
-#include <sstream>
+#include <string>
 #include <vector>
 
 #include "api/errors.h"
-#include "api/messages.h"
-#include "server/cloud_decode.h"
-#include "server/scene_service.h"
-#include "storage/sqlite_store.h"
+#include "api/routes.h"
+#include "common/check.h"
+#include "server/http_request.h"
+#include "server/routes.h"
 
 // cpp-httplib last: its macros clash with Eigen (docs/design.md section 13).
 #include <httplib.h>
-
-#ifndef ENGRAM_VERSION
-#define ENGRAM_VERSION "0.0.0"
-#endif
 
 namespace engram::server {
 namespace {
@@ -28,104 +20,55 @@ namespace {
 using api::Json;
 using Clock = std::chrono::steady_clock;
 
-constexpr const char* kJson = "application/json";
 constexpr const char* kNoAuthPrincipal = "no-auth";
-
-struct Reply {
-  int status = 200;
-  std::string body;
-  std::string content_type = kJson;
-};
-
-Reply JsonReply(int status, const Json& body) {
-  return {status, body.dump(-1, ' ', false, Json::error_handler_t::replace),
-          kJson};
-}
 
 bool IsInternal(StatusCode code) {
   return code == StatusCode::kInternal || code == StatusCode::kDataLoss ||
          code == StatusCode::kUnknown;
 }
 
-Eigen::Vector3d NormalOrUp(const std::optional<api::Vec3>& n) {
-  return n ? Eigen::Vector3d((*n)[0], (*n)[1], (*n)[2])
-           : Eigen::Vector3d::UnitZ();
-}
-
-bool HasJsonContentType(const httplib::Request& req) {
-  std::string type = req.get_header_value("Content-Type");
-  for (char& c : type)
-    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  const std::string want = "application/json";
-  if (type.compare(0, want.size(), want) != 0) return false;
-  return type.size() == want.size() || type[want.size()] == ';' ||
-         type[want.size()] == ' ';
-}
-
-StatusOr<Json> JsonBody(const httplib::Request& req) {
-  if (!HasJsonContentType(req)) {
-    const std::string type = req.get_header_value("Content-Type");
-    return InvalidArgumentError("Content-Type must be application/json, got '" +
-                                (type.empty() ? std::string("(none)") : type) +
-                                "'");
+// The permission a row asks for; nullopt for a public route.
+std::optional<Permission> PermissionFor(api::Access access) {
+  switch (access) {
+    case api::Access::kPublic:
+      return std::nullopt;
+    case api::Access::kAsk:
+      return Permission::kAsk;
+    case api::Access::kPlan:
+      return Permission::kPlan;
+    case api::Access::kTeach:
+      return Permission::kTeach;
+    case api::Access::kTransfer:
+      return Permission::kTransfer;
+    case api::Access::kAdmin:
+      return Permission::kAdmin;
   }
-  return api::ParseJson(req.body);
+  return Permission::kAdmin;
 }
 
-std::string PathName(const httplib::Request& req) {
-  return req.matches.size() > 1 ? req.matches[1].str() : std::string();
-}
-
-// A `name` query parameter in 1..max, or `fallback` when absent.
-StatusOr<size_t> CountParam(const httplib::Request& req, const char* name,
-                            size_t fallback, size_t max) {
-  if (!req.has_param(name)) return fallback;
-  const std::string a = req.get_param_value(name);
-  if (a.empty() || a.size() > 9 ||
-      a.find_first_not_of("0123456789") != std::string::npos ||
-      std::stoul(a) < 1 || std::stoul(a) > max) {
-    return InvalidArgumentError("/" + std::string(name) +
-                                ": expected a number in 1.." +
-                                std::to_string(max) + ", got '" + a + "'");
+// What a handler sees of httplib's request (server/http_request.h).
+HttpRequest ToHttpRequest(const httplib::Request& req) {
+  HttpRequest out;
+  out.method = req.method;
+  out.path = req.path;
+  for (size_t i = 1; i < req.matches.size(); ++i) {
+    out.params.push_back(req.matches[i].str());
   }
-  return static_cast<size_t>(std::stoul(a));
-}
-
-// The web console's files (docs/web.md): Vite's index.html and hashed
-// assets/. Content types for what a Vite build emits.
-const char* WebContentType(const std::string& file) {
-  const size_t dot = file.rfind('.');
-  const std::string ext = dot == std::string::npos ? "" : file.substr(dot + 1);
-  if (ext == "html") return "text/html; charset=utf-8";
-  if (ext == "js" || ext == "mjs") return "text/javascript; charset=utf-8";
-  if (ext == "css") return "text/css; charset=utf-8";
-  if (ext == "svg") return "image/svg+xml";
-  if (ext == "png") return "image/png";
-  if (ext == "ico") return "image/x-icon";
-  if (ext == "json" || ext == "map") return "application/json";
-  if (ext == "woff2") return "font/woff2";
-  return "application/octet-stream";
-}
-
-// A regular file's bytes; nullopt for anything else (missing, a folder).
-std::optional<std::string> ReadWholeFile(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  out.query = std::multimap<std::string, std::string>(req.params.begin(),
+                                                      req.params.end());
+  out.content_type = req.get_header_value("Content-Type");
+  out.body = req.body;
+  return out;
 }
 
 }  // namespace
 
 class HttpServer::Impl {
  public:
-  Impl(KnowledgeService* service, TokenRegistry* tokens, Logger* log,
-       HttpOptions options)
+  Impl(KnowledgeService* service, SceneService* scenes, TokenRegistry* tokens,
+       Logger* log, HttpOptions options)
       : service_(service),
-        scenes_(service),
+        scenes_(scenes),
         tokens_(tokens),
         log_(log),
         options_(std::move(options)),
@@ -180,7 +123,8 @@ class HttpServer::Impl {
       log_->Error("exception",
                   {{"method", req.method}, {"path", req.path}, {"what", what}});
       res.status = 500;
-      res.set_content(api::ErrorBody(InternalError("internal error")), kJson);
+      res.set_content(api::ErrorBody(InternalError("internal error")),
+                      kJsonContentType);
       metrics_.Record(req.method, "exception", 500, "INTERNAL", 0.0);
     });
     server_.set_error_handler(httplib::Server::HandlerWithResponse(
@@ -200,7 +144,7 @@ class HttpServer::Impl {
                            : api::CodeForHttpStatus(res.status),
                        "HTTP " + std::to_string(res.status));
           }
-          res.set_content(api::ErrorBody(s), kJson);
+          res.set_content(api::ErrorBody(s), kJsonContentType);
           metrics_.Record(req.method, "unmatched", res.status,
                           std::string(StatusCodeName(s.code())), 0.0);
           if (options_.access_log) {
@@ -240,22 +184,33 @@ class HttpServer::Impl {
   void Stop() { server_.stop(); }
 
  private:
-  using Handler =
-      std::function<StatusOr<Reply>(const httplib::Request&, const Principal&)>;
-
-  void Add(const char* method, const std::string& pattern, std::string route,
-           std::optional<Permission> permission, Handler handler) {
-    auto wrapped = [this, route, permission, handler](
+  // One row of the route table on httplib's matcher: the row's path
+  // template becomes a regex (api::PathPattern) and its label in metrics
+  // and logs.
+  void Add(const api::Route& route, Handler handler) {
+    const std::string label(route.path);
+    const std::optional<Permission> permission = PermissionFor(route.access);
+    auto wrapped = [this, label, permission, handler = std::move(handler)](
                        const httplib::Request& req, httplib::Response& res) {
-      Handle(route, permission, handler, req, res);
+      Handle(label, permission, handler, req, res);
     };
-    const std::string m = method;
+    const std::string pattern = api::PathPattern(route);
+    const std::string_view m = route.method;
     if (m == "GET") {
-      server_.Get(pattern, wrapped);
+      server_.Get(pattern, std::move(wrapped));
     } else if (m == "POST") {
-      server_.Post(pattern, wrapped);
+      server_.Post(pattern, std::move(wrapped));
+    } else if (m == "PUT") {
+      server_.Put(pattern, std::move(wrapped));
+    } else if (m == "PATCH") {
+      server_.Patch(pattern, std::move(wrapped));
     } else if (m == "DELETE") {
-      server_.Delete(pattern, wrapped);
+      server_.Delete(pattern, std::move(wrapped));
+    } else if (m == "OPTIONS") {
+      server_.Options(pattern, std::move(wrapped));
+    } else {
+      KS_CHECK(false) << "route " << route.path << ": method " << m
+                      << " is not one cpp-httplib serves";
     }
   }
 
@@ -303,7 +258,7 @@ class HttpServer::Impl {
       }
     }
     if (status.ok()) {
-      StatusOr<Reply> out = handler(req, who);
+      StatusOr<Reply> out = handler(ToHttpRequest(req), who);
       if (out.ok()) {
         reply = *std::move(out);
       } else {
@@ -320,7 +275,7 @@ class HttpServer::Impl {
         status = Status(status.code(), "internal error");
       }
       reply = {api::HttpStatusFor(status.code()), api::ErrorBody(status),
-               kJson};
+               kJsonContentType};
     }
     res.status = reply.status;
     res.set_content(std::move(reply.body), reply.content_type.c_str());
@@ -340,443 +295,29 @@ class HttpServer::Impl {
     }
   }
 
-  StatusOr<perception::PointCloud> Cloud(const api::WireCloud& wire) const {
-    return ToPointCloud(wire, "/cloud", service_->limits());
-  }
-
+  // Registers every row of the route table with its handler, most specific
+  // template first (api::MatchOrder), so that the rows' order never decides
+  // which route a path takes.
   void RegisterRoutes() {
-    Add("GET", "/healthz", "/healthz", std::nullopt,
-        [](const httplib::Request&, const Principal&) -> StatusOr<Reply> {
-          return JsonReply(200, {{"status", "ok"}});
-        });
-    Add("GET", "/metrics", "/metrics", Permission::kAsk,
-        [this](const httplib::Request&, const Principal&) -> StatusOr<Reply> {
-          const double uptime =
-              std::chrono::duration<double>(Clock::now() - started_).count();
-          return Reply{
-              200,
-              metrics_.Render(service_->Summary(),
-                              options_.no_auth ? 0 : tokens_->size(), uptime),
-              "text/plain; version=0.0.4"};
-        });
-    Add("GET", "/v1/info", "/v1/info", Permission::kAsk,
-        [this](const httplib::Request&,
-               const Principal& who) -> StatusOr<Reply> {
-          const KnowledgeSummary k = service_->Summary();
-          Json info = {
-              {"name", "engramd"},
-              {"version", ENGRAM_VERSION},
-              {"schema_version", storage::LatestSchemaVersion()},
-              {"database", options_.db_path},
-              {"auth", options_.no_auth ? "none" : "bearer"},
-              {"robots_may_teach", options_.robots_may_teach},
-              {"principal", {{"name", who.name}, {"role", RoleName(who.role)}}},
-              {"parameters", service_->Parameters()},
-              {"limits",
-               {{"max_body_bytes", options_.max_body_bytes},
-                {"max_points", service_->limits().max_points},
-                {"min_points", service_->limits().min_points}}},
-              {"counts",
-               {{"categories", k.categories},
-                {"views", k.views},
-                {"corrections", k.corrections},
-                {"affordance_instances", k.affordance_instances},
-                {"grasp_templates", k.grasp_templates}}}};
-          return JsonReply(200, info);
-        });
-    Add("POST", "/v1/recognize", "/v1/recognize", Permission::kAsk,
-        [this](const httplib::Request& req,
-               const Principal&) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json body, JsonBody(req));
-          ASSIGN_OR_RETURN(
-              api::RecognizeRequest r,
-              api::ParseRecognizeRequest(body, service_->limits()));
-          ASSIGN_OR_RETURN(perception::PointCloud cloud, Cloud(r.cloud));
-          ASSIGN_OR_RETURN(
-              api::RecognizeResponse out,
-              service_->Recognize(cloud, r.cloud.frame,
-                                  NormalOrUp(r.table_normal), r.top));
-          return JsonReply(200, api::ToJson(out));
-        });
-    Add("GET", "/v1/categories", "/v1/categories", Permission::kAsk,
-        [this](const httplib::Request&, const Principal&) -> StatusOr<Reply> {
-          return JsonReply(200, api::ToJson(service_->ListCategories()));
-        });
-    Add("POST", R"(/v1/categories/(.+)/views)", "/v1/categories/{name}/views",
-        Permission::kTeach,
-        [this](const httplib::Request& req,
-               const Principal& who) -> StatusOr<Reply> {
-          const std::string name = PathName(req);
-          RETURN_IF_ERROR(api::ValidateName(name, "/name"));
-          ASSIGN_OR_RETURN(Json body, JsonBody(req));
-          ASSIGN_OR_RETURN(
-              api::TeachViewRequest r,
-              api::ParseTeachViewRequest(body, service_->limits()));
-          ASSIGN_OR_RETURN(perception::PointCloud cloud, Cloud(r.cloud));
-          ASSIGN_OR_RETURN(api::TeachViewResponse out,
-                           service_->TeachView(name, cloud, r.cloud.frame,
-                                               r.correction, who.name));
-          return JsonReply(201, api::ToJson(out));
-        });
-    Add("GET", R"(/v1/categories/([^/]+)/views)", "/v1/categories/{name}/views",
-        Permission::kAsk,
-        [this](const httplib::Request& req,
-               const Principal&) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(const size_t limit, CountParam(req, "limit", 3, 50));
-          ASSIGN_OR_RETURN(const size_t points,
-                           CountParam(req, "points", 2000, 20000));
-          ASSIGN_OR_RETURN(
-              Json out, service_->CategoryViews(PathName(req), limit, points));
-          return JsonReply(200, out);
-        });
-    Add("GET", R"(/v1/categories/(.+))", "/v1/categories/{name}",
-        Permission::kAsk,
-        [this](const httplib::Request& req,
-               const Principal&) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json out, service_->GetCategory(PathName(req)));
-          return JsonReply(200, out);
-        });
-    Add("DELETE", R"(/v1/categories/(.+))", "/v1/categories/{name}",
-        Permission::kAdmin,
-        [this](const httplib::Request& req,
-               const Principal& who) -> StatusOr<Reply> {
-          const std::string name = PathName(req);
-          ASSIGN_OR_RETURN(const size_t removed,
-                           service_->DeleteCategory(name, who.name));
-          return JsonReply(200,
-                           {{"deleted", name}, {"views_removed", removed}});
-        });
-    Add("POST", R"(/v1/affordances/(.+)/views)", "/v1/affordances/{name}/views",
-        Permission::kTeach,
-        [this](const httplib::Request& req,
-               const Principal& who) -> StatusOr<Reply> {
-          const std::string name = PathName(req);
-          RETURN_IF_ERROR(api::ValidateName(name, "/name"));
-          ASSIGN_OR_RETURN(Json body, JsonBody(req));
-          ASSIGN_OR_RETURN(
-              api::TeachAffordanceRequest r,
-              api::ParseTeachAffordanceRequest(body, service_->limits()));
-          ASSIGN_OR_RETURN(perception::PointCloud cloud, Cloud(r.cloud));
-          ASSIGN_OR_RETURN(
-              api::TeachAffordanceResponse out,
-              service_->TeachAffordance(name, cloud, r.cloud.frame,
-                                        NormalOrUp(r.table_normal), who.name));
-          return JsonReply(201, api::ToJson(out));
-        });
-    Add("GET", "/v1/affordances", "/v1/affordances", Permission::kAsk,
-        [this](const httplib::Request&, const Principal&) -> StatusOr<Reply> {
-          return JsonReply(200, service_->ListAffordances());
-        });
-    Add("POST", "/v1/grasps/plan", "/v1/grasps/plan", Permission::kPlan,
-        [this](const httplib::Request& req,
-               const Principal&) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json body, JsonBody(req));
-          ASSIGN_OR_RETURN(
-              api::PlanGraspRequest r,
-              api::ParsePlanGraspRequest(body, service_->limits()));
-          ASSIGN_OR_RETURN(perception::PointCloud cloud, Cloud(r.cloud));
-          std::optional<models::Workspace> workspace;
-          if (r.workspace) {
-            models::Workspace w;
-            if (r.workspace->base) {
-              const api::Vec3& b = *r.workspace->base;
-              w.base_position = Eigen::Vector3d(b[0], b[1], b[2]);
-              w.max_reach = r.workspace->max_reach;
-            }
-            if (r.workspace->box_min && r.workspace->box_max) {
-              const api::Vec3& lo = *r.workspace->box_min;
-              const api::Vec3& hi = *r.workspace->box_max;
-              w.box_min = Eigen::Vector3d(lo[0], lo[1], lo[2]);
-              w.box_max = Eigen::Vector3d(hi[0], hi[1], hi[2]);
-            }
-            RETURN_IF_ERROR(
-                models::ValidateWorkspace(w).WithContext("/workspace"));
-            workspace = w;
-          }
-          ASSIGN_OR_RETURN(api::PlanGraspResponse out,
-                           service_->PlanGrasp(cloud, r.cloud.frame,
-                                               NormalOrUp(r.table_normal),
-                                               r.affordance, workspace));
-          return JsonReply(200, api::ToJson(out));
-        });
-    Add("POST", "/v1/grasps", "/v1/grasps", Permission::kTeach,
-        [this](const httplib::Request& req,
-               const Principal& who) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json body, JsonBody(req));
-          ASSIGN_OR_RETURN(
-              api::TeachGraspRequest r,
-              api::ParseTeachGraspRequest(body, service_->limits()));
-          ASSIGN_OR_RETURN(perception::PointCloud cloud, Cloud(r.cloud));
-          StatusOr<Eigen::Quaterniond> q =
-              perception::QuaternionFromXyzw(r.pose.orientation);
-          if (!q.ok()) return q.status().WithContext("/pose/orientation");
-          perception::Pose X_WG;
-          X_WG.position = Eigen::Vector3d(
-              r.pose.position[0], r.pose.position[1], r.pose.position[2]);
-          X_WG.orientation = *q;
-          ASSIGN_OR_RETURN(
-              api::TeachGraspResponse out,
-              service_->TeachGrasp(r.affordance, cloud, r.cloud.frame,
-                                   NormalOrUp(r.table_normal), X_WG, who.name));
-          return JsonReply(201, api::ToJson(out));
-        });
-    Add("GET", "/v1/grasps", "/v1/grasps", Permission::kAsk,
-        [this](const httplib::Request&, const Principal&) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json out, service_->ListGrasps());
-          return JsonReply(200, out);
-        });
-    Add("GET", "/v1/export", "/v1/export", Permission::kTransfer,
-        [this](const httplib::Request&, const Principal&) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json out, service_->Export());
-          return JsonReply(200, out);
-        });
-    Add("POST", "/v1/import", "/v1/import", Permission::kTransfer,
-        [this](const httplib::Request& req,
-               const Principal& who) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json body, JsonBody(req));
-          ASSIGN_OR_RETURN(Json out, service_->Import(body, who.name));
-          return JsonReply(200, out);
-        });
-    Add("GET", "/v1/tokens", "/v1/tokens", Permission::kAdmin,
-        [this](const httplib::Request&, const Principal&) -> StatusOr<Reply> {
-          Json list = Json::array();
-          for (const TokenRegistry::Listed& t : tokens_->List()) {
-            list.push_back({{"name", t.name},
-                            {"role", RoleName(t.role)},
-                            {"created_at", t.created_at},
-                            {"created_by", t.created_by}});
-          }
-          return JsonReply(200, {{"tokens", std::move(list)}});
-        });
-    Add("POST", "/v1/tokens", "/v1/tokens", Permission::kAdmin,
-        [this](const httplib::Request& req,
-               const Principal& who) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json body, JsonBody(req));
-          ASSIGN_OR_RETURN(api::CreateTokenRequest r,
-                           api::ParseCreateTokenRequest(body));
-          ASSIGN_OR_RETURN(const Role role, ParseRole(r.role));
-          ASSIGN_OR_RETURN(std::string secret,
-                           tokens_->Issue(r.name, role, who.name));
-          return JsonReply(
-              201, {{"name", r.name}, {"role", r.role}, {"token", secret}});
-        });
-    Add("DELETE", R"(/v1/tokens/(.+))", "/v1/tokens/{name}", Permission::kAdmin,
-        [this](const httplib::Request& req,
-               const Principal& who) -> StatusOr<Reply> {
-          const std::string name = PathName(req);
-          RETURN_IF_ERROR(api::ValidateName(name, "/name"));
-          RETURN_IF_ERROR(tokens_->Remove(name, who.name));
-          return JsonReply(200, {{"deleted", name}});
-        });
-    RegisterSceneRoutes();
-    RegisterConsoleRoutes();
-  }
-
-  // What the web console needs beyond the use cases (docs/web.md): who the
-  // token is and what it may do, the audit log, and the console's files.
-  void RegisterConsoleRoutes() {
-    Add("GET", "/v1/whoami", "/v1/whoami", Permission::kAsk,
-        [this](const httplib::Request&,
-               const Principal& who) -> StatusOr<Reply> {
-          const bool robots = options_.robots_may_teach;
-          return JsonReply(
-              200,
-              {{"name", who.name},
-               {"role", RoleName(who.role)},
-               {"may",
-                {{"ask", Allows(who.role, Permission::kAsk, robots)},
-                 {"plan", Allows(who.role, Permission::kPlan, robots)},
-                 {"teach", Allows(who.role, Permission::kTeach, robots)},
-                 {"transfer", Allows(who.role, Permission::kTransfer, robots)},
-                 {"admin", Allows(who.role, Permission::kAdmin, robots)}}}});
-        });
-    Add("GET", "/v1/audit", "/v1/audit", Permission::kTransfer,
-        [this](const httplib::Request& req,
-               const Principal&) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(const size_t limit,
-                           CountParam(req, "limit", 50, 1000));
-          std::optional<int64_t> before;
-          if (req.has_param("before")) {
-            ASSIGN_OR_RETURN(const size_t b,
-                             CountParam(req, "before", 0, 999999999));
-            before = static_cast<int64_t>(b);
-          }
-          ASSIGN_OR_RETURN(Json out, service_->Audit(before, limit));
-          return JsonReply(200, out);
-        });
-    Add("GET", "/", "/", std::nullopt,
-        [this](const httplib::Request&, const Principal&) -> StatusOr<Reply> {
-          std::optional<std::string> index =
-              ReadWholeFile(options_.web_root + "/index.html");
-          if (!index) {
-            return Reply{
-                404,
-                "engramd: the web console is not built (no index.html in '" +
-                    options_.web_root +
-                    "').\nBuild it with scripts/build.sh (needs node and npm; "
-                    "see docs/web.md), or start engramd with --web-root DIR.\n"
-                    "The API is served as usual: docs/api.md.\n",
-                "text/plain; charset=utf-8"};
-          }
-          return Reply{200, *std::move(index), "text/html; charset=utf-8"};
-        });
-    Add("GET", R"(/assets/([A-Za-z0-9_.-]{1,128}))", "/assets/{file}",
-        std::nullopt,
-        [this](const httplib::Request& req,
-               const Principal&) -> StatusOr<Reply> {
-          const std::string file = PathName(req);
-          std::optional<std::string> bytes;
-          if (file.find("..") == std::string::npos) {
-            bytes = ReadWholeFile(options_.web_root + "/assets/" + file);
-          }
-          if (!bytes) return NotFoundError("no console asset '" + file + "'");
-          return Reply{200, *std::move(bytes), WebContentType(file)};
-        });
-  }
-
-  // Scenes and tracked objects (docs/api.md "Scenes"): posting a scene is a
-  // robot's act (kPlan), reading the world model anyone's (kAsk), teaching
-  // by TrackID follows the teach endpoints (kTeach), planning kPlan.
-  void RegisterSceneRoutes() {
-    Add("POST", R"(/v1/robots/([^/]+)/scenes)", "/v1/robots/{robot}/scenes",
-        Permission::kPlan,
-        [this](const httplib::Request& req,
-               const Principal&) -> StatusOr<Reply> {
-          if (!HasJsonContentType(req)) RETURN_IF_ERROR(JsonBody(req).status());
-          ASSIGN_OR_RETURN(api::SceneResponse out,
-                           scenes_.PostScene(PathName(req), req.body));
-          return JsonReply(200, api::ToJson(out));
-        });
-    Add("GET", "/v1/robots", "/v1/robots", Permission::kAsk,
-        [this](const httplib::Request&, const Principal&) -> StatusOr<Reply> {
-          return JsonReply(200, api::ToJson(scenes_.ListRobots()));
-        });
-    Add("GET", R"(/v1/robots/([^/]+)/objects)", "/v1/robots/{robot}/objects",
-        Permission::kAsk,
-        [this](const httplib::Request& req,
-               const Principal&) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(api::ObjectListResponse out,
-                           scenes_.ListObjects(PathName(req)));
-          return JsonReply(200, api::ToJson(out));
-        });
-    Add("GET", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18}))",
-        "/v1/robots/{robot}/objects/{track_id}", Permission::kAsk,
-        [this](const httplib::Request& req,
-               const Principal&) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(api::SceneObjectWire out,
-                           scenes_.GetObject(PathName(req), TrackId(req)));
-          return JsonReply(200, api::ToJson(out));
-        });
-    Add("GET", R"(/v1/robots/([^/]+)/scene)", "/v1/robots/{robot}/scene",
-        Permission::kAsk,
-        [this](const httplib::Request& req,
-               const Principal&) -> StatusOr<Reply> {
-          std::optional<int64_t> after;
-          if (req.has_param("after")) {
-            const std::string a = req.get_param_value("after");
-            if (a.empty() || a.size() > 18 ||
-                a.find_first_not_of("0123456789") != std::string::npos) {
-              return InvalidArgumentError(
-                  "/after: expected a frame number, got '" + a + "'");
-            }
-            after = std::stoll(a);
-          }
-          ASSIGN_OR_RETURN(std::optional<Json> out,
-                           scenes_.LatestScene(PathName(req), after));
-          if (!out) return Reply{204, "", kJson};
-          return JsonReply(200, *out);
-        });
-    AddTrackAction(
-        "category", Permission::kTeach, 201, api::ParseTrackCategoryRequest,
-        [this](const std::string& robot, int64_t track_id,
-               const api::TrackCategoryRequest& r, const Principal& who) {
-          return scenes_.TeachCategory(robot, track_id, r.category,
-                                       r.correction, who.name);
-        });
-    AddTrackAction("recognize", Permission::kAsk, 200,
-                   api::ParseTrackRecognizeRequest,
-                   [this](const std::string& robot, int64_t track_id,
-                          const int& top, const Principal&) {
-                     return scenes_.Recognize(robot, track_id, top);
-                   });
-    AddTrackAction(
-        "affordance", Permission::kTeach, 201, api::ParseTrackAffordanceRequest,
-        [this](const std::string& robot, int64_t track_id,
-               const std::string& affordance, const Principal& who) {
-          return scenes_.TeachAffordance(robot, track_id, affordance, who.name);
-        });
-    AddTrackAction(
-        "grasps/plan", Permission::kPlan, 200, api::ParseTrackPlanRequest,
-        [this](const std::string& robot, int64_t track_id,
-               const api::TrackPlanRequest& r,
-               const Principal&) -> StatusOr<api::PlanGraspResponse> {
-          std::optional<models::Workspace> workspace;
-          if (r.workspace) {
-            ASSIGN_OR_RETURN(workspace, ToWorkspace(*r.workspace));
-          }
-          return scenes_.PlanGrasp(robot, track_id, r.affordance, workspace);
-        });
-    AddTrackAction(
-        "grasps", Permission::kTeach, 201, api::ParseTrackGraspRequest,
-        [this](const std::string& robot, int64_t track_id,
-               const api::TrackGraspRequest& r,
-               const Principal& who) -> StatusOr<api::TeachGraspResponse> {
-          StatusOr<Eigen::Quaterniond> q =
-              perception::QuaternionFromXyzw(r.pose.orientation);
-          if (!q.ok()) return q.status().WithContext("/pose/orientation");
-          perception::Pose X_WG;
-          X_WG.position = Eigen::Vector3d(
-              r.pose.position[0], r.pose.position[1], r.pose.position[2]);
-          X_WG.orientation = *q;
-          return scenes_.TeachGrasp(robot, track_id, r.affordance, X_WG,
-                                    who.name);
-        });
-  }
-
-  // An action on one tracked object, POST
-  // /v1/robots/{robot}/objects/{track_id}/ACTION: the JSON body is parsed by
-  // `parse`, then `act(robot, track_id, request, principal)` gives a
-  // StatusOr of a response, answered with `status` and its api::ToJson.
-  // One place for the shape that every by-TrackID action shares.
-  template <typename Request, typename Act>
-  void AddTrackAction(const std::string& action, Permission permission,
-                      int status, StatusOr<Request> (*parse)(const Json&),
-                      Act act) {
-    Add("POST", R"(/v1/robots/([^/]+)/objects/([0-9]{1,18})/)" + action,
-        "/v1/robots/{robot}/objects/{track_id}/" + action, permission,
-        [status, parse, act](const httplib::Request& req,
-                             const Principal& who) -> StatusOr<Reply> {
-          ASSIGN_OR_RETURN(Json body, JsonBody(req));
-          ASSIGN_OR_RETURN(Request r, parse(body));
-          ASSIGN_OR_RETURN(auto out, act(PathName(req), TrackId(req), r, who));
-          return JsonReply(status, api::ToJson(out));
-        });
-  }
-
-  static int64_t TrackId(const httplib::Request& req) {
-    // The route's regex admits 1 to 18 digits only: no overflow.
-    return req.matches.size() > 2 ? std::stoll(req.matches[2].str()) : 0;
-  }
-
-  static StatusOr<models::Workspace> ToWorkspace(const api::WireWorkspace& ws) {
-    models::Workspace w;
-    if (ws.base) {
-      const api::Vec3& b = *ws.base;
-      w.base_position = Eigen::Vector3d(b[0], b[1], b[2]);
-      w.max_reach = ws.max_reach;
+    HandlerMap handlers;
+    const RouteContext context{service_, scenes_,  tokens_,
+                               &options_, &metrics_, started_};
+    AddAdminHandlers(context, &handlers);
+    AddKnowledgeHandlers(context, &handlers);
+    AddSceneHandlers(context, &handlers);
+    AddConsoleHandlers(context, &handlers);
+    for (const api::Route& route : api::MatchOrder()) {
+      auto it = handlers.find(route.id);
+      KS_CHECK(it != handlers.end()) << "no handler for " << route.method
+                                     << " " << route.path;
+      Add(route, std::move(it->second));
+      handlers.erase(it);
     }
-    if (ws.box_min && ws.box_max) {
-      const api::Vec3& lo = *ws.box_min;
-      const api::Vec3& hi = *ws.box_max;
-      w.box_min = Eigen::Vector3d(lo[0], lo[1], lo[2]);
-      w.box_max = Eigen::Vector3d(hi[0], hi[1], hi[2]);
-    }
-    RETURN_IF_ERROR(models::ValidateWorkspace(w).WithContext("/workspace"));
-    return w;
+    KS_CHECK(handlers.empty()) << "a handler for a route not in the table";
   }
 
   KnowledgeService* service_;
-  SceneService scenes_;
+  SceneService* scenes_;
   TokenRegistry* tokens_;
   Logger* log_;
   HttpOptions options_;
@@ -786,9 +327,10 @@ class HttpServer::Impl {
   int port_ = 0;
 };
 
-HttpServer::HttpServer(KnowledgeService* service, TokenRegistry* tokens,
-                       Logger* log, HttpOptions options)
-    : impl_(std::make_unique<Impl>(service, tokens, log, std::move(options))) {}
+HttpServer::HttpServer(KnowledgeService* service, SceneService* scenes,
+                       TokenRegistry* tokens, Logger* log, HttpOptions options)
+    : impl_(std::make_unique<Impl>(service, scenes, tokens, log,
+                                   std::move(options))) {}
 
 HttpServer::~HttpServer() = default;
 

@@ -25,6 +25,7 @@
 #include "server/knowledge_service.h"
 #include "server/log.h"
 #include "server/metrics.h"
+#include "server/scene_service.h"
 
 namespace engram::server {
 
@@ -48,9 +49,11 @@ struct HttpOptions {
 
 class HttpServer {
  public:
+  /// Serves the route table (api/routes.h) with the handlers of
+  /// server/routes.h over these components, which engramd_main builds.
   /// @pre the pointers outlive the server.
-  HttpServer(KnowledgeService* service, TokenRegistry* tokens, Logger* log,
-             HttpOptions options);
+  HttpServer(KnowledgeService* service, SceneService* scenes,
+             TokenRegistry* tokens, Logger* log, HttpOptions options);
   ~HttpServer();
   HttpServer(const HttpServer&) = delete;
   HttpServer& operator=(const HttpServer&) = delete;

@@ -308,15 +308,29 @@ StatusOr<api::SceneObjectWire> SceneService::GetObject(const std::string& robot,
   return ToWire(it->second, false);
 }
 
+namespace {
+
+api::RobotSummaryWire Summary(const std::string& name,
+                              const RobotMemory& memory) {
+  std::lock_guard<std::mutex> lock(memory.mu);
+  return {name, memory.tracker.frame(), memory.objects.size(),
+          Rfc3339(memory.updated)};
+}
+
+}  // namespace
+
 std::vector<api::RobotSummaryWire> SceneService::ListRobots() const {
   std::vector<api::RobotSummaryWire> out;
   for (const std::string& name : memory_.Robots()) {
-    RobotMemory* memory = memory_.Find(name);
-    std::lock_guard<std::mutex> lock(memory->mu);
-    out.push_back({name, memory->tracker.frame(), memory->objects.size(),
-                   Rfc3339(memory->updated)});
+    out.push_back(Summary(name, *memory_.Find(name)));
   }
   return out;
+}
+
+StatusOr<api::RobotSummaryWire> SceneService::GetRobot(
+    const std::string& robot) const {
+  ASSIGN_OR_RETURN(RobotMemory * memory, FindRobot(robot));
+  return Summary(robot, *memory);
 }
 
 StatusOr<std::optional<api::Json>> SceneService::LatestScene(

@@ -70,6 +70,8 @@ class SceneService {
   StatusOr<api::SceneObjectWire> GetObject(const std::string& robot,
                                            int64_t track_id) const;
   std::vector<api::RobotSummaryWire> ListRobots() const;
+  /// One robot's summary; NotFound when it has sent no scene.
+  StatusOr<api::RobotSummaryWire> GetRobot(const std::string& robot) const;
   /// The latest scene for display ({"frame", "encoding": "xyzrgb32",
   /// "count", "data"}), or nullopt when `after` is the latest frame.
   StatusOr<std::optional<api::Json>> LatestScene(

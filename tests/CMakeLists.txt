@@ -9,8 +9,10 @@ function(engram_test name)
   target_compile_definitions(${name} PRIVATE
       ENGRAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       ENGRAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  # Eigen and nlohmann-json for the precompiled header every suite shares.
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock
-                        GTest::gtest_main)
+                        GTest::gtest_main Eigen3::Eigen
+                        nlohmann_json::nlohmann_json)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "ENGRAM_TEST=1" LABELS ${name})
 endfunction()

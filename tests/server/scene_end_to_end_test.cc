@@ -302,5 +302,46 @@ TEST(SceneEndToEndTest, PostTrackTeachAskGraspOverHttp) {
   EXPECT_EQ(Parse(*r)["frame"], 3);
 }
 
+// GET /v1/robots/{robot}: one robot's summary, as it appears in the list.
+TEST(SceneEndToEndTest, OneRobotsSummaryByName) {
+  TempDir dir;
+  const std::string tokens = WriteTokensFile(dir);
+  StatusOr<std::unique_ptr<EngramdProcess>> server = EngramdProcess::Start(
+      dir.File("engram.db"), dir.path(), {"--tokens", tokens});
+  ASSERT_OK(server);
+  const int port = (*server)->port();
+  client::Client robot = MakeClient(port, kRobotToken);
+  client::Client reader = MakeClient(port, kReaderToken);
+  const std::vector<SceneFrame>& frames = Frames();
+
+  StatusOr<client::RawResponse> r = reader.Send("GET", "/v1/robots/r7");
+  ASSERT_OK(r);
+  EXPECT_EQ(r->status, 404);
+  EXPECT_THAT(ErrorMessage(*r), HasSubstr("robot 'r7' has sent no scene"));
+
+  ASSERT_OK(robot.Send("POST", "/v1/robots/r7/scenes", Body(frames[0], false)));
+  ASSERT_OK(robot.Send("POST", "/v1/robots/r7/scenes", Body(frames[1], false)));
+  r = reader.Send("GET", "/v1/robots/r7");
+  ASSERT_OK(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const api::Json one = Parse(*r);
+  EXPECT_EQ(one["robot"], "r7");
+  EXPECT_EQ(one["frames"], 2);
+  EXPECT_EQ(one["objects"].get<size_t>(), frames[1].objects.size());
+  EXPECT_FALSE(one["updated"].get<std::string>().empty());
+  r = reader.Send("GET", "/v1/robots");
+  ASSERT_OK(r);
+  EXPECT_EQ(Parse(*r)["robots"][0], one) << "the same summary as the list's";
+
+  // Bad input: a bad name is 400 naming the field, no token is 401.
+  r = reader.Send("GET", "/v1/robots/r%207");
+  ASSERT_OK(r);
+  EXPECT_EQ(r->status, 400);
+  EXPECT_THAT(ErrorMessage(*r), HasSubstr("/robot"));
+  r = reader.Send("GET", "/v1/robots/r7", "", "application/json", "");
+  ASSERT_OK(r);
+  EXPECT_EQ(r->status, 401);
+}
+
 }  // namespace
 }  // namespace engram::testing

@@ -1,0 +1,23 @@
+#include "server/http_request.h"
+
+namespace engram::server {
+
+const std::string& HttpRequest::param(size_t i) const {
+  static const std::string* const kEmpty = new std::string();
+  return i < params.size() ? params[i] : *kEmpty;
+}
+
+std::optional<std::string> HttpRequest::query_value(
+    const std::string& name) const {
+  auto it = query.find(name);
+  if (it == query.end()) return std::nullopt;
+  return it->second;
+}
+
+Reply JsonReply(int status, const api::Json& body) {
+  return {status,
+          body.dump(-1, ' ', false, api::Json::error_handler_t::replace),
+          kJsonContentType};
+}
+
+}  // namespace engram::server

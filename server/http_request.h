@@ -1,0 +1,63 @@
+// HttpRequest and Reply: what a route handler sees of an HTTP request and
+// what it answers, without the HTTP library.
+//
+// The boundary (server/http_server.cc) fills an HttpRequest from
+// cpp-httplib's request after matching a row of the route table
+// (api/routes.h): the path parameters in template order, the query, the
+// content type and a view of the body (never copied: a scene is megabytes).
+// Handlers (server/*_routes.cc) turn it into domain values through the wire
+// layer (server/wire.h) and answer a Reply. Plain values: a request is read
+// by one thread.
+#ifndef ENGRAM_SERVER_HTTP_REQUEST_H_
+#define ENGRAM_SERVER_HTTP_REQUEST_H_
+
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "api/json_fields.h"
+#include "api/routes.h"
+#include "common/status.h"
+#include "server/auth.h"
+
+namespace engram::server {
+
+inline constexpr const char* kJsonContentType = "application/json";
+
+struct HttpRequest {
+  std::string_view method;
+  std::string_view path;
+  /// The route's path parameters, in template order ({robot}, {track_id}).
+  std::vector<std::string> params;
+  std::multimap<std::string, std::string> query;
+  std::string content_type;
+  /// Valid while the handler runs.
+  std::string_view body;
+
+  /// The `i`th path parameter; "" when the route has fewer.
+  const std::string& param(size_t i) const;
+  /// The query parameter `name`, nullopt when absent.
+  std::optional<std::string> query_value(const std::string& name) const;
+};
+
+struct Reply {
+  int status = 200;
+  std::string body;
+  std::string content_type = kJsonContentType;
+};
+
+/// `body` as compact JSON (invalid UTF-8 replaced, never thrown).
+Reply JsonReply(int status, const api::Json& body);
+
+/// The handler of one route: Status errors become the JSON error body of
+/// api/errors.h at the boundary.
+using Handler =
+    std::function<StatusOr<Reply>(const HttpRequest&, const Principal&)>;
+using HandlerMap = std::map<api::RouteId, Handler>;
+
+}  // namespace engram::server
+
+#endif  // ENGRAM_SERVER_HTTP_REQUEST_H_

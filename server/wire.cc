@@ -1,0 +1,151 @@
+#include "server/wire.h"
+
+#include <cctype>
+
+#include "server/cloud_decode.h"
+
+namespace engram::server::wire {
+namespace {
+
+StatusOr<ObjectView> View(const api::WireCloud& wire,
+                          const std::optional<api::Vec3>& table_normal,
+                          const api::CloudLimits& limits) {
+  ObjectView view;
+  ASSIGN_OR_RETURN(view.cloud, ToPointCloud(wire, "/cloud", limits));
+  view.frame = wire.frame;
+  view.table_normal = TableNormal(table_normal);
+  return view;
+}
+
+Eigen::Vector3d ToVector(const api::Vec3& v) {
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+}  // namespace
+
+bool HasJsonContentType(std::string_view content_type) {
+  std::string type(content_type);
+  for (char& c : type)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string want = kJsonContentType;
+  if (type.compare(0, want.size(), want) != 0) return false;
+  return type.size() == want.size() || type[want.size()] == ';' ||
+         type[want.size()] == ' ';
+}
+
+StatusOr<api::Json> JsonBody(const HttpRequest& request) {
+  if (!HasJsonContentType(request.content_type)) {
+    const std::string type(request.content_type);
+    return InvalidArgumentError("Content-Type must be application/json, got '" +
+                                (type.empty() ? std::string("(none)") : type) +
+                                "'");
+  }
+  return api::ParseJson(request.body);
+}
+
+StatusOr<size_t> CountParam(const HttpRequest& request, const char* name,
+                            size_t fallback, size_t max) {
+  const std::optional<std::string> value = request.query_value(name);
+  if (!value) return fallback;
+  const std::string& a = *value;
+  if (a.empty() || a.size() > 9 ||
+      a.find_first_not_of("0123456789") != std::string::npos ||
+      std::stoul(a) < 1 || std::stoul(a) > max) {
+    return InvalidArgumentError("/" + std::string(name) +
+                                ": expected a number in 1.." +
+                                std::to_string(max) + ", got '" + a + "'");
+  }
+  return static_cast<size_t>(std::stoul(a));
+}
+
+Eigen::Vector3d TableNormal(const std::optional<api::Vec3>& normal) {
+  return normal ? ToVector(*normal) : Eigen::Vector3d::UnitZ();
+}
+
+StatusOr<perception::Pose> ToPose(const api::WirePose& pose) {
+  StatusOr<Eigen::Quaterniond> q =
+      perception::QuaternionFromXyzw(pose.orientation);
+  if (!q.ok()) return q.status().WithContext("/pose/orientation");
+  perception::Pose X_WG;
+  X_WG.position = ToVector(pose.position);
+  X_WG.orientation = *q;
+  return X_WG;
+}
+
+StatusOr<models::Workspace> ToWorkspace(const api::WireWorkspace& ws) {
+  models::Workspace w;
+  if (ws.base) {
+    w.base_position = ToVector(*ws.base);
+    w.max_reach = ws.max_reach;
+  }
+  if (ws.box_min && ws.box_max) {
+    w.box_min = ToVector(*ws.box_min);
+    w.box_max = ToVector(*ws.box_max);
+  }
+  RETURN_IF_ERROR(models::ValidateWorkspace(w).WithContext("/workspace"));
+  return w;
+}
+
+StatusOr<RecognizeInput> DecodeRecognize(const HttpRequest& request,
+                                         const api::CloudLimits& limits) {
+  ASSIGN_OR_RETURN(api::Json body, JsonBody(request));
+  ASSIGN_OR_RETURN(api::RecognizeRequest r,
+                   api::ParseRecognizeRequest(body, limits));
+  RecognizeInput in;
+  ASSIGN_OR_RETURN(in.view, View(r.cloud, r.table_normal, limits));
+  in.top = r.top;
+  return in;
+}
+
+StatusOr<TeachViewInput> DecodeTeachView(const HttpRequest& request,
+                                         const api::CloudLimits& limits) {
+  TeachViewInput in;
+  in.category = request.param(0);
+  RETURN_IF_ERROR(api::ValidateName(in.category, "/name"));
+  ASSIGN_OR_RETURN(api::Json body, JsonBody(request));
+  ASSIGN_OR_RETURN(api::TeachViewRequest r,
+                   api::ParseTeachViewRequest(body, limits));
+  ASSIGN_OR_RETURN(in.view, View(r.cloud, std::nullopt, limits));
+  in.correction = r.correction;
+  return in;
+}
+
+StatusOr<TeachAffordanceInput> DecodeTeachAffordance(
+    const HttpRequest& request, const api::CloudLimits& limits) {
+  TeachAffordanceInput in;
+  in.affordance = request.param(0);
+  RETURN_IF_ERROR(api::ValidateName(in.affordance, "/name"));
+  ASSIGN_OR_RETURN(api::Json body, JsonBody(request));
+  ASSIGN_OR_RETURN(api::TeachAffordanceRequest r,
+                   api::ParseTeachAffordanceRequest(body, limits));
+  ASSIGN_OR_RETURN(in.view, View(r.cloud, r.table_normal, limits));
+  return in;
+}
+
+StatusOr<TeachGraspInput> DecodeTeachGrasp(const HttpRequest& request,
+                                           const api::CloudLimits& limits) {
+  ASSIGN_OR_RETURN(api::Json body, JsonBody(request));
+  ASSIGN_OR_RETURN(api::TeachGraspRequest r,
+                   api::ParseTeachGraspRequest(body, limits));
+  TeachGraspInput in;
+  ASSIGN_OR_RETURN(in.view, View(r.cloud, r.table_normal, limits));
+  ASSIGN_OR_RETURN(in.X_WG, ToPose(r.pose));
+  in.affordance = r.affordance;
+  return in;
+}
+
+StatusOr<PlanGraspInput> DecodePlanGrasp(const HttpRequest& request,
+                                         const api::CloudLimits& limits) {
+  ASSIGN_OR_RETURN(api::Json body, JsonBody(request));
+  ASSIGN_OR_RETURN(api::PlanGraspRequest r,
+                   api::ParsePlanGraspRequest(body, limits));
+  PlanGraspInput in;
+  ASSIGN_OR_RETURN(in.view, View(r.cloud, r.table_normal, limits));
+  if (r.workspace) {
+    ASSIGN_OR_RETURN(in.workspace, ToWorkspace(*r.workspace));
+  }
+  in.affordance = r.affordance;
+  return in;
+}
+
+}  // namespace engram::server::wire

@@ -1,0 +1,96 @@
+// The wire layer: from a request's JSON body to the domain values a use case
+// takes.
+//
+// api/ decodes JSON into wire types (api/messages.h, api/scene_messages.h)
+// and names a bad field by its JSON pointer; this layer then turns wire
+// types into domain types (perception::PointCloud, Eigen vectors,
+// perception::Pose, models::Workspace), so the services know nothing of
+// JSON or HTTP. Every JSON-pointer error of a request is attached here or in
+// api/, in one order per request: path parameters, content type, body,
+// cloud. Pure functions: thread-safe.
+#ifndef ENGRAM_SERVER_WIRE_H_
+#define ENGRAM_SERVER_WIRE_H_
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+
+#include "api/cloud.h"
+#include "api/json_fields.h"
+#include "api/messages.h"
+#include "api/scene_messages.h"
+#include "common/status.h"
+#include "models/grasp_memory.h"
+#include "perception/point_cloud.h"
+#include "perception/pose.h"
+#include "server/http_request.h"
+
+namespace engram::server::wire {
+
+/// The body parsed as JSON. InvalidArgument when the Content-Type is not
+/// application/json (naming the type sent) or the body is not JSON.
+StatusOr<api::Json> JsonBody(const HttpRequest& request);
+/// Whether the Content-Type is application/json (parameters allowed).
+bool HasJsonContentType(std::string_view content_type);
+
+/// A `name` query parameter in 1..max, or `fallback` when absent;
+/// InvalidArgument "/<name>: expected a number in 1..max" otherwise.
+StatusOr<size_t> CountParam(const HttpRequest& request, const char* name,
+                            size_t fallback, size_t max);
+
+/// The table's up direction, +z when the request gives none.
+Eigen::Vector3d TableNormal(const std::optional<api::Vec3>& normal);
+/// X_WG of a wire pose; InvalidArgument "/pose/orientation: ..." for a
+/// quaternion that is not unit.
+StatusOr<perception::Pose> ToPose(const api::WirePose& pose);
+/// InvalidArgument "/workspace...: ..." for a workspace ValidateWorkspace
+/// refuses.
+StatusOr<models::Workspace> ToWorkspace(const api::WireWorkspace& workspace);
+
+/// A view of an object as the use cases take it.
+struct ObjectView {
+  perception::PointCloud cloud;
+  std::string frame;
+  Eigen::Vector3d table_normal = Eigen::Vector3d::UnitZ();
+};
+
+struct RecognizeInput {
+  ObjectView view;
+  int top = 5;
+};
+struct TeachViewInput {
+  std::string category;
+  ObjectView view;
+  bool correction = false;
+};
+struct TeachAffordanceInput {
+  std::string affordance;
+  ObjectView view;
+};
+struct TeachGraspInput {
+  std::string affordance;
+  ObjectView view;
+  perception::Pose X_WG;
+};
+struct PlanGraspInput {
+  ObjectView view;
+  std::optional<std::string> affordance;
+  std::optional<models::Workspace> workspace;
+};
+
+// The cloud-carrying use cases. The name, when the path carries one, is
+// `request.param(0)` and validated first ("/name").
+StatusOr<RecognizeInput> DecodeRecognize(const HttpRequest& request,
+                                         const api::CloudLimits& limits);
+StatusOr<TeachViewInput> DecodeTeachView(const HttpRequest& request,
+                                         const api::CloudLimits& limits);
+StatusOr<TeachAffordanceInput> DecodeTeachAffordance(
+    const HttpRequest& request, const api::CloudLimits& limits);
+StatusOr<TeachGraspInput> DecodeTeachGrasp(const HttpRequest& request,
+                                           const api::CloudLimits& limits);
+StatusOr<PlanGraspInput> DecodePlanGrasp(const HttpRequest& request,
+                                         const api::CloudLimits& limits);
+
+}  // namespace engram::server::wire
+
+#endif  // ENGRAM_SERVER_WIRE_H_
