@@ -1,33 +1,14 @@
 #include "api/cloud.h"
 
 #include <cmath>
-#include <cstring>
 
 #include "api/base64.h"
+#include "api/float_cloud_codec.h"
 
 namespace engram::api {
 namespace {
 
 constexpr size_t kMaxFrameBytes = 256;
-
-float ReadF32(const std::string& bytes, size_t at) {
-  uint32_t bits = 0;
-  for (size_t i = 0; i < 4; ++i) {
-    bits |= static_cast<uint32_t>(static_cast<unsigned char>(bytes[at + i]))
-            << (8 * i);
-  }
-  float f;
-  std::memcpy(&f, &bits, sizeof f);
-  return f;
-}
-
-void WriteF32(std::string& out, float f) {
-  uint32_t bits;
-  std::memcpy(&bits, &f, sizeof bits);
-  for (int i = 0; i < 4; ++i) {
-    out.push_back(static_cast<char>((bits >> (8 * i)) & 0xffu));
-  }
-}
 
 Status CheckCount(size_t n, const std::string& pointer,
                   const CloudLimits& limits) {
@@ -104,31 +85,28 @@ Status DecodeJsonPoints(const Json& points, const std::string& pointer,
   return CheckCount(out.points.size(), pointer, limits);
 }
 
-Status DecodeBinary(const std::string& bytes, bool with_color,
+Status DecodeBinary(const std::string& bytes, FloatCloudLayout layout,
                     const std::string& pointer, const CloudLimits& limits,
                     WireCloud& out) {
-  const size_t stride = with_color ? 24 : 12;
-  if (bytes.size() % stride != 0) {
-    return FieldError(pointer, std::to_string(bytes.size()) +
-                                   " bytes is not a whole number of " +
-                                   std::to_string(stride) + "-byte points");
-  }
-  const size_t n = bytes.size() / stride;
+  ASSIGN_OR_RETURN(const size_t n,
+                   FloatCloudPointCount(bytes.size(), layout, pointer));
   RETURN_IF_ERROR(CheckCount(n, pointer, limits));
+  const bool with_color = layout == FloatCloudLayout::kXyzRgb;
   out.points.resize(n);
   if (with_color) out.colors.resize(n);
   for (size_t i = 0; i < n; ++i) {
+    const std::array<float, 3> xyz = ReadFloatXyz(bytes, layout, i);
     for (size_t k = 0; k < 3; ++k) {
-      const float f = ReadF32(bytes, i * stride + 4 * k);
-      if (!std::isfinite(f)) {
+      if (!std::isfinite(xyz[k])) {
         return FieldError(pointer,
                           "point " + std::to_string(i) + " is not finite");
       }
-      out.points[i][k] = static_cast<double>(f);
+      out.points[i][k] = static_cast<double>(xyz[k]);
     }
     if (with_color) {
+      const std::array<float, 3> rgb = ReadFloatRgb(bytes, i);
       for (size_t k = 0; k < 3; ++k) {
-        const float f = ReadF32(bytes, i * stride + 12 + 4 * k);
+        const float f = rgb[k];
         if (!(f >= 0.0f && f <= 255.0f)) {
           return FieldError(pointer, "colour of point " + std::to_string(i) +
                                          " is outside 0..255");
@@ -227,7 +205,10 @@ StatusOr<WireCloud> DecodeCloud(const Json& v, const std::string& pointer,
   }
   out.encoding =
       enc == "xyz32" ? CloudEncoding::kXyz32 : CloudEncoding::kXyzRgb32;
-  RETURN_IF_ERROR(DecodeBinary(*bytes, out.encoding == CloudEncoding::kXyzRgb32,
+  RETURN_IF_ERROR(DecodeBinary(*bytes,
+                               out.encoding == CloudEncoding::kXyzRgb32
+                                   ? FloatCloudLayout::kXyzRgb
+                                   : FloatCloudLayout::kXyz,
                                data_ptr, limits, out));
   return out;
 }
@@ -253,17 +234,23 @@ Json EncodeCloud(const WireCloud& cloud, CloudEncoding encoding) {
     }
     case CloudEncoding::kXyz32:
     case CloudEncoding::kXyzRgb32: {
-      const bool rgb = encoding == CloudEncoding::kXyzRgb32;
+      const FloatCloudLayout layout = encoding == CloudEncoding::kXyzRgb32
+                                          ? FloatCloudLayout::kXyzRgb
+                                          : FloatCloudLayout::kXyz;
       std::string bytes;
-      bytes.reserve(cloud.points.size() * (rgb ? 24 : 12));
+      bytes.reserve(cloud.points.size() * FloatPointBytes(layout));
       for (size_t i = 0; i < cloud.points.size(); ++i) {
-        for (double v : cloud.points[i]) WriteF32(bytes, static_cast<float>(v));
-        if (rgb) {
+        const auto& p = cloud.points[i];
+        std::array<float, 3> rgb{0.0f, 0.0f, 0.0f};
+        if (colors) {
           for (size_t k = 0; k < 3; ++k) {
-            WriteF32(bytes,
-                     colors ? static_cast<float>(cloud.colors[i][k]) : 0.0f);
+            rgb[k] = static_cast<float>(cloud.colors[i][k]);
           }
         }
+        AppendFloatPoint(bytes, layout,
+                         {static_cast<float>(p[0]), static_cast<float>(p[1]),
+                          static_cast<float>(p[2])},
+                         rgb);
       }
       out["encoding"] = CloudEncodingName(encoding);
       out["data"] = Base64Encode(bytes);

@@ -7,7 +7,8 @@
 //   {"frame": "camera", "encoding": "pcd",      "data": "<base64 PCD file>"}
 //
 // xyz32 is little-endian float32 x, y, z per point (12 bytes); xyzrgb32 adds
-// r, g, b as float32 in 0..255 (24 bytes). The frame names what the
+// r, g, b as float32 in 0..255 (24 bytes); api/float_cloud_codec.h reads and
+// writes those bytes, here and everywhere else. The frame names what the
 // coordinates are expressed in; poses in answers come back in the same frame
 // ("world" when the request does not say). This layer has no PCL: a "pcd"
 // cloud keeps the file's bytes for the server to parse.

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "api/base64.h"
+#include "api/float_cloud_codec.h"
 
 namespace engram::api {
 namespace {
@@ -121,7 +122,9 @@ Status DecodeBinaryKeepingNaN(std::string bytes, bool rgb,
                               const CloudLimits& limits, bool keep_floats,
                               SceneCloudWire& scene) {
   WireCloud& out = scene.cloud;
-  const size_t stride = rgb ? 24 : 12;
+  const FloatCloudLayout layout =
+      rgb ? FloatCloudLayout::kXyzRgb : FloatCloudLayout::kXyz;
+  const size_t stride = FloatPointBytes(layout);
   if (bytes.size() % stride != 0) {
     return FieldError(pointer, std::to_string(bytes.size()) +
                                    " bytes is not a multiple of the " +
@@ -140,9 +143,7 @@ Status DecodeBinaryKeepingNaN(std::string bytes, bool rgb,
   if (keep_floats) {
     if (rgb) {
       for (size_t i = 0; i < n; ++i) {
-        float f[3];
-        std::memcpy(f, bytes.data() + i * stride + 12, 12);
-        for (float v : f) {
+        for (float v : ReadFloatRgb(bytes, i)) {
           if (!(v >= 0.0f && v <= 255.0f)) {
             return FieldError(pointer, "point " + std::to_string(i) +
                                            ": colour outside 0..255");
@@ -157,12 +158,12 @@ Status DecodeBinaryKeepingNaN(std::string bytes, bool rgb,
   out.points.resize(n);
   if (rgb) out.colors.resize(n);
   for (size_t i = 0; i < n; ++i) {
-    float f[6] = {0, 0, 0, 0, 0, 0};
-    std::memcpy(f, bytes.data() + i * stride, stride);
-    out.points[i] = {f[0], f[1], f[2]};
+    const std::array<float, 3> xyz = ReadFloatXyz(bytes, layout, i);
+    out.points[i] = {xyz[0], xyz[1], xyz[2]};
     if (rgb) {
+      const std::array<float, 3> color = ReadFloatRgb(bytes, i);
       for (int c = 0; c < 3; ++c) {
-        const float v = f[3 + c];
+        const float v = color[static_cast<size_t>(c)];
         if (!(v >= 0.0f && v <= 255.0f)) {
           return FieldError(pointer, "point " + std::to_string(i) +
                                          ": colour outside 0..255");
@@ -259,7 +260,8 @@ StatusOr<SceneCloudWire> DecodeSceneCloud(const Json& v,
 
 size_t SceneCloudWire::point_count() const {
   if (floats.empty()) return cloud.points.size();
-  return floats.size() / (floats_rgb ? 24 : 12);
+  return floats.size() / FloatPointBytes(floats_rgb ? FloatCloudLayout::kXyzRgb
+                                                    : FloatCloudLayout::kXyz);
 }
 
 bool SceneCloudWire::PointIsFinite(size_t i) const {
@@ -267,23 +269,26 @@ bool SceneCloudWire::PointIsFinite(size_t i) const {
     const auto& p = cloud.points[i];
     return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
   }
-  float f[3];
-  std::memcpy(f, floats.data() + i * (floats_rgb ? 24 : 12), 12);
+  const std::array<float, 3> f = ReadFloatXyz(
+      floats, floats_rgb ? FloatCloudLayout::kXyzRgb : FloatCloudLayout::kXyz,
+      i);
   return std::isfinite(f[0]) && std::isfinite(f[1]) && std::isfinite(f[2]);
 }
 
 namespace {
 
 std::string EncodeFloats(const WireCloud& c, bool rgb) {
-  const size_t stride = rgb ? 24 : 12;
-  std::string bytes(c.points.size() * stride, '\0');
+  const FloatCloudLayout layout =
+      rgb ? FloatCloudLayout::kXyzRgb : FloatCloudLayout::kXyz;
+  std::string bytes;
+  bytes.reserve(c.points.size() * FloatPointBytes(layout));
   for (size_t i = 0; i < c.points.size(); ++i) {
-    float f[6];
-    for (size_t k = 0; k < 3; ++k) f[k] = static_cast<float>(c.points[i][k]);
-    for (size_t k = 0; k < 3; ++k) {
-      f[3 + k] = i < c.colors.size() ? static_cast<float>(c.colors[i][k]) : 0;
+    std::array<float, 3> xyz{}, color{};
+    for (size_t k = 0; k < 3; ++k) xyz[k] = static_cast<float>(c.points[i][k]);
+    for (size_t k = 0; k < 3 && i < c.colors.size(); ++k) {
+      color[k] = static_cast<float>(c.colors[i][k]);
     }
-    std::memcpy(bytes.data() + i * stride, f, stride);
+    AppendFloatPoint(bytes, layout, xyz, color);
   }
   return bytes;
 }

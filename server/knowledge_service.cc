@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "api/base64.h"
+#include "api/float_cloud_codec.h"
 #include "common/check.h"
 #include "common/clock.h"
 #include "server/cloud_decode.h"
@@ -338,13 +339,15 @@ StatusOr<Json> KnowledgeService::CategoryViews(const std::string& name,
     const storage::ViewRecord& v = views[i - 1];
     const size_t n = v.cloud.size();
     const size_t keep = std::min(n, max_points);
-    std::string bytes(keep * 12, '\0');
+    std::string bytes;
+    bytes.reserve(keep * 12);
     for (size_t k = 0; k < keep; ++k) {
       // Evenly spaced indices: a thinned copy that keeps the shape.
       const Eigen::Vector3d& p = v.cloud.points[k * n / keep];
-      const float f[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
-                          static_cast<float>(p.z())};
-      std::memcpy(bytes.data() + k * 12, f, 12);
+      api::AppendFloatPoint(
+          bytes, api::FloatCloudLayout::kXyz,
+          {static_cast<float>(p.x()), static_cast<float>(p.y()),
+           static_cast<float>(p.z())});
     }
     list.push_back({{"id", v.id},
                     {"points", n},

@@ -9,6 +9,7 @@
 #include <ctime>
 
 #include "api/base64.h"
+#include "api/float_cloud_codec.h"
 #include "perception/cloud_io.h"
 
 namespace engram::server {
@@ -79,17 +80,20 @@ StatusOr<perception::PointCloud> SceneCloud(const api::SceneCloudWire& wire,
   }
   if (!wire.floats.empty()) {
     // The checked bytes of xyz32 / xyzrgb32 (api::ParseSceneRequestBody).
-    const size_t stride = wire.floats_rgb ? 24 : 12;
-    const size_t n = wire.floats.size() / stride;
+    const api::FloatCloudLayout layout = wire.floats_rgb
+                                             ? api::FloatCloudLayout::kXyzRgb
+                                             : api::FloatCloudLayout::kXyz;
+    const size_t n = wire.floats.size() / api::FloatPointBytes(layout);
     cloud.points.resize(n);
     if (wire.floats_rgb) cloud.colors.resize(n);
     for (size_t i = 0; i < n; ++i) {
-      float f[6];
-      std::memcpy(f, wire.floats.data() + i * stride, stride);
-      cloud.points[i] = perception::Point(f[0], f[1], f[2]);
+      const std::array<float, 3> xyz =
+          api::ReadFloatXyz(wire.floats, layout, i);
+      cloud.points[i] = perception::Point(xyz[0], xyz[1], xyz[2]);
       if (wire.floats_rgb) {
+        const std::array<float, 3> rgb = api::ReadFloatRgb(wire.floats, i);
         for (size_t k = 0; k < 3; ++k) {
-          cloud.colors[i][k] = static_cast<uint8_t>(std::lround(f[3 + k]));
+          cloud.colors[i][k] = static_cast<uint8_t>(std::lround(rgb[k]));
         }
       }
     }
@@ -373,15 +377,20 @@ StatusOr<std::optional<api::Json>> SceneService::LatestScene(
        leaf *= 1.5) {
     display = perception::VoxelDownsample(*scene, leaf);
   }
-  std::string bytes(display.size() * 24, '\0');
+  std::string bytes;
+  bytes.reserve(display.size() * 24);
   for (size_t i = 0; i < display.size(); ++i) {
-    float f[6];
-    for (int k = 0; k < 3; ++k) f[k] = static_cast<float>(display.points[i][k]);
-    for (size_t k = 0; k < 3; ++k) {
-      f[3 + k] = display.has_colors() ? static_cast<float>(display.colors[i][k])
-                                      : 200.0f;
+    const perception::Point& p = display.points[i];
+    std::array<float, 3> rgb{200.0f, 200.0f, 200.0f};
+    if (display.has_colors()) {
+      for (size_t k = 0; k < 3; ++k) {
+        rgb[k] = static_cast<float>(display.colors[i][k]);
+      }
     }
-    std::memcpy(bytes.data() + i * 24, f, 24);
+    api::AppendFloatPoint(bytes, api::FloatCloudLayout::kXyzRgb,
+                          {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                           static_cast<float>(p.z())},
+                          rgb);
   }
   auto answer = std::make_shared<const api::Json>(
       api::Json{{"frame", frame},

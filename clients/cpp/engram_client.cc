@@ -1,6 +1,8 @@
 #include "clients/cpp/engram_client.h"
 
 #include "api/errors.h"
+#include "api/routes.h"
+#include "common/check.h"
 
 // cpp-httplib last: its macros clash with Eigen.
 #include <httplib.h>
@@ -24,62 +26,35 @@ class Client::Impl {
 };
 
 std::string EncodePathSegment(const std::string& segment) {
-  static const char kHex[] = "0123456789ABCDEF";
-  std::string out;
-  for (unsigned char c : segment) {
-    const bool unreserved = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
-                            (c >= '0' && c <= '9') || c == '-' || c == '_' ||
-                            c == '.' || c == '~';
-    if (unreserved) {
-      out.push_back(static_cast<char>(c));
-    } else {
-      out.push_back('%');
-      out.push_back(kHex[c >> 4]);
-      out.push_back(kHex[c & 15]);
-    }
-  }
-  return out;
+  return api::EncodePathSegment(segment);
 }
 
 namespace {
 
-// The paths of the API, each spelt here once.
-constexpr const char kHealthPath[] = "/healthz";
-constexpr const char kInfoPath[] = "/v1/info";
-constexpr const char kMetricsPath[] = "/metrics";
-constexpr const char kRecognizePath[] = "/v1/recognize";
-constexpr const char kCategoriesPath[] = "/v1/categories";
-constexpr const char kAffordancesPath[] = "/v1/affordances";
-constexpr const char kGraspsPath[] = "/v1/grasps";
-constexpr const char kPlanGraspPath[] = "/v1/grasps/plan";
-constexpr const char kExportPath[] = "/v1/export";
-constexpr const char kImportPath[] = "/v1/import";
-constexpr const char kRobotsPath[] = "/v1/robots";
-constexpr const char kTokensPath[] = "/v1/tokens";
+using api::RouteId;
 
-std::string CategoryPath(const std::string& name) {
-  return std::string(kCategoriesPath) + "/" + EncodePathSegment(name);
+// The path of a row of the route table (api/routes.h) with `params`, which
+// every caller here gives in full: a missing one is a bug of this file.
+std::string PathOf(RouteId id,
+                   const std::map<std::string, std::string>& params = {}) {
+  StatusOr<std::string> path = api::RoutePath(id, params);
+  KS_CHECK(path.ok()) << path.status().ToString();
+  return *std::move(path);
 }
 
-std::string CategoryViewsPath(const std::string& name) {
-  return CategoryPath(name) + "/views";
+std::string MethodOf(RouteId id) {
+  return std::string(api::RouteFor(id).method);
 }
 
-std::string AffordanceViewsPath(const std::string& affordance) {
-  return std::string(kAffordancesPath) + "/" + EncodePathSegment(affordance) +
-         "/views";
-}
-
-std::string RobotPath(const std::string& robot) {
-  return std::string(kRobotsPath) + "/" + EncodePathSegment(robot);
-}
-
-StatusOr<std::string> TrackPath(const std::string& robot, int64_t track_id) {
+// A route on one tracked object; InvalidArgument for a negative TrackID,
+// which no route admits (nothing is sent).
+StatusOr<std::string> TrackPath(RouteId id, const std::string& robot,
+                                int64_t track_id) {
   if (track_id < 0) {
     return InvalidArgumentError("track_id: must be >= 0, got " +
                                 std::to_string(track_id));
   }
-  return RobotPath(robot) + "/objects/" + std::to_string(track_id);
+  return PathOf(id, {{"robot", robot}, {"track_id", std::to_string(track_id)}});
 }
 
 Json WorkspaceJson(const api::WireWorkspace& w) {
@@ -172,11 +147,18 @@ api::CloudEncoding Client::EncodingFor(const api::WireCloud& cloud) const {
   return options_.encoding;
 }
 
-StatusOr<Json> Client::Health() { return Call("GET", kHealthPath, nullptr); }
-StatusOr<Json> Client::Info() { return Call("GET", kInfoPath, nullptr); }
+StatusOr<Json> Client::Route(RouteId id,
+                             const std::map<std::string, std::string>& params,
+                             const Json* body) {
+  return Call(MethodOf(id), PathOf(id, params), body);
+}
+
+StatusOr<Json> Client::Health() { return Route(RouteId::kHealth, {}, nullptr); }
+StatusOr<Json> Client::Info() { return Route(RouteId::kInfo, {}, nullptr); }
 
 StatusOr<std::string> Client::Metrics() {
-  ASSIGN_OR_RETURN(RawResponse res, Send("GET", kMetricsPath));
+  ASSIGN_OR_RETURN(RawResponse res, Send(MethodOf(RouteId::kMetrics),
+                                         PathOf(RouteId::kMetrics)));
   if (res.status != 200) return api::StatusFromErrorBody(res.status, res.body);
   return res.body;
 }
@@ -184,64 +166,65 @@ StatusOr<std::string> Client::Metrics() {
 StatusOr<api::RecognizeResponse> Client::Recognize(
     const api::RecognizeRequest& r) {
   const Json body = api::ToJson(r, EncodingFor(r.cloud));
-  ASSIGN_OR_RETURN(Json out, Call("POST", kRecognizePath, &body));
+  ASSIGN_OR_RETURN(Json out, Route(RouteId::kRecognize, {}, &body));
   return api::ParseRecognizeResponse(out);
 }
 
 StatusOr<api::TeachViewResponse> Client::TeachView(
     const std::string& category, const api::TeachViewRequest& r) {
   const Json body = api::ToJson(r, EncodingFor(r.cloud));
-  ASSIGN_OR_RETURN(Json out, Call("POST", CategoryViewsPath(category), &body));
+  ASSIGN_OR_RETURN(Json out,
+                   Route(RouteId::kTeachView, {{"name", category}}, &body));
   return api::ParseTeachViewResponse(out);
 }
 
 StatusOr<api::CategoryList> Client::ListCategories() {
-  ASSIGN_OR_RETURN(Json out, Call("GET", kCategoriesPath, nullptr));
+  ASSIGN_OR_RETURN(Json out, Route(RouteId::kListCategories, {}, nullptr));
   return api::ParseCategoryList(out);
 }
 
 StatusOr<Json> Client::GetCategory(const std::string& name) {
-  return Call("GET", CategoryPath(name), nullptr);
+  return Route(RouteId::kGetCategory, {{"name", name}}, nullptr);
 }
 
 StatusOr<Json> Client::DeleteCategory(const std::string& name) {
-  return Call("DELETE", CategoryPath(name), nullptr);
+  return Route(RouteId::kDeleteCategory, {{"name", name}}, nullptr);
 }
 
 StatusOr<api::TeachAffordanceResponse> Client::TeachAffordance(
     const std::string& affordance, const api::TeachAffordanceRequest& r) {
   const Json body = api::ToJson(r, EncodingFor(r.cloud));
-  ASSIGN_OR_RETURN(Json out,
-                   Call("POST", AffordanceViewsPath(affordance), &body));
+  ASSIGN_OR_RETURN(Json out, Route(RouteId::kTeachAffordance,
+                                   {{"name", affordance}}, &body));
   return api::ParseTeachAffordanceResponse(out);
 }
 
 StatusOr<Json> Client::ListAffordances() {
-  return Call("GET", kAffordancesPath, nullptr);
+  return Route(RouteId::kListAffordances, {}, nullptr);
 }
 
 StatusOr<api::TeachGraspResponse> Client::TeachGrasp(
     const api::TeachGraspRequest& r) {
   const Json body = api::ToJson(r, EncodingFor(r.cloud));
-  ASSIGN_OR_RETURN(Json out, Call("POST", kGraspsPath, &body));
+  ASSIGN_OR_RETURN(Json out, Route(RouteId::kTeachGrasp, {}, &body));
   return api::ParseTeachGraspResponse(out);
 }
 
 StatusOr<Json> Client::ListGrasps() {
-  return Call("GET", kGraspsPath, nullptr);
+  return Route(RouteId::kListGrasps, {}, nullptr);
 }
 
 StatusOr<api::PlanGraspResponse> Client::PlanGrasp(
     const api::PlanGraspRequest& r) {
   const Json body = api::ToJson(r, EncodingFor(r.cloud));
-  ASSIGN_OR_RETURN(Json out, Call("POST", kPlanGraspPath, &body));
+  ASSIGN_OR_RETURN(Json out, Route(RouteId::kPlanGrasp, {}, &body));
   return api::ParsePlanGraspResponse(out);
 }
 
-StatusOr<Json> Client::Export() { return Call("GET", kExportPath, nullptr); }
+StatusOr<Json> Client::Export() { return Route(RouteId::kExport, {}, nullptr); }
 
 StatusOr<Json> Client::Import(const Json& bundle) {
-  return Call("POST", kImportPath, &bundle);
+  return Route(RouteId::kImport, {}, &bundle);
 }
 
 StatusOr<api::SceneResponse> Client::PostScene(const std::string& robot,
@@ -254,33 +237,42 @@ StatusOr<api::SceneResponse> Client::PostScene(const std::string& robot,
     encoding = api::CloudEncoding::kXyz32;  // points to send; JSON has no NaN
   }
   const Json body = api::ToJson(r, encoding);
-  ASSIGN_OR_RETURN(Json out, Call("POST", RobotPath(robot) + "/scenes", &body));
+  ASSIGN_OR_RETURN(Json out,
+                   Route(RouteId::kPostScene, {{"robot", robot}}, &body));
   return api::ParseSceneResponse(out);
 }
 
 StatusOr<Json> Client::ListRobots() {
-  return Call("GET", kRobotsPath, nullptr);
+  return Route(RouteId::kListRobots, {}, nullptr);
+}
+
+StatusOr<api::RobotSummaryWire> Client::GetRobot(const std::string& robot) {
+  ASSIGN_OR_RETURN(Json out,
+                   Route(RouteId::kGetRobot, {{"robot", robot}}, nullptr));
+  return api::ParseRobotSummary(out);
 }
 
 StatusOr<api::ObjectListResponse> Client::ListObjects(
     const std::string& robot) {
   ASSIGN_OR_RETURN(Json out,
-                   Call("GET", RobotPath(robot) + "/objects", nullptr));
+                   Route(RouteId::kListObjects, {{"robot", robot}}, nullptr));
   return api::ParseObjectListResponse(out);
 }
 
 StatusOr<api::SceneObjectWire> Client::GetObject(const std::string& robot,
                                                  int64_t track_id) {
   last_ = Exchange();  // a refused TrackID sends nothing
-  ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
-  ASSIGN_OR_RETURN(Json out, Call("GET", path, nullptr));
+  ASSIGN_OR_RETURN(const std::string path,
+                   TrackPath(RouteId::kGetObject, robot, track_id));
+  ASSIGN_OR_RETURN(Json out,
+                   Call(MethodOf(RouteId::kGetObject), path, nullptr));
   return api::ParseSceneObject(out, "");
 }
 
 StatusOr<std::optional<Json>> Client::LatestScene(
     const std::string& robot, std::optional<int64_t> after) {
   last_ = Exchange();  // a refused `after` sends nothing
-  std::string path = RobotPath(robot) + "/scene";
+  std::string path = PathOf(RouteId::kLatestScene, {{"robot", robot}});
   if (after) {
     if (*after < 0) return InvalidArgumentError("after: must be >= 0");
     path += "?after=" + std::to_string(*after);
@@ -303,27 +295,33 @@ StatusOr<api::TeachViewResponse> Client::TeachTrack(const std::string& robot,
                                                     const std::string& category,
                                                     bool correction) {
   last_ = Exchange();  // a refused TrackID sends nothing
-  ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
+  ASSIGN_OR_RETURN(const std::string path,
+                   TrackPath(RouteId::kTrackCategory, robot, track_id));
   const Json body = {{"category", category}, {"correction", correction}};
-  ASSIGN_OR_RETURN(Json out, Call("POST", path + "/category", &body));
+  ASSIGN_OR_RETURN(Json out,
+                   Call(MethodOf(RouteId::kTrackCategory), path, &body));
   return api::ParseTeachViewResponse(out);
 }
 
 StatusOr<api::RecognizeResponse> Client::RecognizeTrack(
     const std::string& robot, int64_t track_id) {
   last_ = Exchange();  // a refused TrackID sends nothing
-  ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
+  ASSIGN_OR_RETURN(const std::string path,
+                   TrackPath(RouteId::kTrackRecognize, robot, track_id));
   const Json body = Json::object();
-  ASSIGN_OR_RETURN(Json out, Call("POST", path + "/recognize", &body));
+  ASSIGN_OR_RETURN(Json out,
+                   Call(MethodOf(RouteId::kTrackRecognize), path, &body));
   return api::ParseRecognizeResponse(out);
 }
 
 StatusOr<api::TeachAffordanceResponse> Client::TeachTrackAffordance(
     const std::string& robot, int64_t track_id, const std::string& affordance) {
   last_ = Exchange();  // a refused TrackID sends nothing
-  ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
+  ASSIGN_OR_RETURN(const std::string path,
+                   TrackPath(RouteId::kTrackAffordance, robot, track_id));
   const Json body = {{"affordance", affordance}};
-  ASSIGN_OR_RETURN(Json out, Call("POST", path + "/affordance", &body));
+  ASSIGN_OR_RETURN(Json out,
+                   Call(MethodOf(RouteId::kTrackAffordance), path, &body));
   return api::ParseTeachAffordanceResponse(out);
 }
 
@@ -331,9 +329,10 @@ StatusOr<api::TeachGraspResponse> Client::TeachTrackGrasp(
     const std::string& robot, int64_t track_id, const api::WirePose& X_WG,
     const std::string& affordance) {
   last_ = Exchange();  // a refused TrackID sends nothing
-  ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
+  ASSIGN_OR_RETURN(const std::string path,
+                   TrackPath(RouteId::kTrackGrasp, robot, track_id));
   const Json body = {{"pose", api::ToJson(X_WG)}, {"affordance", affordance}};
-  ASSIGN_OR_RETURN(Json out, Call("POST", path + "/grasps", &body));
+  ASSIGN_OR_RETURN(Json out, Call(MethodOf(RouteId::kTrackGrasp), path, &body));
   return api::ParseTeachGraspResponse(out);
 }
 
@@ -342,18 +341,20 @@ StatusOr<api::PlanGraspResponse> Client::PlanTrackGrasp(
     const std::optional<std::string>& affordance,
     const std::optional<api::WireWorkspace>& workspace) {
   last_ = Exchange();  // a refused TrackID sends nothing
-  ASSIGN_OR_RETURN(const std::string path, TrackPath(robot, track_id));
+  ASSIGN_OR_RETURN(const std::string path,
+                   TrackPath(RouteId::kTrackPlanGrasp, robot, track_id));
   Json body = Json::object();
   if (affordance) body["affordance"] = *affordance;
   if (workspace) body["workspace"] = WorkspaceJson(*workspace);
-  ASSIGN_OR_RETURN(Json out, Call("POST", path + "/grasps/plan", &body));
+  ASSIGN_OR_RETURN(Json out,
+                   Call(MethodOf(RouteId::kTrackPlanGrasp), path, &body));
   return api::ParsePlanGraspResponse(out);
 }
 
 StatusOr<Json> Client::CreateToken(const std::string& name,
                                    const std::string& role) {
   const Json body = {{"name", name}, {"role", role}};
-  return Call("POST", kTokensPath, &body);
+  return Route(RouteId::kCreateToken, {}, &body);
 }
 
 }  // namespace engram::client

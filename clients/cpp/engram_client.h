@@ -14,6 +14,7 @@
 #ifndef ENGRAM_CLIENTS_CPP_ENGRAM_CLIENT_H_
 #define ENGRAM_CLIENTS_CPP_ENGRAM_CLIENT_H_
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -21,6 +22,7 @@
 #include "api/cloud.h"
 #include "api/json_fields.h"
 #include "api/messages.h"
+#include "api/routes.h"
 #include "api/scene_messages.h"
 #include "common/status.h"
 
@@ -106,6 +108,9 @@ class Client {
   /// GET /v1/robots: {"robots": [{"robot", "frames", "objects",
   /// "updated"}]}.
   StatusOr<api::Json> ListRobots();
+  /// GET /v1/robots/{robot}: one robot's summary. NotFound naming a robot
+  /// that has sent no scene.
+  StatusOr<api::RobotSummaryWire> GetRobot(const std::string& robot);
   /// GET /v1/robots/{robot}/objects: the world model. NotFound naming a
   /// robot that has sent no scene.
   StatusOr<api::ObjectListResponse> ListObjects(const std::string& robot);
@@ -170,6 +175,10 @@ class Client {
   // 2xx: the parsed JSON body; otherwise the server's error as a Status.
   StatusOr<api::Json> Call(const std::string& method, const std::string& path,
                            const api::Json* body);
+  // Call on a row of the route table: its method, its path with `params`.
+  StatusOr<api::Json> Route(api::RouteId id,
+                            const std::map<std::string, std::string>& params,
+                            const api::Json* body);
   // The encoding `cloud` goes in (ClientOptions::encoding, send_colors).
   api::CloudEncoding EncodingFor(const api::WireCloud& cloud) const;
 

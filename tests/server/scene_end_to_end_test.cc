@@ -332,6 +332,13 @@ TEST(SceneEndToEndTest, OneRobotsSummaryByName) {
   r = reader.Send("GET", "/v1/robots");
   ASSERT_OK(r);
   EXPECT_EQ(Parse(*r)["robots"][0], one) << "the same summary as the list's";
+  StatusOr<api::RobotSummaryWire> typed = reader.GetRobot("r7");
+  ASSERT_OK(typed);
+  EXPECT_EQ(typed->robot, "r7");
+  EXPECT_EQ(typed->frames, 2);
+  EXPECT_EQ(typed->objects, frames[1].objects.size());
+  EXPECT_THAT(reader.GetRobot("nobody"),
+              StatusIs(StatusCode::kNotFound, HasSubstr("'nobody'")));
 
   // Bad input: a bad name is 400 naming the field, no token is 401.
   r = reader.Send("GET", "/v1/robots/r%207");
