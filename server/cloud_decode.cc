@@ -4,31 +4,38 @@
 
 namespace engram::server {
 
+StatusOr<perception::PointCloud> ParseWirePcd(const std::string& pcd,
+                                              const std::string& pointer,
+                                              const api::CloudLimits& limits) {
+  perception::CloudReadOptions options;
+  options.keep_non_finite = true;
+  options.max_points = limits.max_points;
+  StatusOr<perception::CloudReadResult> parsed =
+      perception::ParsePcd(pcd, options);
+  if (!parsed.ok()) {
+    const StatusCode code =
+        parsed.status().code() == StatusCode::kResourceExhausted
+            ? StatusCode::kResourceExhausted
+            : StatusCode::kInvalidArgument;
+    return Status(code, pointer + "/data: PCD: " + parsed.status().message());
+  }
+  perception::PointCloud cloud = std::move(parsed->cloud);
+  cloud.labels.clear();
+  return cloud;
+}
+
 StatusOr<perception::PointCloud> ToPointCloud(const api::WireCloud& wire,
                                               const std::string& pointer,
                                               const api::CloudLimits& limits) {
   perception::PointCloud cloud;
   if (wire.encoding == api::CloudEncoding::kPcd) {
-    perception::CloudReadOptions options;
-    options.keep_non_finite = true;
-    options.max_points = limits.max_points;
-    StatusOr<perception::CloudReadResult> parsed =
-        perception::ParsePcd(wire.pcd, options);
-    if (!parsed.ok()) {
-      const StatusCode code =
-          parsed.status().code() == StatusCode::kResourceExhausted
-              ? StatusCode::kResourceExhausted
-              : StatusCode::kInvalidArgument;
-      return Status(code, pointer + "/data: PCD: " + parsed.status().message());
-    }
-    cloud = std::move(parsed->cloud);
+    ASSIGN_OR_RETURN(cloud, ParseWirePcd(wire.pcd, pointer, limits));
     std::vector<std::array<double, 3>> points;
     points.reserve(cloud.size());
     for (const perception::Point& p : cloud.points) {
       points.push_back({p.x(), p.y(), p.z()});
     }
     RETURN_IF_ERROR(api::CheckCloudPoints(points, pointer + "/data", limits));
-    cloud.labels.clear();
     cloud.width = static_cast<uint32_t>(cloud.size());
     cloud.height = 1;
     return cloud;

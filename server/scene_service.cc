@@ -11,6 +11,7 @@
 #include "api/base64.h"
 #include "api/float_cloud_codec.h"
 #include "perception/cloud_io.h"
+#include "server/cloud_decode.h"
 
 namespace engram::server {
 namespace {
@@ -44,20 +45,7 @@ StatusOr<perception::PointCloud> SceneCloud(const api::SceneCloudWire& wire,
                                             const api::CloudLimits& limits) {
   perception::PointCloud cloud;
   if (wire.cloud.encoding == api::CloudEncoding::kPcd) {
-    perception::CloudReadOptions read;
-    read.keep_non_finite = true;
-    read.max_points = limits.max_points;
-    StatusOr<perception::CloudReadResult> parsed =
-        perception::ParsePcd(wire.cloud.pcd, read);
-    if (!parsed.ok()) {
-      const StatusCode code =
-          parsed.status().code() == StatusCode::kResourceExhausted
-              ? StatusCode::kResourceExhausted
-              : StatusCode::kInvalidArgument;
-      return Status(code, "/cloud/data: PCD: " + parsed.status().message());
-    }
-    cloud = std::move(parsed->cloud);
-    cloud.labels.clear();
+    ASSIGN_OR_RETURN(cloud, ParseWirePcd(wire.cloud.pcd, "/cloud", limits));
     if (wire.height > 1) {
       if (static_cast<size_t>(wire.width) * wire.height != cloud.size()) {
         return InvalidArgumentError(
