@@ -9,8 +9,9 @@ namespace engram::perception {
 namespace {
 
 Status ValidateParams(const GoodParams& params) {
-  if (params.bins < 1 || params.bins > 100) {
-    return InvalidArgumentError("bins must be in 1..100, got " +
+  if (params.bins < 1 || params.bins > kMaxGoodBins) {
+    return InvalidArgumentError("bins must be in 1.." +
+                                std::to_string(kMaxGoodBins) + ", got " +
                                 std::to_string(params.bins));
   }
   if (!(params.sign_threshold >= 0.0) ||

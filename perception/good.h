@@ -49,6 +49,11 @@ enum class SignRule {
 StatusOr<SignRule> ParseSignRule(std::string_view name);
 std::string_view SignRuleName(SignRule rule);
 
+/// The most bins per side GOOD accepts: GoodParams::bins is in
+/// 1..kMaxGoodBins (3 * 100^2 = 30000 values). Every check of a bin count (a
+/// --bins flag, a stored good.bins setting, ComputeGood) uses this one.
+inline constexpr int kMaxGoodBins = 100;
+
 struct GoodParams {
   /// Bins per side of each projection; the descriptor has 3 * bins^2 values.
   int bins = 15;

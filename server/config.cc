@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 
 #include "common/flags.h"
+#include "perception/good.h"
 
 #ifndef ENGRAM_WEB_ROOT
 #define ENGRAM_WEB_ROOT "web/dist"
@@ -118,7 +119,10 @@ StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
   }
   ASSIGN_OR_RETURN(const long long bins,
                    flags.GetInt("bins", c.service.good.bins));
-  if (bins < 1 || bins > 100) return InvalidArgumentError("--bins: 1..100");
+  if (bins < 1 || bins > perception::kMaxGoodBins) {
+    return InvalidArgumentError("--bins: 1.." +
+                                std::to_string(perception::kMaxGoodBins));
+  }
   c.service.good.bins = static_cast<int>(bins);
   if (auto mode = flags.Get("count-mode")) {
     StatusOr<models::CountMode> m = models::ParseCountMode(*mode);

@@ -135,7 +135,8 @@ StatusOr<std::unique_ptr<KnowledgeService>> KnowledgeService::Open(
   if (bins && sign) {
     char* end = nullptr;
     const long b = std::strtol(bins->c_str(), &end, 10);
-    if (end == bins->c_str() || *end != '\0' || b < 1 || b > 100) {
+    if (end == bins->c_str() || *end != '\0' || b < 1 ||
+        b > perception::kMaxGoodBins) {
       return DataLossError("stored setting good.bins '" + *bins +
                            "' is not a bin count");
     }

@@ -41,9 +41,10 @@ int RunDescribe(const std::vector<std::string>& args) {
   }
   perception::GoodParams params;
   auto bins = flags->GetInt("bins", params.bins);
-  if (!bins.ok() || *bins < 1 || *bins > 100) {
+  if (!bins.ok() || *bins < 1 || *bins > perception::kMaxGoodBins) {
     std::fprintf(stderr,
-                 "engram describe: --bins must be an integer in 1..100\n");
+                 "engram describe: --bins must be an integer in 1..%d\n",
+                 perception::kMaxGoodBins);
     return kExitUsage;
   }
   params.bins = static_cast<int>(*bins);

@@ -226,8 +226,9 @@ StatusOr<LoadedFile> LoadKnowledge(const std::string& path, bool must_exist,
     RETURN_IF_ERROR(models::ValidateParams(aparams));
     file.knowledge.affordances = models::AffordanceMemory(aparams);
     ASSIGN_OR_RETURN(long long bins, flags.GetInt("bins", 15));
-    if (bins < 1 || bins > 100) {
-      return InvalidArgumentError("--bins must be in 1..100");
+    if (bins < 1 || bins > perception::kMaxGoodBins) {
+      return InvalidArgumentError("--bins must be in 1.." +
+                                  std::to_string(perception::kMaxGoodBins));
     }
     file.knowledge.good.bins = static_cast<int>(bins);
     return file;

@@ -161,9 +161,11 @@ StatusOr<DescriptorSpec> ParseDescriptorSpec(const std::string& text) {
   if (parts.size() >= 2) {
     char* end = nullptr;
     const long bins = std::strtol(parts[1].c_str(), &end, 10);
-    if (parts[1].empty() || *end != '\0' || bins < 1 || bins > 100) {
+    if (parts[1].empty() || *end != '\0' || bins < 1 ||
+        bins > perception::kMaxGoodBins) {
       return InvalidArgumentError("descriptor '" + text +
-                                  "': BINS must be an integer in 1..100");
+                                  "': BINS must be an integer in 1.." +
+                                  std::to_string(perception::kMaxGoodBins));
     }
     spec.good.bins = static_cast<int>(bins);
   }
