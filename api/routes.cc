@@ -19,8 +19,8 @@ const std::vector<Route>& Table() {
       {R::kInfo, "GET", "/v1/info", A::kAsk, "", "json", 200},
       {R::kRecognize, "POST", "/v1/recognize", A::kAsk, "RecognizeRequest",
        "RecognizeResponse", 200},
-      {R::kListCategories, "GET", "/v1/categories", A::kAsk, "",
-       "CategoryList", 200},
+      {R::kListCategories, "GET", "/v1/categories", A::kAsk, "", "CategoryList",
+       200},
       {R::kTeachView, "POST", "/v1/categories/{name}/views", A::kTeach,
        "TeachViewRequest", "TeachViewResponse", 201},
       {R::kCategoryViews, "GET", "/v1/categories/{name}/views", A::kAsk, "",
@@ -31,8 +31,7 @@ const std::vector<Route>& Table() {
        "json", 200},
       {R::kTeachAffordance, "POST", "/v1/affordances/{name}/views", A::kTeach,
        "TeachAffordanceRequest", "TeachAffordanceResponse", 201},
-      {R::kListAffordances, "GET", "/v1/affordances", A::kAsk, "", "json",
-       200},
+      {R::kListAffordances, "GET", "/v1/affordances", A::kAsk, "", "json", 200},
       {R::kPlanGrasp, "POST", "/v1/grasps/plan", A::kPlan, "PlanGraspRequest",
        "PlanGraspResponse", 200},
       {R::kTeachGrasp, "POST", "/v1/grasps", A::kTeach, "TeachGraspRequest",
@@ -59,8 +58,8 @@ const std::vector<Route>& Table() {
        "ObjectListResponse", 200},
       {R::kGetObject, "GET", "/v1/robots/{robot}/objects/{track_id}", A::kAsk,
        "", "SceneObjectWire", 200},
-      {R::kLatestScene, "GET", "/v1/robots/{robot}/scene", A::kAsk, "",
-       "json", 200},
+      {R::kLatestScene, "GET", "/v1/robots/{robot}/scene", A::kAsk, "", "json",
+       200},
       {R::kTrackCategory, "POST",
        "/v1/robots/{robot}/objects/{track_id}/category", A::kTeach,
        "TrackCategoryRequest", "TeachViewResponse", 201},
@@ -98,6 +97,27 @@ std::string_view ParameterPattern(std::string_view name) {
   return "(.+)";
 }
 
+// Appends `path` to `out` with each {param} replaced by `value(param)`.
+template <typename Value>
+Status ExpandTemplate(std::string_view path, std::string* out, Value value) {
+  size_t at = 0;
+  while (at < path.size()) {
+    const size_t open = path.find('{', at);
+    if (open == std::string_view::npos) {
+      out->append(path.substr(at));
+      break;
+    }
+    out->append(path.substr(at, open - at));
+    const size_t close = path.find('}', open);
+    KS_CHECK(close != std::string_view::npos) << "unclosed { in " << path;
+    ASSIGN_OR_RETURN(const std::string v,
+                     value(path.substr(open + 1, close - open - 1)));
+    out->append(v);
+    at = close + 1;
+  }
+  return OkStatus();
+}
+
 }  // namespace
 
 const std::vector<Route>& Routes() { return Table(); }
@@ -132,45 +152,27 @@ std::vector<std::string> PathParameters(std::string_view path) {
 
 std::string PathPattern(const Route& route) {
   std::string out;
-  const std::string_view path = route.path;
-  size_t at = 0;
-  while (at < path.size()) {
-    const size_t open = path.find('{', at);
-    if (open == std::string_view::npos) {
-      out.append(path.substr(at));
-      break;
-    }
-    out.append(path.substr(at, open - at));
-    const size_t close = path.find('}', open);
-    KS_CHECK(close != std::string_view::npos) << "unclosed { in " << path;
-    out.append(ParameterPattern(path.substr(open + 1, close - open - 1)));
-    at = close + 1;
-  }
+  Status s = ExpandTemplate(route.path, &out, [](std::string_view name) {
+    return StatusOr<std::string>(std::string(ParameterPattern(name)));
+  });
+  KS_CHECK(s.ok()) << s.ToString();
   return out;
 }
 
-StatusOr<std::string> RoutePath(RouteId id,
-                                const std::map<std::string, std::string>& params) {
+StatusOr<std::string> RoutePath(
+    RouteId id, const std::map<std::string, std::string>& params) {
   const std::string_view path = RouteFor(id).path;
   std::string out;
-  size_t at = 0;
-  while (at < path.size()) {
-    const size_t open = path.find('{', at);
-    if (open == std::string_view::npos) {
-      out.append(path.substr(at));
-      break;
-    }
-    out.append(path.substr(at, open - at));
-    const size_t close = path.find('}', open);
-    const std::string name(path.substr(open + 1, close - open - 1));
-    auto it = params.find(name);
-    if (it == params.end()) {
-      return InvalidArgumentError("path parameter '" + name + "' of " +
-                                  std::string(path) + ": missing");
-    }
-    out.append(EncodePathSegment(it->second));
-    at = close + 1;
-  }
+  RETURN_IF_ERROR(ExpandTemplate(
+      path, &out, [&](std::string_view name) -> StatusOr<std::string> {
+        auto it = params.find(std::string(name));
+        if (it == params.end()) {
+          return InvalidArgumentError("path parameter '" + std::string(name) +
+                                      "' of " + std::string(path) +
+                                      ": missing");
+        }
+        return EncodePathSegment(it->second);
+      }));
   return out;
 }
 

@@ -1,6 +1,5 @@
 // The server's own routes: health, metrics, info, who the caller is, the
 // audit log, and tokens (docs/api.md).
-#include "common/check.h"
 #include "migrations/migrations.h"
 #include "server/http_server.h"
 #include "server/routes.h"
@@ -16,7 +15,7 @@ namespace {
 using api::Json;
 using api::RouteId;
 
-int Ok(RouteId id) { return api::RouteFor(id).status; }
+int Ok(RouteId id) { return SuccessStatus(id); }
 
 }  // namespace
 
@@ -27,8 +26,7 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
   const Metrics* metrics = c.metrics;
   const std::chrono::steady_clock::time_point started = c.started;
   auto add = [handlers](RouteId id, Handler handler) {
-    KS_CHECK(handlers->emplace(id, std::move(handler)).second)
-        << "two handlers for " << api::RouteFor(id).path;
+    AddHandler(handlers, id, std::move(handler));
   };
 
   add(RouteId::kHealth,
@@ -41,11 +39,11 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
         const double uptime = std::chrono::duration<double>(
                                   std::chrono::steady_clock::now() - started)
                                   .count();
-        return Reply{Ok(RouteId::kMetrics),
-                     metrics->Render(knowledge->Summary(),
-                                     options->no_auth ? 0 : tokens->size(),
-                                     uptime),
-                     "text/plain; version=0.0.4"};
+        return Reply{
+            Ok(RouteId::kMetrics),
+            metrics->Render(knowledge->Summary(),
+                            options->no_auth ? 0 : tokens->size(), uptime),
+            "text/plain; version=0.0.4"};
       });
   add(RouteId::kInfo,
       [knowledge, options](const HttpRequest&,
@@ -93,8 +91,9 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
         ASSIGN_OR_RETURN(const Role role, ParseRole(r.role));
         ASSIGN_OR_RETURN(std::string secret,
                          tokens->Issue(r.name, role, who.name));
-        return JsonReply(Ok(RouteId::kCreateToken),
-                         {{"name", r.name}, {"role", r.role}, {"token", secret}});
+        return JsonReply(
+            Ok(RouteId::kCreateToken),
+            {{"name", r.name}, {"role", r.role}, {"token", secret}});
       });
   add(RouteId::kDeleteToken,
       [tokens](const HttpRequest& req,
@@ -119,8 +118,7 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
                {"admin", Allows(who.role, Permission::kAdmin, robots)}}}});
       });
   add(RouteId::kAudit,
-      [knowledge](const HttpRequest& req,
-                  const Principal&) -> StatusOr<Reply> {
+      [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(const size_t limit,
                          wire::CountParam(req, "limit", 50, 1000));
         std::optional<int64_t> before;

@@ -4,7 +4,6 @@
 #include <fstream>
 #include <sstream>
 
-#include "common/check.h"
 #include "server/http_server.h"
 #include "server/routes.h"
 
@@ -44,8 +43,7 @@ std::optional<std::string> ReadWholeFile(const std::string& path) {
 void AddConsoleHandlers(const RouteContext& c, HandlerMap* handlers) {
   const std::string web_root = c.options->web_root;
   auto add = [handlers](RouteId id, Handler handler) {
-    KS_CHECK(handlers->emplace(id, std::move(handler)).second)
-        << "two handlers for " << api::RouteFor(id).path;
+    AddHandler(handlers, id, std::move(handler));
   };
 
   add(RouteId::kConsoleIndex,

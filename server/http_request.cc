@@ -1,5 +1,8 @@
 #include "server/http_request.h"
 
+#include "common/check.h"
+#include "server/routes.h"
+
 namespace engram::server {
 
 const std::string& HttpRequest::param(size_t i) const {
@@ -19,5 +22,12 @@ Reply JsonReply(int status, const api::Json& body) {
           body.dump(-1, ' ', false, api::Json::error_handler_t::replace),
           kJsonContentType};
 }
+
+void AddHandler(HandlerMap* handlers, api::RouteId id, Handler handler) {
+  KS_CHECK(handlers->emplace(id, std::move(handler)).second)
+      << "two handlers for " << api::RouteFor(id).path;
+}
+
+int SuccessStatus(api::RouteId id) { return api::RouteFor(id).status; }
 
 }  // namespace engram::server

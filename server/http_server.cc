@@ -300,7 +300,7 @@ class HttpServer::Impl {
   // which route a path takes.
   void RegisterRoutes() {
     HandlerMap handlers;
-    const RouteContext context{service_, scenes_,  tokens_,
+    const RouteContext context{service_,  scenes_,   tokens_,
                                &options_, &metrics_, started_};
     AddAdminHandlers(context, &handlers);
     AddKnowledgeHandlers(context, &handlers);
@@ -308,8 +308,8 @@ class HttpServer::Impl {
     AddConsoleHandlers(context, &handlers);
     for (const api::Route& route : api::MatchOrder()) {
       auto it = handlers.find(route.id);
-      KS_CHECK(it != handlers.end()) << "no handler for " << route.method
-                                     << " " << route.path;
+      KS_CHECK(it != handlers.end())
+          << "no handler for " << route.method << " " << route.path;
       Add(route, std::move(it->second));
       handlers.erase(it);
     }

@@ -1,7 +1,6 @@
 // The knowledge use cases over HTTP: teach, ask, grasp, and the transfer of
 // the whole knowledge base (docs/api.md "Endpoints").
 #include "api/messages.h"
-#include "common/check.h"
 #include "server/routes.h"
 #include "server/wire.h"
 
@@ -10,21 +9,18 @@ namespace {
 
 using api::RouteId;
 
-// The success status of `id`'s row.
-int Ok(RouteId id) { return api::RouteFor(id).status; }
+int Ok(RouteId id) { return SuccessStatus(id); }
 
 }  // namespace
 
 void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
   KnowledgeService* knowledge = c.knowledge;
   auto add = [handlers](RouteId id, Handler handler) {
-    KS_CHECK(handlers->emplace(id, std::move(handler)).second)
-        << "two handlers for " << api::RouteFor(id).path;
+    AddHandler(handlers, id, std::move(handler));
   };
 
   add(RouteId::kRecognize,
-      [knowledge](const HttpRequest& req,
-                           const Principal&) -> StatusOr<Reply> {
+      [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(wire::RecognizeInput in,
                          wire::DecodeRecognize(req, knowledge->limits()));
         ASSIGN_OR_RETURN(api::RecognizeResponse out,
@@ -39,18 +35,17 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
       });
   add(RouteId::kTeachView,
       [knowledge](const HttpRequest& req,
-                           const Principal& who) -> StatusOr<Reply> {
+                  const Principal& who) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(wire::TeachViewInput in,
                          wire::DecodeTeachView(req, knowledge->limits()));
-        ASSIGN_OR_RETURN(api::TeachViewResponse out,
-                         knowledge->TeachView(in.category, in.view.cloud,
-                                              in.view.frame, in.correction,
-                                              who.name));
+        ASSIGN_OR_RETURN(
+            api::TeachViewResponse out,
+            knowledge->TeachView(in.category, in.view.cloud, in.view.frame,
+                                 in.correction, who.name));
         return JsonReply(Ok(RouteId::kTeachView), api::ToJson(out));
       });
   add(RouteId::kCategoryViews,
-      [knowledge](const HttpRequest& req,
-                  const Principal&) -> StatusOr<Reply> {
+      [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(const size_t limit,
                          wire::CountParam(req, "limit", 3, 50));
         ASSIGN_OR_RETURN(const size_t points,
@@ -60,8 +55,7 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
         return JsonReply(Ok(RouteId::kCategoryViews), out);
       });
   add(RouteId::kGetCategory,
-      [knowledge](const HttpRequest& req,
-                  const Principal&) -> StatusOr<Reply> {
+      [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(api::Json out, knowledge->GetCategory(req.param(0)));
         return JsonReply(Ok(RouteId::kGetCategory), out);
       });
@@ -76,14 +70,13 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
       });
   add(RouteId::kTeachAffordance,
       [knowledge](const HttpRequest& req,
-                           const Principal& who) -> StatusOr<Reply> {
+                  const Principal& who) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(wire::TeachAffordanceInput in,
                          wire::DecodeTeachAffordance(req, knowledge->limits()));
-        ASSIGN_OR_RETURN(
-            api::TeachAffordanceResponse out,
-            knowledge->TeachAffordance(in.affordance, in.view.cloud,
-                                       in.view.frame, in.view.table_normal,
-                                       who.name));
+        ASSIGN_OR_RETURN(api::TeachAffordanceResponse out,
+                         knowledge->TeachAffordance(
+                             in.affordance, in.view.cloud, in.view.frame,
+                             in.view.table_normal, who.name));
         return JsonReply(Ok(RouteId::kTeachAffordance), api::ToJson(out));
       });
   add(RouteId::kListAffordances,
@@ -92,20 +85,18 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
                          knowledge->ListAffordances());
       });
   add(RouteId::kPlanGrasp,
-      [knowledge](const HttpRequest& req,
-                           const Principal&) -> StatusOr<Reply> {
+      [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(wire::PlanGraspInput in,
                          wire::DecodePlanGrasp(req, knowledge->limits()));
-        ASSIGN_OR_RETURN(
-            api::PlanGraspResponse out,
-            knowledge->PlanGrasp(in.view.cloud, in.view.frame,
-                                 in.view.table_normal, in.affordance,
-                                 in.workspace));
+        ASSIGN_OR_RETURN(api::PlanGraspResponse out,
+                         knowledge->PlanGrasp(in.view.cloud, in.view.frame,
+                                              in.view.table_normal,
+                                              in.affordance, in.workspace));
         return JsonReply(Ok(RouteId::kPlanGrasp), api::ToJson(out));
       });
   add(RouteId::kTeachGrasp,
       [knowledge](const HttpRequest& req,
-                           const Principal& who) -> StatusOr<Reply> {
+                  const Principal& who) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(wire::TeachGraspInput in,
                          wire::DecodeTeachGrasp(req, knowledge->limits()));
         ASSIGN_OR_RETURN(

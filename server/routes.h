@@ -35,6 +35,11 @@ struct RouteContext {
   std::chrono::steady_clock::time_point started;
 };
 
+/// Adds the handler of `id`. @pre none yet (a second is a bug).
+void AddHandler(HandlerMap* handlers, api::RouteId id, Handler handler);
+/// The success status of `id`'s row (200, 201).
+int SuccessStatus(api::RouteId id);
+
 void AddKnowledgeHandlers(const RouteContext& context, HandlerMap* handlers);
 void AddAdminHandlers(const RouteContext& context, HandlerMap* handlers);
 void AddSceneHandlers(const RouteContext& context, HandlerMap* handlers);

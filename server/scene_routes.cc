@@ -2,7 +2,6 @@
 // scene is a robot's act, reading the world model anyone's, teaching by
 // TrackID follows the teach endpoints, planning is a robot's.
 #include "api/scene_messages.h"
-#include "common/check.h"
 #include "server/routes.h"
 #include "server/wire.h"
 
@@ -11,7 +10,7 @@ namespace {
 
 using api::RouteId;
 
-int Ok(RouteId id) { return api::RouteFor(id).status; }
+int Ok(RouteId id) { return SuccessStatus(id); }
 
 // The {track_id} parameter: the route admits 1 to 18 digits only, so it
 // cannot overflow.
@@ -38,8 +37,7 @@ Handler TrackAction(RouteId id, StatusOr<Request> (*parse)(const api::Json&),
 void AddSceneHandlers(const RouteContext& c, HandlerMap* handlers) {
   SceneService* scenes = c.scenes;
   auto add = [handlers](RouteId id, Handler handler) {
-    KS_CHECK(handlers->emplace(id, std::move(handler)).second)
-        << "two handlers for " << api::RouteFor(id).path;
+    AddHandler(handlers, id, std::move(handler));
   };
 
   add(RouteId::kPostScene,
@@ -92,13 +90,13 @@ void AddSceneHandlers(const RouteContext& c, HandlerMap* handlers) {
         return JsonReply(Ok(RouteId::kLatestScene), *out);
       });
   add(RouteId::kTrackCategory,
-      TrackAction(RouteId::kTrackCategory, api::ParseTrackCategoryRequest,
-                  [scenes](const std::string& robot, int64_t track_id,
-                           const api::TrackCategoryRequest& r,
-                           const Principal& who) {
-                    return scenes->TeachCategory(robot, track_id, r.category,
-                                                 r.correction, who.name);
-                  }));
+      TrackAction(
+          RouteId::kTrackCategory, api::ParseTrackCategoryRequest,
+          [scenes](const std::string& robot, int64_t track_id,
+                   const api::TrackCategoryRequest& r, const Principal& who) {
+            return scenes->TeachCategory(robot, track_id, r.category,
+                                         r.correction, who.name);
+          }));
   add(RouteId::kTrackRecognize,
       TrackAction(RouteId::kTrackRecognize, api::ParseTrackRecognizeRequest,
                   [scenes](const std::string& robot, int64_t track_id,
@@ -106,13 +104,13 @@ void AddSceneHandlers(const RouteContext& c, HandlerMap* handlers) {
                     return scenes->Recognize(robot, track_id, top);
                   }));
   add(RouteId::kTrackAffordance,
-      TrackAction(RouteId::kTrackAffordance, api::ParseTrackAffordanceRequest,
-                  [scenes](const std::string& robot, int64_t track_id,
-                           const std::string& affordance,
-                           const Principal& who) {
-                    return scenes->TeachAffordance(robot, track_id, affordance,
-                                                   who.name);
-                  }));
+      TrackAction(
+          RouteId::kTrackAffordance, api::ParseTrackAffordanceRequest,
+          [scenes](const std::string& robot, int64_t track_id,
+                   const std::string& affordance, const Principal& who) {
+            return scenes->TeachAffordance(robot, track_id, affordance,
+                                           who.name);
+          }));
   add(RouteId::kTrackPlanGrasp,
       TrackAction(
           RouteId::kTrackPlanGrasp, api::ParseTrackPlanRequest,

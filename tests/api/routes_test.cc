@@ -51,7 +51,8 @@ TEST(RoutesTest, TemplatesBecomePatternsWithOneGroupPerParameter) {
 // the server registers them.
 std::string Taken(std::string_view method, const std::string& path) {
   for (const Route& r : MatchOrder()) {
-    if (r.method == method && std::regex_match(path, std::regex(PathPattern(r))))
+    if (r.method == method &&
+        std::regex_match(path, std::regex(PathPattern(r))))
       return std::string(r.path);
   }
   return "(none)";
@@ -104,9 +105,9 @@ TEST(RoutesTest, PathsAreBuiltFromTheTableWithEncodedParameters) {
   EXPECT_EQ(PathOf(RouteId::kDeleteToken, {{"name", "a/b?c#d"}}),
             "/v1/tokens/a%2Fb%3Fc%23d");
   EXPECT_EQ(PathOf(RouteId::kHealth), "/healthz");
-  EXPECT_THAT(RoutePath(RouteId::kGetObject, {{"robot", "r2"}}),
-              testing::StatusIs(StatusCode::kInvalidArgument,
-                                HasSubstr("track_id")));
+  EXPECT_THAT(
+      RoutePath(RouteId::kGetObject, {{"robot", "r2"}}),
+      testing::StatusIs(StatusCode::kInvalidArgument, HasSubstr("track_id")));
 }
 
 // docs/openapi.yaml's "paths:": each "  /path:" line, then its "    get:"
