@@ -542,10 +542,10 @@ StatusOr<RobotSummaryWire> ParseRobotSummary(const Json& body) {
   RobotSummaryWire r;
   ASSIGN_OR_RETURN(r.robot, GetString(body, "robot", ""));
   ASSIGN_OR_RETURN(r.frames, GetInt(body, "frames", "", 0,
-                                     std::numeric_limits<int64_t>::max()));
-  ASSIGN_OR_RETURN(const int64_t objects,
-                   GetInt(body, "objects", "", 0,
-                          std::numeric_limits<int64_t>::max()));
+                                    std::numeric_limits<int64_t>::max()));
+  ASSIGN_OR_RETURN(
+      const int64_t objects,
+      GetInt(body, "objects", "", 0, std::numeric_limits<int64_t>::max()));
   r.objects = static_cast<uint64_t>(objects);
   ASSIGN_OR_RETURN(r.updated, GetString(body, "updated", ""));
   return r;
