@@ -4,18 +4,11 @@
 
 #include <cmath>
 
-#include "tests/testing/gripper_pose.h"
-#include "tests/testing/status_matchers.h"
+#include "tests/testing/grasp_test_names.h"
 
 namespace engram::models {
 namespace {
 
-using ::engram::testing::Gripper;
-using ::engram::testing::StatusIs;
-using perception::PointCloud;
-using perception::Pose;
-
-const Eigen::Vector3d kUp = Eigen::Vector3d::UnitZ();
 const Eigen::Vector3d kX = Eigen::Vector3d::UnitX();
 
 // The table at z = 0.

@@ -10,20 +10,14 @@
 
 #include "common/random.h"
 #include "models/grasp_memory.h"
-#include "tests/testing/gripper_pose.h"
-#include "tests/testing/status_matchers.h"
+#include "tests/testing/grasp_test_names.h"
 #include "tools/synthetic_shapes.h"
 
 namespace engram::models {
 namespace {
 
-using ::engram::testing::Gripper;
-using ::engram::testing::StatusIs;
-using perception::PointCloud;
-using perception::Pose;
 using ::testing::HasSubstr;
 
-const Eigen::Vector3d kUp = Eigen::Vector3d::UnitZ();
 // A robot's head camera: 0.75 m away, 50 degrees down, on the -x side.
 const Eigen::Vector3d kEye(-0.5, -0.1, 0.55);
 

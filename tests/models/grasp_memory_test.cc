@@ -8,20 +8,13 @@
 #include "common/random.h"
 #include "models/affordance_memory.h"
 #include "perception/good.h"
-#include "tests/testing/gripper_pose.h"
-#include "tests/testing/status_matchers.h"
+#include "tests/testing/grasp_test_names.h"
 #include "tools/synthetic_shapes.h"
 
 namespace engram::models {
 namespace {
 
-using ::engram::testing::Gripper;
-using ::engram::testing::StatusIs;
-using perception::PointCloud;
-using perception::Pose;
 using ::testing::HasSubstr;
-
-const Eigen::Vector3d kUp = Eigen::Vector3d::UnitZ();
 
 // The moved copy of a pose: X_W'G = X_motion * X_WG.
 Pose Moved(const Eigen::Isometry3d& motion, const Pose& X_WG) {

@@ -5,19 +5,11 @@
 #include <cmath>
 
 #include "common/random.h"
-#include "tests/testing/gripper_pose.h"
-#include "tests/testing/status_matchers.h"
+#include "tests/testing/grasp_test_names.h"
 #include "tools/synthetic_shapes.h"
 
 namespace engram::models {
 namespace {
-
-using ::engram::testing::Gripper;
-using ::engram::testing::StatusIs;
-using perception::PointCloud;
-using perception::Pose;
-
-const Eigen::Vector3d kUp = Eigen::Vector3d::UnitZ();
 
 // Frobenius norm of the difference of the rotation matrices (about the
 // angle between them, in radians, for small angles; exact near zero where
