@@ -7,8 +7,9 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
-#include <sstream>
 #include <utility>
+
+#include "tools/grasp_bench/ray_cast_camera.h"
 
 namespace engram::grasp_bench {
 namespace {
@@ -20,295 +21,10 @@ using Eigen::Vector3d;
 using perception::Pose;
 
 constexpr double kPi = 3.14159265358979323846;
-// Geom groups: the table, the object, the gripper (the camera sees 0 and 1).
-constexpr int kTableGroup = 0;
-constexpr int kObjectGroup = 1;
-constexpr int kGripperGroup = 2;
-// Where the gripper waits, far above the table, pointing down.
-const Vector3d kParkedPosition(0.0, 0.0, 1.0);
 // Lowest point of a placed object above the table, metres.
 constexpr double kDropClearance = 0.001;
 
-std::string Num(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.9g", v);
-  return buffer;
-}
-
-std::string Vec(const Vector3d& v) {
-  return Num(v.x()) + " " + Num(v.y()) + " " + Num(v.z());
-}
-
-// MuJoCo quaternions are (w, x, y, z).
-std::string Quat(const Quaterniond& q) {
-  return Num(q.w()) + " " + Num(q.x()) + " " + Num(q.y()) + " " + Num(q.z());
-}
-
-Quaterniond ParkedOrientation() {
-  return Quaterniond(Eigen::AngleAxisd(kPi, Vector3d::UnitX()));
-}
-
-double SmoothStep(double s) {
-  s = std::clamp(s, 0.0, 1.0);
-  return s * s * (3.0 - 2.0 * s);
-}
-
-Status ValidateCamera(const datagen::DepthCameraParams& c,
-                      const Isometry3d& X_WC) {
-  if (c.width < 1 || c.height < 1 || c.width > 8192 || c.height > 8192) {
-    return InvalidArgumentError("camera.width/height must be 1..8192");
-  }
-  if (!(c.fx > 0.0) || !(c.fy > 0.0) || !std::isfinite(c.fx) ||
-      !std::isfinite(c.fy) || !std::isfinite(c.cx) || !std::isfinite(c.cy)) {
-    return InvalidArgumentError("camera intrinsics must be finite, fx, fy > 0");
-  }
-  if (!(c.min_depth >= 0.0) || !(c.max_depth > c.min_depth) ||
-      !std::isfinite(c.max_depth)) {
-    return InvalidArgumentError("camera.max_depth must exceed min_depth >= 0");
-  }
-  if (!(c.noise_coefficient >= 0.0) || !(c.disparity_step >= 0.0) ||
-      !(c.baseline >= 0.0) || !std::isfinite(c.noise_coefficient) ||
-      !std::isfinite(c.disparity_step) || !std::isfinite(c.baseline)) {
-    return InvalidArgumentError(
-        "camera noise_coefficient, baseline and disparity_step must be "
-        "finite and >= 0");
-  }
-  const Matrix3d R = X_WC.linear();
-  if (!X_WC.matrix().allFinite() ||
-      !(R.transpose() * R).isApprox(Matrix3d::Identity(), 1e-6) ||
-      R.determinant() < 0.0) {
-    return InvalidArgumentError("X_WC is not a rigid transform");
-  }
-  return OkStatus();
-}
-
-Status ValidateMotion(const GraspMotion& m) {
-  const double values[] = {
-      m.pregrasp_distance, m.approach_time, m.close_time, m.lift_height,
-      m.lift_time,         m.carry_time,    m.hold_time,  m.table_force_limit,
-      m.blocked_distance,  m.arm_reach,     m.min_rise};
-  const char* names[] = {
-      "pregrasp_distance", "approach_time", "close_time", "lift_height",
-      "lift_time",         "carry_time",    "hold_time",  "table_force_limit",
-      "blocked_distance",  "arm_reach",     "min_rise"};
-  for (size_t i = 0; i < std::size(values); ++i) {
-    if (!std::isfinite(values[i]) || values[i] < 0.0) {
-      return InvalidArgumentError(std::string("motion.") + names[i] +
-                                  " must be finite and >= 0");
-    }
-  }
-  if (!m.carry_W.allFinite() || !m.arm_base_W.allFinite() ||
-      !std::isfinite(m.max_upward_approach)) {
-    return InvalidArgumentError(
-        "motion.carry_W, arm_base_W and max_upward_approach must be finite");
-  }
-  return OkStatus();
-}
-
 }  // namespace
-
-std::string_view GraspOutcomeName(GraspOutcome outcome) {
-  switch (outcome) {
-    case GraspOutcome::kSuccess:
-      return "success";
-    case GraspOutcome::kNoTemplate:
-      return "no_template";
-    case GraspOutcome::kUnknownAffordance:
-      return "unknown_affordance";
-    case GraspOutcome::kUnreachable:
-      return "unreachable";
-    case GraspOutcome::kCollision:
-      return "collision";
-    case GraspOutcome::kMissed:
-      return "missed";
-    case GraspOutcome::kSlipped:
-      return "slipped";
-  }
-  return "?";
-}
-
-Status ValidateParams(const GripperParams& g) {
-  const double positive[] = {
-      g.max_opening,  g.finger_force,     g.pad_friction, g.finger_length,
-      g.finger_width, g.finger_thickness, g.palm_mass,    g.finger_mass};
-  const char* names[] = {"max_opening",   "finger_force", "pad_friction",
-                         "finger_length", "finger_width", "finger_thickness",
-                         "palm_mass",     "finger_mass"};
-  for (size_t i = 0; i < std::size(positive); ++i) {
-    if (!(positive[i] > 0.0) || !std::isfinite(positive[i])) {
-      return InvalidArgumentError(std::string("gripper.") + names[i] +
-                                  " must be positive and finite");
-    }
-  }
-  if (!(g.pad_torsional_friction >= 0.0) ||
-      !std::isfinite(g.pad_torsional_friction)) {
-    return InvalidArgumentError(
-        "gripper.pad_torsional_friction must be >= 0 and finite");
-  }
-  if (!(g.tcp_to_tip >= 0.0) || g.tcp_to_tip >= g.finger_length) {
-    return InvalidArgumentError(
-        "gripper.tcp_to_tip must be in [0, finger_length)");
-  }
-  if (!g.palm_half_extents.allFinite() ||
-      !(g.palm_half_extents.array() > 0.0).all() ||
-      g.palm_half_extents.y() < 0.5 * g.max_opening + g.finger_thickness) {
-    return InvalidArgumentError(
-        "gripper.palm_half_extents must be positive, y at least half the "
-        "opening plus a finger");
-  }
-  return OkStatus();
-}
-
-StatusOr<std::string> SceneMjcf(const BenchObject& object,
-                                const SceneParams& params) {
-  RETURN_IF_ERROR(ValidateObject(object));
-  RETURN_IF_ERROR(ValidateParams(params.gripper));
-  if (!(params.timestep > 0.0) || params.timestep > 0.01) {
-    return InvalidArgumentError("scene.timestep must be in (0, 0.01]");
-  }
-  if (params.noslip_iterations < 0 || params.noslip_iterations > 100) {
-    return InvalidArgumentError("scene.noslip_iterations must be 0..100");
-  }
-  if (!(params.contact_timeconst >= 2.0 * params.timestep) ||
-      !std::isfinite(params.contact_timeconst)) {
-    return InvalidArgumentError(
-        "scene.contact_timeconst must be at least twice the time step");
-  }
-  if (!(params.table_friction > 0.0) || !(params.object_friction > 0.0)) {
-    return InvalidArgumentError(
-        "scene.table_friction and object_friction must be positive");
-  }
-  const GripperParams& g = params.gripper;
-  std::ostringstream x;
-  x << "<mujoco model=\"engram_grasp_bench\">\n"
-    << "  <compiler angle=\"radian\"/>\n"
-    // Elliptic cones with a high impratio and a few no-slip iterations are
-    // MuJoCo's recommended setting for grasping: friction then holds
-    // without the creep of soft contacts.
-    << "  <option timestep=\"" << Num(params.timestep)
-    << "\" cone=\"elliptic\" impratio=\"10\" noslip_iterations=\""
-    << params.noslip_iterations
-    << "\"/>\n"
-    // Sizes: over all 40 objects and every grasp of the benchmark the peak
-    // use was 58 contacts, 198 constraint rows and 5544 stack fields. Left
-    // to MuJoCo, the stack is sized from njmax (2000 rows gave 160 MB per
-    // state, and a second to allocate).
-    << "  <size nconmax=\"200\" njmax=\"800\" nstack=\"300000\"/>\n"
-    << "  <default>\n    <geom solref=\"" << Num(params.contact_timeconst)
-    << " 1\" solimp=\"0.95 0.99 0.001\"/>\n  </default>\n"
-    << "  <asset>\n";
-  for (size_t i = 0; i < object.parts.size(); ++i) {
-    const CollisionPart& p = object.parts[i];
-    if (p.shape != PartShape::kConvexHull) continue;
-    x << "    <mesh name=\"hull" << i << "\" vertex=\"";
-    for (const Vector3d& v : p.hull_vertices_O) x << Vec(v) << " ";
-    x << "\"/>\n";
-  }
-  x << "  </asset>\n  <worldbody>\n"
-    << "    <light pos=\"0 0 2\" dir=\"0 0 -1\"/>\n"
-    // The table top is a plane: MuJoCo has dedicated plane colliders with
-    // several contact points per primitive, where a box table gives lying
-    // cylinders one contact point and they rock and roll away.
-    << "    <geom name=\"table\" type=\"plane\" size=\"0.8 0.8 0.01\" "
-       "pos=\"0 0 0\" group=\""
-    << kTableGroup << "\" condim=\"6\" friction=\""
-    << Num(params.table_friction) << " 0.005 " << Num(params.rolling_friction)
-    << "\" rgba=\"0.6 0.5 0.4 1\"/>\n";
-  x << "    <body name=\"object\" pos=\"0 0 0.3\">\n"
-    << "      <freejoint name=\"object_free\"/>\n";
-  for (size_t i = 0; i < object.parts.size(); ++i) {
-    const CollisionPart& p = object.parts[i];
-    x << "      <geom group=\"" << kObjectGroup << "\" friction=\""
-      << Num(params.object_friction)
-      << " 0.005 0.0001\" rgba=\"0.2 0.5 0.8 1\" ";
-    if (p.shape == PartShape::kConvexHull) {
-      x << "type=\"mesh\" mesh=\"hull" << i << "\"";
-    } else {
-      const char* type = "box";
-      std::string size = Vec(p.size);
-      switch (p.shape) {
-        case PartShape::kBox:
-          type = "box";
-          break;
-        case PartShape::kCylinder:
-          type = "cylinder";
-          size = Num(p.size.x()) + " " + Num(p.size.y());
-          break;
-        case PartShape::kCapsule:
-          type = "capsule";
-          size = Num(p.size.x()) + " " + Num(p.size.y());
-          break;
-        case PartShape::kSphere:
-          type = "sphere";
-          size = Num(p.size.x());
-          break;
-        case PartShape::kEllipsoid:
-          type = "ellipsoid";
-          break;
-        case PartShape::kConvexHull:
-          break;
-      }
-      x << "type=\"" << type << "\" size=\"" << size << "\" pos=\""
-        << Vec(p.X_OP.translation()) << "\" quat=\""
-        << Quat(Quaterniond(p.X_OP.linear()).normalized()) << "\"";
-    }
-    x << "/>\n";
-  }
-  x << "    </body>\n";
-
-  // The gripper: its body frame is G (origin at the tool centre point).
-  const double half_open = 0.5 * g.max_opening;
-  const double finger_centre_z = g.tcp_to_tip - 0.5 * g.finger_length;
-  const double palm_centre_z =
-      g.tcp_to_tip - g.finger_length - g.palm_half_extents.z();
-  const std::string pad_friction =
-      Num(g.pad_friction) + " " + Num(g.pad_torsional_friction) + " 0.0001";
-  const std::string parked_pos = Vec(kParkedPosition);
-  const std::string parked_quat = Quat(ParkedOrientation());
-  x << "    <body name=\"target\" mocap=\"true\" pos=\"" << parked_pos
-    << "\" quat=\"" << parked_quat << "\"/>\n"
-    << "    <body name=\"gripper\" pos=\"" << parked_pos << "\" quat=\""
-    << parked_quat << "\">\n"
-    << "      <freejoint name=\"gripper_free\"/>\n"
-    << "      <geom name=\"palm\" type=\"box\" group=\"" << kGripperGroup
-    << "\" size=\"" << Vec(g.palm_half_extents) << "\" pos=\"0 0 "
-    << Num(palm_centre_z) << "\" mass=\"" << Num(g.palm_mass)
-    << "\" rgba=\"0.3 0.3 0.3 1\"/>\n";
-  for (int side = 0; side < 2; ++side) {
-    const double s = side == 0 ? 1.0 : -1.0;
-    const char* name = side == 0 ? "left" : "right";
-    x << "      <body name=\"finger_" << name << "\">\n"
-      << "        <joint name=\"finger_" << name
-      << "\" type=\"slide\" axis=\"0 " << Num(-s)
-      << " 0\" limited=\"true\" range=\"0 " << Num(half_open)
-      << "\" damping=\"100\" armature=\"0.01\"/>\n"
-      << "        <geom name=\"pad_" << name << "\" type=\"box\" group=\""
-      << kGripperGroup << "\" size=\""
-      << Vec(Vector3d(0.5 * g.finger_width, 0.5 * g.finger_thickness,
-                      0.5 * g.finger_length))
-      << "\" pos=\"0 " << Num(s * (half_open + 0.5 * g.finger_thickness)) << " "
-      << Num(finger_centre_z) << "\" mass=\"" << Num(g.finger_mass)
-      << "\" condim=\"4\" friction=\"" << pad_friction
-      << "\" rgba=\"0.1 0.1 0.1 1\"/>\n"
-      << "      </body>\n";
-  }
-  x << "    </body>\n  </worldbody>\n"
-    << "  <contact>\n"
-    << "    <exclude body1=\"finger_left\" body2=\"finger_right\"/>\n"
-    << "  </contact>\n"
-    << "  <equality>\n"
-    << "    <weld body1=\"target\" body2=\"gripper\" solref=\"0.01 1\"/>\n"
-    << "  </equality>\n"
-    << "  <actuator>\n";
-  for (const char* name : {"left", "right"}) {
-    x << "    <position name=\"finger_" << name << "\" joint=\"finger_" << name
-      << "\" kp=\"10000\" ctrllimited=\"true\" ctrlrange=\"0 " << Num(half_open)
-      << "\" forcelimited=\"true\" forcerange=\"" << Num(-g.finger_force) << " "
-      << Num(g.finger_force) << "\"/>\n";
-  }
-  x << "  </actuator>\n</mujoco>\n";
-  return x.str();
-}
 
 // ---------------------------------------------------------------------------
 // The MuJoCo side.
@@ -572,10 +288,7 @@ StatusOr<Pose> GraspSimulator::PlaceObject(const Pose& X_WO,
   Pose start = X_WO;
   start.orientation.normalize();
   mj_->SetFreeJoint(d, mj_->object_qpos, mj_->object_qvel, start);
-  Pose parked;
-  parked.position = kParkedPosition;
-  parked.orientation = ParkedOrientation();
-  mj_->PlaceGripper(d, parked);
+  mj_->PlaceGripper(d, ParkedGripperPose());
   mj_forward(m, d);
   start.position.z() += kDropClearance - mj_->ObjectLowestZ(d);
   mj_->SetFreeJoint(d, mj_->object_qpos, mj_->object_qvel, start);
@@ -653,7 +366,7 @@ Pose GraspSimulator::ObjectPose() const {
 StatusOr<perception::PointCloud> GraspSimulator::RenderView(
     const datagen::DepthCameraParams& camera, const Isometry3d& X_WC, Rng& rng,
     bool with_table) const {
-  RETURN_IF_ERROR(ValidateCamera(camera, X_WC));
+  RETURN_IF_ERROR(ValidateRayCastCamera(camera, X_WC));
   const mjModel* m = mj_->model;
   const mjData* d = mj_->scene;
 
@@ -672,99 +385,36 @@ StatusOr<perception::PointCloud> GraspSimulator::RenderView(
   }
   const int w = rect.u1 - rect.u0;
   const int h = rect.v1 - rect.v0;
-  perception::PointCloud cloud;
-  if (w <= 0 || h <= 0) return cloud;
+  if (w <= 0 || h <= 0) return perception::PointCloud();
 
-  // Pass 1: exact depth (the ray direction has unit z in the camera frame,
-  // so mj_ray's distance is the depth) and the geom hit, per pixel.
+  // The exact depth (the ray direction has unit z in the camera frame, so
+  // mj_ray's distance is the depth) and the geom hit, per pixel; the sensor
+  // model is applied to them afterwards.
   mjtByte groups[mjNGROUP] = {0};
   groups[kTableGroup] = 1;
   groups[kObjectGroup] = 1;
   const Vector3d eye = X_WC.translation();
   const Matrix3d R_WC = X_WC.linear();
   const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h);
-  std::vector<double> depth(n, -1.0);
-  std::vector<int> geom(n, -1);
-  auto ray_C = [&](int u, int v) -> Vector3d {
-    return Vector3d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy,
-                    1.0);
-  };
+  RayHits hits;
+  hits.rect = rect;
+  hits.depth.assign(n, -1.0);
+  hits.surface.assign(n, -1);
+  hits.on_object.assign(n, 0);
   for (int v = rect.v0; v < rect.v1; ++v) {
     for (int u = rect.u0; u < rect.u1; ++u) {
-      const Vector3d dir_W = R_WC * ray_C(u, v);
+      const Vector3d dir_W = R_WC * CameraRay(camera, u, v);
       int hit = -1;
       const mjtNum t =
           mj_ray(m, d, eye.data(), dir_W.data(), groups, 1, -1, &hit);
       if (t < 0.0 || hit < 0) continue;
       const size_t i = static_cast<size_t>(v - rect.v0) * w + (u - rect.u0);
-      depth[i] = t;
-      geom[i] = hit;
+      hits.depth[i] = t;
+      hits.surface[i] = hit;
+      hits.on_object[i] = mj_->IsObjectGeom(hit) ? 1 : 0;
     }
   }
-  // Pass 2: the sensor model, pixels in row-major order (the data
-  // generator's order of noise draws).
-  auto point_C = [&](int u, int v, double z) -> Vector3d {
-    return ray_C(u, v) * z;
-  };
-  const double focal_baseline = camera.fx * camera.baseline;
-  for (int v = rect.v0; v < rect.v1; ++v) {
-    for (int u = rect.u0; u < rect.u1; ++u) {
-      const size_t i = static_cast<size_t>(v - rect.v0) * w + (u - rect.u0);
-      if (depth[i] < 0.0) continue;
-      const bool on_object = mj_->IsObjectGeom(geom[i]);
-      if (!on_object && !with_table) continue;
-      // Incidence from the neighbours on the same geom (grazing surfaces
-      // return nothing on a structured-light sensor).
-      const int du =
-          (u + 1 < rect.u1 && depth[i + 1] >= 0.0 && geom[i + 1] == geom[i])
-              ? 1
-              : ((u - 1 >= rect.u0 && depth[i - 1] >= 0.0 &&
-                  geom[i - 1] == geom[i])
-                     ? -1
-                     : 0);
-      const size_t below = i + static_cast<size_t>(w);
-      const size_t above = i - static_cast<size_t>(w);
-      const int dv =
-          (v + 1 < rect.v1 && depth[below] >= 0.0 && geom[below] == geom[i])
-              ? 1
-              : ((v - 1 >= rect.v0 && depth[above] >= 0.0 &&
-                  geom[above] == geom[i])
-                     ? -1
-                     : 0);
-      const Vector3d p = point_C(u, v, depth[i]);
-      if (du != 0 && dv != 0) {
-        const size_t iu = static_cast<size_t>(static_cast<long>(i) + du);
-        const size_t iv = static_cast<size_t>(static_cast<long>(i) +
-                                              dv * static_cast<long>(w));
-        const Vector3d pu = point_C(u + du, v, depth[iu]);
-        const Vector3d pv = point_C(u, v + dv, depth[iv]);
-        const Vector3d normal = (pu - p).cross(pv - p);
-        if (normal.norm() > 0.0) {
-          const double cos_incidence =
-              std::abs(normal.normalized().dot(p.normalized()));
-          if (cos_incidence < camera.min_incidence_cos) continue;
-        }
-      }
-      double z = depth[i];
-      if (camera.noise_coefficient > 0.0) {
-        z += camera.noise_coefficient * z * z * rng.Normal();
-      }
-      if (camera.disparity_step > 0.0 && z > 0.0) {
-        const double disparity = focal_baseline / z;
-        const double quantised = std::round(disparity / camera.disparity_step) *
-                                 camera.disparity_step;
-        if (quantised <= 0.0) continue;
-        z = focal_baseline / quantised;
-      }
-      if (z < camera.min_depth || z > camera.max_depth) continue;
-      cloud.points.push_back(X_WC * point_C(u, v, z));
-      cloud.labels.push_back(on_object ? 1u : 0u);
-    }
-  }
-  cloud.width = static_cast<uint32_t>(cloud.points.size());
-  cloud.height = 1;
-  if (!with_table) cloud.labels.clear();
-  return cloud;
+  return SenseRayHits(camera, X_WC, hits, rng, with_table);
 }
 
 StatusOr<GraspExecution> GraspSimulator::ExecuteGrasp(
@@ -779,17 +429,9 @@ StatusOr<GraspExecution> GraspSimulator::ExecuteGrasp(
   const Quaterniond q = X_WG.orientation.normalized();
   const Vector3d approach = q * Vector3d::UnitZ();
   const Vector3d grasp = X_WG.position;
-  const double upward = std::asin(std::clamp(approach.z(), -1.0, 1.0));
-  if (upward > motion.max_upward_approach) {
+  if (auto reason = UnreachableReason(X_WG, motion)) {
     result.outcome = GraspOutcome::kUnreachable;
-    result.detail = "approach axis points " +
-                    std::to_string(upward * 180.0 / kPi) +
-                    " degrees upwards (from under the table)";
-    return result;
-  }
-  if ((grasp - motion.arm_base_W).norm() > motion.arm_reach) {
-    result.outcome = GraspOutcome::kUnreachable;
-    result.detail = "out of the arm's reach";
+    result.detail = *std::move(reason);
     return result;
   }
   const Vector3d pregrasp = grasp - motion.pregrasp_distance * approach;
@@ -914,22 +556,11 @@ StatusOr<GraspExecution> GraspSimulator::ExecuteGrasp(
   result.object_rise = mj_->ObjectCom(d).z() - com_start.z();
   result.final_opening = opening();
   result.simulated_time = d->time;
-  const bool between = end.pad_touches_object[0] && end.pad_touches_object[1];
-  if (between && result.object_rise >= motion.min_rise) {
-    result.outcome = GraspOutcome::kSuccess;
-    char text[96];
-    std::snprintf(text, sizeof(text), "held %.1f cm up, pads %.1f cm apart",
-                  100.0 * result.object_rise, 100.0 * result.final_opening);
-    result.detail = text;
-  } else if (result.held_after_close) {
-    result.outcome = GraspOutcome::kSlipped;
-    result.detail = "held after closing, lost while carrying";
-  } else {
-    result.outcome = GraspOutcome::kMissed;
-    result.detail = end.gripper_touches_object || result.object_rise > 0.02
-                        ? "closed without holding the object between the pads"
-                        : "closed on air";
-  }
+  GraspEndContacts end_contacts;
+  end_contacts.both_pads_touch_object =
+      end.pad_touches_object[0] && end.pad_touches_object[1];
+  end_contacts.gripper_touches_object = end.gripper_touches_object;
+  ClassifyGraspEnd(end_contacts, motion.min_rise, &result);
   return result;
 }
 

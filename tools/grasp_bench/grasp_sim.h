@@ -22,6 +22,12 @@
 // palm to fingertips), y_G the closing axis, x_G = y_G x z_G. The world W has
 // z up with the table top at z = 0.
 //
+// Its parts that need no MuJoCo have their own headers: the scene's MJCF
+// text and parameters (scene_mjcf.h), the scripted motion and its reach
+// rule (grasp_motion.h), the outcomes and how the end state is classified
+// (grasp_outcome.h), and the depth camera's sensor model applied to the
+// ray hits (ray_cast_camera.h).
+//
 // Not thread-safe: one simulator per thread (MuJoCo itself is reentrant, the
 // states here are not shared).
 #ifndef ENGRAM_TOOLS_GRASP_BENCH_GRASP_SIM_H_
@@ -39,131 +45,11 @@
 #include "perception/pose.h"
 #include "tools/datagen/depth_camera.h"
 #include "tools/grasp_bench/bench_object.h"
+#include "tools/grasp_bench/grasp_motion.h"
+#include "tools/grasp_bench/grasp_outcome.h"
+#include "tools/grasp_bench/scene_mjcf.h"
 
 namespace engram::grasp_bench {
-
-struct GripperParams {
-  /// Distance between the pads when open, metres (Robotiq 2F-85: 0.085).
-  double max_opening = 0.085;
-  /// Force limit of each finger's actuator, newtons (2F-85: 20 to 235).
-  double finger_force = 20.0;
-  /// Sliding and torsional (metres) friction of the rubber pads.
-  double pad_friction = 1.0;
-  double pad_torsional_friction = 0.01;
-  /// Finger box: length along z_G, width along x_G, thickness along y_G.
-  double finger_length = 0.055;
-  double finger_width = 0.022;
-  double finger_thickness = 0.01;
-  /// From the tool centre point to the fingertips, along z_G, metres.
-  double tcp_to_tip = 0.015;
-  /// Palm box half extents (x_G, y_G, z_G), metres; it sits behind the
-  /// fingers.
-  Eigen::Vector3d palm_half_extents{0.03, 0.058, 0.02};
-  double palm_mass = 0.4;
-  double finger_mass = 0.05;
-};
-
-/// OK, or InvalidArgument naming the field.
-Status ValidateParams(const GripperParams& params);
-
-struct SceneParams {
-  /// MuJoCo time step, seconds.
-  double timestep = 0.002;
-  double table_friction = 0.5;
-  double object_friction = 0.7;
-  /// Rolling friction between table and object, metres (MuJoCo condim 6):
-  /// without it a lying can never stops rolling.
-  double rolling_friction = 0.001;
-  /// MuJoCo solref time constant of every contact, seconds (at least twice
-  /// the time step). MuJoCo's default, 0.02, lets 20 N pads sink 5 mm into
-  /// an object; 0.004 keeps it under a millimetre.
-  double contact_timeconst = 0.004;
-  /// MuJoCo's no-slip solver passes (0 turns it off).
-  int noslip_iterations = 3;
-  GripperParams gripper;
-};
-
-/// The scripted pick-and-place and what counts as which failure.
-struct GraspMotion {
-  /// The gripper starts this far back along its approach axis, metres.
-  double pregrasp_distance = 0.10;
-  double approach_time = 0.8;
-  double close_time = 0.8;
-  double lift_height = 0.10;
-  double lift_time = 1.0;
-  /// The sideways carry, in W.
-  Eigen::Vector3d carry_W{0.0, 0.30, 0.0};
-  double carry_time = 1.5;
-  double hold_time = 1.0;
-  /// A normal force between the gripper and the table above this, newtons,
-  /// is a collision (a real arm's collision detection would stop).
-  double table_force_limit = 25.0;
-  /// The gripper farther than this from its commanded position at the end of
-  /// the approach was blocked: a collision, metres.
-  double blocked_distance = 0.015;
-  /// Approach axes pointing upwards by more than this angle above horizontal
-  /// would come from under the table: unreachable, radians.
-  double max_upward_approach = 0.35;
-  /// The arm's reach: the tool centre point must lie within `arm_reach` of
-  /// `arm_base_W` (a Kinova Jaco reaches 0.9 m).
-  Eigen::Vector3d arm_base_W{-0.45, 0.0, 0.0};
-  double arm_reach = 0.9;
-  /// Success: the object's centre of mass rose by at least this, metres,
-  /// and it touches both pads at the end.
-  double min_rise = 0.05;
-  /// Keep key frames (for pictures).
-  bool record = false;
-};
-
-enum class GraspOutcome {
-  kSuccess,
-  /// No template to plan from (engram said so).
-  kNoTemplate,
-  /// The affordance was recognised as Unknown.
-  kUnknownAffordance,
-  /// Out of the arm's reach, from under the table, or the pre-grasp pose is
-  /// in collision.
-  kUnreachable,
-  /// The gripper hit the table (force above the limit) or was blocked on
-  /// its way to the grasp pose.
-  kCollision,
-  /// The fingers closed without holding the object (on air, or pushed it
-  /// away).
-  kMissed,
-  /// Held after closing, lost during the lift, the carry or the hold.
-  kSlipped,
-};
-
-/// "success", "no_template", "unknown_affordance", "unreachable",
-/// "collision", "missed", "slipped".
-std::string_view GraspOutcomeName(GraspOutcome outcome);
-
-/// A key frame of a simulated grasp.
-struct GraspFrame {
-  std::string phase;
-  double time = 0.0;
-  perception::Pose X_WG;
-  perception::Pose X_WO;
-  /// Distance between the pads, metres.
-  double opening = 0.0;
-};
-
-struct GraspExecution {
-  GraspOutcome outcome = GraspOutcome::kMissed;
-  /// Why, in words ("table force 41.2 N during approach", ...).
-  std::string detail;
-  /// Both pads touched the object at the end of closing.
-  bool held_after_close = false;
-  double max_table_force = 0.0;
-  /// Rise of the object's centre of mass at the end, metres.
-  double object_rise = 0.0;
-  /// Distance between the pads at the end, metres.
-  double final_opening = 0.0;
-  /// Simulated seconds.
-  double simulated_time = 0.0;
-  /// Filled when GraspMotion::record.
-  std::vector<GraspFrame> frames;
-};
 
 /// A resting pose of the object on the table, found by dropping it.
 struct StablePose {
@@ -236,11 +122,6 @@ class GraspSimulator {
   SceneParams params_;
   std::unique_ptr<Mujoco> mj_;
 };
-
-/// The MJCF text of the scene (for inspection and tests). InvalidArgument as
-/// GraspSimulator::Create.
-StatusOr<std::string> SceneMjcf(const BenchObject& object,
-                                const SceneParams& params = {});
 
 }  // namespace engram::grasp_bench
 
