@@ -32,6 +32,32 @@ std::vector<std::string> PcdFiles(const std::string& dir) {
   return out;
 }
 
+// The descriptors timed on each real view, in the order they are
+// registered: each computes one descriptor of the cloud and keeps it.
+struct RealViewBench {
+  const char* name;
+  void (*run)(const perception::PointCloud& cloud);
+};
+
+// Keeps a computed descriptor from being optimised away.
+template <typename Descriptor>
+void Keep(Descriptor d) {
+  benchmark::DoNotOptimize(d);
+}
+
+const RealViewBench kRealViewBenches[] = {
+    {"BM_Good",
+     [](const perception::PointCloud& c) { Keep(perception::ComputeGood(c)); }},
+    {"BM_TableGood",
+     [](const perception::PointCloud& c) {
+       Keep(perception::ComputeTableGood(c, Eigen::Vector3d::UnitZ()));
+     }},
+    {"BM_PclEsf",
+     [](const perception::PointCloud& c) { Keep(perception::ComputeEsf(c)); }},
+    {"BM_PclVfh",
+     [](const perception::PointCloud& c) { Keep(perception::ComputeVfh(c)); }},
+};
+
 void RegisterRealViews() {
   const std::string root = SharedDataRoot() + "/views/good";
   const auto files = PcdFiles(root);
@@ -48,47 +74,16 @@ void RegisterRealViews() {
         std::make_shared<perception::PointCloud>(std::move(loaded->cloud));
     const std::string stem = name.substr(0, name.size() - 4);
     const auto n = static_cast<int64_t>(cloud->size());
-    benchmark::RegisterBenchmark(("BM_Good/real:" + stem).c_str(),
-                                 [cloud, n](benchmark::State& state) {
-                                   for (auto _ : state) {
-                                     auto d = perception::ComputeGood(*cloud);
-                                     benchmark::DoNotOptimize(d);
-                                   }
-                                   state.counters["points"] =
-                                       static_cast<double>(n);
-                                 })
-        ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("BM_TableGood/real:" + stem).c_str(),
-                                 [cloud, n](benchmark::State& state) {
-                                   for (auto _ : state) {
-                                     auto d = perception::ComputeTableGood(
-                                         *cloud, Eigen::Vector3d::UnitZ());
-                                     benchmark::DoNotOptimize(d);
-                                   }
-                                   state.counters["points"] =
-                                       static_cast<double>(n);
-                                 })
-        ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("BM_PclEsf/real:" + stem).c_str(),
-                                 [cloud, n](benchmark::State& state) {
-                                   for (auto _ : state) {
-                                     auto d = perception::ComputeEsf(*cloud);
-                                     benchmark::DoNotOptimize(d);
-                                   }
-                                   state.counters["points"] =
-                                       static_cast<double>(n);
-                                 })
-        ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("BM_PclVfh/real:" + stem).c_str(),
-                                 [cloud, n](benchmark::State& state) {
-                                   for (auto _ : state) {
-                                     auto d = perception::ComputeVfh(*cloud);
-                                     benchmark::DoNotOptimize(d);
-                                   }
-                                   state.counters["points"] =
-                                       static_cast<double>(n);
-                                 })
-        ->Unit(benchmark::kMicrosecond);
+    for (const RealViewBench& b : kRealViewBenches) {
+      const auto run = b.run;
+      benchmark::RegisterBenchmark(
+          (std::string(b.name) + "/real:" + stem).c_str(),
+          [cloud, n, run](benchmark::State& state) {
+            for (auto _ : state) run(*cloud);
+            state.counters["points"] = static_cast<double>(n);
+          })
+          ->Unit(benchmark::kMicrosecond);
+    }
   }
 }
 

@@ -80,6 +80,12 @@ void BM_CategoryTeach(benchmark::State& state) {
 }
 BENCHMARK(BM_CategoryTeach)->Arg(10)->Arg(10000)->Unit(benchmark::kMicrosecond);
 
+// The memory sizes (stored instances) both affordance scans are timed at,
+// so that the two stand side by side.
+void AffordanceMemorySizes(benchmark::internal::Benchmark* b) {
+  for (int instances : {1000, 10000, 100000}) b->Arg(instances);
+}
+
 void RunAffordanceRecognize(benchmark::State& state, bool half_precision) {
   const int instances = static_cast<int>(state.range(0));
   Rng rng(3);
@@ -106,9 +112,7 @@ void BM_AffordanceRecognize(benchmark::State& state) {
   RunAffordanceRecognize(state, true);
 }
 BENCHMARK(BM_AffordanceRecognize)
-    ->Arg(1000)
-    ->Arg(10000)
-    ->Arg(100000)
+    ->Apply(AffordanceMemorySizes)
     ->Unit(benchmark::kMillisecond);
 
 // The float matrix-vector product (the fallback without AVX2).
@@ -116,9 +120,7 @@ void BM_AffordanceRecognizeFloat(benchmark::State& state) {
   RunAffordanceRecognize(state, false);
 }
 BENCHMARK(BM_AffordanceRecognizeFloat)
-    ->Arg(1000)
-    ->Arg(10000)
-    ->Arg(100000)
+    ->Apply(AffordanceMemorySizes)
     ->Unit(benchmark::kMillisecond);
 
 // Planning on a 5,000-point object against the templates of one

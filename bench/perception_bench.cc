@@ -11,42 +11,52 @@
 namespace engram::bench {
 namespace {
 
-void BM_Good(benchmark::State& state) {
+// Times compute(view) on a synthetic view of state.range(0) points;
+// `count_items` also reports the points as items processed.
+template <typename Compute>
+void RunOnSyntheticView(benchmark::State& state, const Compute& compute,
+                        bool count_items) {
   const auto view = SyntheticView(static_cast<int>(state.range(0)));
   for (auto _ : state) {
-    auto d = perception::ComputeGood(view);
+    auto d = compute(view);
     benchmark::DoNotOptimize(d);
   }
   state.SetComplexityN(state.range(0));
-  state.SetItemsProcessed(state.iterations() * state.range(0));
+  if (count_items) {
+    state.SetItemsProcessed(state.iterations() * state.range(0));
+  }
+}
+
+void BM_Good(benchmark::State& state) {
+  RunOnSyntheticView(
+      state,
+      [](const perception::PointCloud& v) {
+        return perception::ComputeGood(v);
+      },
+      true);
 }
 
 void BM_TableGood(benchmark::State& state) {
-  const auto view = SyntheticView(static_cast<int>(state.range(0)));
-  for (auto _ : state) {
-    auto d = perception::ComputeTableGood(view, Eigen::Vector3d::UnitZ());
-    benchmark::DoNotOptimize(d);
-  }
-  state.SetComplexityN(state.range(0));
-  state.SetItemsProcessed(state.iterations() * state.range(0));
+  RunOnSyntheticView(
+      state,
+      [](const perception::PointCloud& v) {
+        return perception::ComputeTableGood(v, Eigen::Vector3d::UnitZ());
+      },
+      true);
 }
 
 void BM_PclEsf(benchmark::State& state) {
-  const auto view = SyntheticView(static_cast<int>(state.range(0)));
-  for (auto _ : state) {
-    auto d = perception::ComputeEsf(view);
-    benchmark::DoNotOptimize(d);
-  }
-  state.SetComplexityN(state.range(0));
+  RunOnSyntheticView(
+      state,
+      [](const perception::PointCloud& v) { return perception::ComputeEsf(v); },
+      false);
 }
 
 void BM_PclVfh(benchmark::State& state) {
-  const auto view = SyntheticView(static_cast<int>(state.range(0)));
-  for (auto _ : state) {
-    auto d = perception::ComputeVfh(view);
-    benchmark::DoNotOptimize(d);
-  }
-  state.SetComplexityN(state.range(0));
+  RunOnSyntheticView(
+      state,
+      [](const perception::PointCloud& v) { return perception::ComputeVfh(v); },
+      false);
 }
 
 #define ENGRAM_POINT_COUNTS \

@@ -202,42 +202,44 @@ BENCHMARK(BM_ScenePcdDecode_engram)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ScenePcdDecode_pcl)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-void BM_SceneSegment_engram(benchmark::State& state) {
+// Times segment(cloud) on the fixture's scene, which returns how many
+// segments it found; reports their mean count.
+template <typename Segment>
+void RunSegmentation(benchmark::State& state, const Segment& segment) {
   SceneFixture& fx = Fixture();
   size_t segments = 0;
-  for (auto _ : state) {
-    auto d = perception::DetectObjects(fx.cloud);
-    KS_CHECK(d.ok());
-    segments += d->objects.size();
-  }
+  for (auto _ : state) segments += segment(fx.cloud);
   state.counters["segments"] =
       static_cast<double>(segments) / static_cast<double>(state.iterations());
+}
+
+// How many segments a baseline segmenter found; it must not fail.
+template <typename Segments>
+size_t CountOf(const StatusOr<Segments>& segments) {
+  KS_CHECK(segments.ok());
+  return segments->size();
+}
+
+void BM_SceneSegment_engram(benchmark::State& state) {
+  RunSegmentation(state, [](const auto& cloud) {
+    auto d = perception::DetectObjects(cloud);
+    KS_CHECK(d.ok());
+    return d->objects.size();
+  });
 }
 BENCHMARK(BM_SceneSegment_engram)->Unit(benchmark::kMillisecond);
 
 void BM_SceneSegment_euclidean(benchmark::State& state) {
-  SceneFixture& fx = Fixture();
-  size_t segments = 0;
-  for (auto _ : state) {
-    auto s = perception::EuclideanClusterSegments(fx.cloud);
-    KS_CHECK(s.ok());
-    segments += s->size();
-  }
-  state.counters["segments"] =
-      static_cast<double>(segments) / static_cast<double>(state.iterations());
+  RunSegmentation(state, [](const auto& cloud) {
+    return CountOf(perception::EuclideanClusterSegments(cloud));
+  });
 }
 BENCHMARK(BM_SceneSegment_euclidean)->Unit(benchmark::kMillisecond);
 
 void BM_SceneSegment_lccp(benchmark::State& state) {
-  SceneFixture& fx = Fixture();
-  size_t segments = 0;
-  for (auto _ : state) {
-    auto s = perception::LccpSegments(fx.cloud);
-    KS_CHECK(s.ok());
-    segments += s->size();
-  }
-  state.counters["segments"] =
-      static_cast<double>(segments) / static_cast<double>(state.iterations());
+  RunSegmentation(state, [](const auto& cloud) {
+    return CountOf(perception::LccpSegments(cloud));
+  });
 }
 BENCHMARK(BM_SceneSegment_lccp)->Unit(benchmark::kMillisecond);
 
