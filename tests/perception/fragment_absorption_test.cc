@@ -14,18 +14,9 @@ namespace engram::perception::detection {
 namespace {
 
 using testing::GraphSketch;
+using testing::LabelsOf;
 
 const Eigen::Vector3d kX(0.01, 0, 0), kY(0, 0.01, 0), kFacing(0, 0, -1);
-
-// The labels of the nodes of segment `id`.
-std::set<int> LabelsOf(const GraphSketch& s, const std::vector<int>& label,
-                       int id) {
-  std::set<int> out;
-  for (size_t i = 0; i < label.size(); ++i) {
-    if (s.segment[i] == id) out.insert(label[i]);
-  }
-  return out;
-}
 
 TEST(FragmentAbsorptionTest, FragmentsJoinTheObjectTheyTouch) {
   GraphSketch s;

@@ -7,6 +7,7 @@
 #define ENGRAM_TESTS_PERCEPTION_HAND_BUILT_GRAPH_H_
 
 #include <Eigen/Core>
+#include <set>
 #include <vector>
 
 #include "perception/segment_graph.h"
@@ -81,6 +82,17 @@ struct GraphSketch {
     return g;
   }
 };
+
+/// The labels (a stage's output, one per node of `s`) of the nodes that
+/// start in segment `id`.
+inline std::set<int> LabelsOf(const GraphSketch& s,
+                              const std::vector<int>& label, int id) {
+  std::set<int> out;
+  for (size_t i = 0; i < label.size(); ++i) {
+    if (s.segment[i] == id) out.insert(label[i]);
+  }
+  return out;
+}
 
 }  // namespace engram::perception::testing
 

@@ -15,6 +15,7 @@ namespace engram::perception::detection {
 namespace {
 
 using testing::GraphSketch;
+using testing::LabelsOf;
 
 // The sensor at the origin looks along +y; the table top is the plane
 // z = -0.4 (height = z + 0.4). Nodes are 1 cm apart.
@@ -41,15 +42,6 @@ int AddBody(GraphSketch& s) {
   const int body = s.AddGrid(At(-0.04, 0.70, 0.0), kZ, 16, kX, 9, kFront);
   s.AddToSegment(body, At(-0.04, 0.71, 0.15), kY, 8, kX, 9, kUp);
   return body;
-}
-
-std::set<int> LabelsOf(const GraphSketch& s, const std::vector<int>& label,
-                       int id) {
-  std::set<int> out;
-  for (size_t i = 0; i < label.size(); ++i) {
-    if (s.segment[i] == id) out.insert(label[i]);
-  }
-  return out;
 }
 
 TEST(PartLinkingTest, AHandleOnTheSideJoinsAndAFarPartStaysApart) {
