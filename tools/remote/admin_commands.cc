@@ -10,8 +10,6 @@
 namespace engram::tools::remote {
 namespace {
 
-using api::Json;
-
 constexpr const char* kInfoUsage =
     "usage: engram --server URL info\n"
     "The server: version, who the token is, descriptor and learner\n"

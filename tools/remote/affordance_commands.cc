@@ -9,8 +9,6 @@
 namespace engram::tools::remote {
 namespace {
 
-using api::Json;
-
 constexpr const char* kTeachAffordanceUsage =
     "usage: engram --server URL teach-affordance --affordance NAME FILE...\n"
     "       [--table-normal x,y,z] [--frame F]\n"
@@ -81,10 +79,9 @@ int TeachAffordance(Context& ctx, const Args& args) {
   return ForEachFile(
       ctx, flags.positional(), flags.GetOr("frame", "world"),
       [&](const api::WireCloud& cloud) {
-        api::TeachAffordanceRequest r;
-        r.cloud = cloud;
-        r.table_normal = *normal;
-        return ctx.client->TeachAffordance(affordance, r);
+        return ctx.client->TeachAffordance(
+            affordance,
+            ViewRequest<api::TeachAffordanceRequest>(cloud, *normal));
       },
       [&](const std::string& file, const api::TeachAffordanceResponse& r) {
         std::printf("%s: affordance %s (instance %lld; %llu instances)\n",
@@ -124,12 +121,10 @@ int TeachGrasp(Context& ctx, const Args& args) {
   return ForEachFile(
       ctx, flags.positional(), flags.GetOr("frame", "world"),
       [&](const api::WireCloud& cloud) {
-        api::TeachGraspRequest r;
-        r.cloud = cloud;
+        auto r = ViewRequest<api::TeachGraspRequest>(cloud, *normal);
         r.affordance = affordance;
         r.pose.position = {v[0], v[1], v[2]};
         r.pose.orientation = {v[3], v[4], v[5], v[6]};
-        r.table_normal = *normal;
         return ctx.client->TeachGrasp(r);
       },
       [&](const std::string& file, const api::TeachGraspResponse& r) {
@@ -182,9 +177,7 @@ int Grasp(Context& ctx, const Args& args) {
   return ForEachFile(
       ctx, flags.positional(), flags.GetOr("frame", "world"),
       [&](const api::WireCloud& cloud) {
-        api::PlanGraspRequest r;
-        r.cloud = cloud;
-        r.table_normal = *normal;
+        auto r = ViewRequest<api::PlanGraspRequest>(cloud, *normal);
         r.affordance = affordance;
         r.workspace = workspace;
         return ctx.client->PlanGrasp(r);

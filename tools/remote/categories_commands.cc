@@ -8,8 +8,6 @@
 namespace engram::tools::remote {
 namespace {
 
-using api::Json;
-
 constexpr const char* kAskUsage =
     "usage: engram --server URL ask FILE... [--table-normal x,y,z] [--top N]\n"
     "       [--frame F]\n"
@@ -99,9 +97,7 @@ int Ask(Context& ctx, const Args& args) {
   return ForEachFile(
       ctx, flags.positional(), flags.GetOr("frame", "world"),
       [&](const api::WireCloud& cloud) {
-        api::RecognizeRequest r;
-        r.cloud = cloud;
-        r.table_normal = *normal;
+        auto r = ViewRequest<api::RecognizeRequest>(cloud, *normal);
         r.top = static_cast<int>(*top);
         return ctx.client->Recognize(r);
       },

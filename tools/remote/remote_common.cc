@@ -7,8 +7,6 @@
 
 namespace engram::tools::remote {
 
-using api::Json;
-
 void PrintError(const Context& ctx, const Failure& f, const std::string& what) {
   if (ctx.options.json) {
     Json e = {{"error",

@@ -31,6 +31,9 @@
 
 namespace engram::tools::remote {
 
+/// The JSON type every command reads and prints.
+using api::Json;
+
 /// The global flags of remote mode.
 struct RemoteOptions {
   std::string url;
@@ -112,6 +115,17 @@ Answer<T> Await(const Context& ctx, StatusOr<T> result) {
 /// reader.
 StatusOr<api::WireCloud> LoadCloud(const std::string& path,
                                    const std::string& frame);
+
+/// A request about one view: `cloud`, and the table normal when given;
+/// the caller sets the request's other fields.
+template <typename Request>
+Request ViewRequest(const api::WireCloud& cloud,
+                    const std::optional<api::Vec3>& table_normal) {
+  Request r;
+  r.cloud = cloud;
+  r.table_normal = table_normal;
+  return r;
+}
 
 /// `v` with `digits` decimals; Vec: the three, space-separated.
 std::string Fixed(double v, int digits = 3);

@@ -10,8 +10,6 @@
 namespace engram::tools::remote {
 namespace {
 
-using api::Json;
-
 constexpr const char* kSceneUsage =
     "usage: engram --server URL scene --robot R FILE [--table-normal x,y,z]\n"
     "       [--frame F] [--include-indices]\n"
