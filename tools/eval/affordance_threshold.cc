@@ -126,6 +126,24 @@ struct Rates {
   double correct = 0, wrong = 0, unknown = 0, decision = 0;
 };
 
+// Runs body(i) for every i in [0, n) on `threads` threads (this one among
+// them), each taking the next index when it is free; returns when all ran.
+template <typename Body>
+void ParallelFor(size_t n, int threads, const Body& body) {
+  std::atomic<size_t> next{0};
+  auto work = [&]() {
+    while (true) {
+      const size_t i = next.fetch_add(1);
+      if (i >= n) return;
+      body(i);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+}
+
 // `relative`: t is a factor of each query's memory spread, not a distance.
 Rates RatesAt(const std::vector<QueryOutcome>& qs, double t,
               bool relative = false) {
@@ -173,29 +191,21 @@ StatusOr<AffordanceStudy> RunAffordanceStudy(
   std::vector<Status> errors(index.paths.size());
   std::map<std::string, size_t> affordance_ids;
   std::mutex mutex;
-  std::atomic<size_t> next{0}, done{0};
-  auto worker = [&]() {
-    while (true) {
-      const size_t v = next.fetch_add(1);
-      if (v >= views.size()) return;
-      auto view = LoadView(index.paths[v], index.category_of[v], affordance_ids,
-                           mutex, params.good);
-      if (view.ok()) {
-        views[v] = *std::move(view);
-      } else {
-        errors[v] = view.status();
-      }
-      const size_t d = done.fetch_add(1) + 1;
-      if (params.progress) {
-        std::lock_guard<std::mutex> lock(mutex);
-        params.progress(d, views.size());
-      }
+  std::atomic<size_t> done{0};
+  ParallelFor(views.size(), params.threads, [&](size_t v) {
+    auto view = LoadView(index.paths[v], index.category_of[v], affordance_ids,
+                         mutex, params.good);
+    if (view.ok()) {
+      views[v] = *std::move(view);
+    } else {
+      errors[v] = view.status();
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < params.threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+    const size_t d = done.fetch_add(1) + 1;
+    if (params.progress) {
+      std::lock_guard<std::mutex> lock(mutex);
+      params.progress(d, views.size());
+    }
+  });
   for (const Status& s : errors) RETURN_IF_ERROR(s);
   // Affordance ids in name order, so the output does not depend on threads.
   std::vector<std::string> affordance_names;
@@ -232,29 +242,20 @@ StatusOr<AffordanceStudy> RunAffordanceStudy(
   // the nearest view of another affordance (AffordanceMemory's rule).
   auto spread_of = [&](const std::vector<const LabelledView*>& memory) {
     std::vector<double> nearest_other(memory.size());
-    std::atomic<size_t> next_row{0};
-    auto work = [&]() {
-      while (true) {
-        const size_t i = next_row.fetch_add(1);
-        if (i >= memory.size()) return;
-        double best = std::numeric_limits<double>::infinity();
-        for (const LabelledView* m : memory) {
-          if (m->affordance == memory[i]->affordance) continue;
-          double d = 0;
-          for (size_t j = 0; j < m->descriptor.size() && d < best; ++j) {
-            const double e = static_cast<double>(memory[i]->descriptor[j]) -
-                             m->descriptor[j];
-            d += e * e;
-          }
-          best = std::min(best, d);
+    ParallelFor(memory.size(), params.threads, [&](size_t i) {
+      double best = std::numeric_limits<double>::infinity();
+      for (const LabelledView* m : memory) {
+        if (m->affordance == memory[i]->affordance) continue;
+        double d = 0;
+        for (size_t j = 0; j < m->descriptor.size() && d < best; ++j) {
+          const double e =
+              static_cast<double>(memory[i]->descriptor[j]) - m->descriptor[j];
+          d += e * e;
         }
-        nearest_other[i] = best;
+        best = std::min(best, d);
       }
-    };
-    std::vector<std::thread> workers;
-    for (int t = 1; t < params.threads; ++t) workers.emplace_back(work);
-    work();
-    for (auto& t : workers) t.join();
+      nearest_other[i] = best;
+    });
     std::vector<double> finite;
     for (double d : nearest_other) {
       if (std::isfinite(d)) finite.push_back(d);
@@ -310,29 +311,20 @@ StatusOr<AffordanceStudy> RunAffordanceStudy(
       R.spreads.push_back(spread);
       R.memory_sizes.push_back(memory.size());
       std::vector<QueryOutcome> outcomes(queries.size());
-      std::atomic<size_t> next_query{0};
-      auto scan = [&]() {
-        while (true) {
-          const size_t i = next_query.fetch_add(1);
-          if (i >= queries.size()) return;
-          const auto best = MinDistancePerAffordance(
-              queries[i]->descriptor, memory, affordance_names.size());
-          QueryOutcome& o = outcomes[i];
-          const size_t truth = queries[i]->affordance;
-          o.same = best[truth];
-          o.other = std::numeric_limits<double>::infinity();
-          for (size_t a = 0; a < best.size(); ++a) {
-            if (a != truth) o.other = std::min(o.other, best[a]);
-          }
-          o.nearest = std::min(o.same, o.other);
-          o.nearest_right = o.same <= o.other;
-          o.spread = spread;
+      ParallelFor(queries.size(), params.threads, [&](size_t i) {
+        const auto best = MinDistancePerAffordance(
+            queries[i]->descriptor, memory, affordance_names.size());
+        QueryOutcome& o = outcomes[i];
+        const size_t truth = queries[i]->affordance;
+        o.same = best[truth];
+        o.other = std::numeric_limits<double>::infinity();
+        for (size_t a = 0; a < best.size(); ++a) {
+          if (a != truth) o.other = std::min(o.other, best[a]);
         }
-      };
-      std::vector<std::thread> scanners;
-      for (int t = 1; t < params.threads; ++t) scanners.emplace_back(scan);
-      scan();
-      for (auto& t : scanners) t.join();
+        o.nearest = std::min(o.same, o.other);
+        o.nearest_right = o.same <= o.other;
+        o.spread = spread;
+      });
       std::vector<QueryOutcome> fam, nov;
       for (size_t i = 0; i < outcomes.size(); ++i) {
         (query_familiar[i] ? fam : nov).push_back(outcomes[i]);
@@ -486,40 +478,37 @@ StatusOr<AffordanceStudy> RunAffordanceStudy(
                             {"absolute", abs_sweep},
                             {"relative", rel_sweep}});
   }
-  md << "\n| factor | every view: decision / familiar Unknown / novel wrong "
-        "| one view per pose: decision / familiar Unknown / novel wrong "
-        "|\n|---|---|---|\n";
-  std::vector<std::vector<double>> rel_means;
-  for (const Regime& R : regimes)
-    rel_means.push_back(mean_of(R.relative_by_split));
-  for (size_t t = 0; t < factors.size(); ++t) {
-    if (t % 2 != 1) continue;
-    md << "| " << Fixed(factors[t], 2);
-    for (size_t r = 0; r < regimes.size(); ++r) {
-      const Rates f = RatesAt(regimes[r].familiar_all, factors[t], true);
-      const Rates n = RatesAt(regimes[r].novel_all, factors[t], true);
-      md << " | " << Fixed(rel_means[r][t], 3) << " / " << Fixed(f.unknown, 3)
-         << " / " << Fixed(n.wrong, 3);
+  // One table of the two regimes side by side: a row for every `stride`-th
+  // cut (from `first`) with each regime's mean decision rate (over the
+  // splits, from `by_split`) and its familiar-Unknown and novel-wrong rates.
+  auto sweep_table = [&](const char* header, const std::vector<double>& cuts,
+                         size_t stride, size_t first, bool relative,
+                         std::vector<std::vector<double>> Regime::*by_split) {
+    md << header;
+    std::vector<std::vector<double>> means;
+    for (const Regime& R : regimes) means.push_back(mean_of(R.*by_split));
+    for (size_t t = 0; t < cuts.size(); ++t) {
+      if (t % stride != first) continue;
+      md << "| " << Fixed(cuts[t], 2);
+      for (size_t r = 0; r < regimes.size(); ++r) {
+        const Rates f = RatesAt(regimes[r].familiar_all, cuts[t], relative);
+        const Rates n = RatesAt(regimes[r].novel_all, cuts[t], relative);
+        md << " | " << Fixed(means[r][t], 3) << " / " << Fixed(f.unknown, 3)
+           << " / " << Fixed(n.wrong, 3);
+      }
+      md << " |\n";
     }
-    md << " |\n";
-  }
-  md << "\n| threshold | every view: decision / familiar Unknown / novel "
-        "wrong | one view per pose: decision / familiar Unknown / novel wrong "
-        "|\n|---|---|---|\n";
-  std::vector<std::vector<double>> abs_means;
-  for (const Regime& R : regimes)
-    abs_means.push_back(mean_of(R.decision_by_split));
-  for (size_t t = 0; t < thresholds.size(); ++t) {
-    if (t % 5 != 4) continue;
-    md << "| " << Fixed(thresholds[t], 2);
-    for (size_t r = 0; r < regimes.size(); ++r) {
-      const Rates f = RatesAt(regimes[r].familiar_all, thresholds[t]);
-      const Rates n = RatesAt(regimes[r].novel_all, thresholds[t]);
-      md << " | " << Fixed(abs_means[r][t], 3) << " / " << Fixed(f.unknown, 3)
-         << " / " << Fixed(n.wrong, 3);
-    }
-    md << " |\n";
-  }
+  };
+  sweep_table(
+      "\n| factor | every view: decision / familiar Unknown / novel wrong "
+      "| one view per pose: decision / familiar Unknown / novel wrong "
+      "|\n|---|---|---|\n",
+      factors, 2, 1, true, &Regime::relative_by_split);
+  sweep_table(
+      "\n| threshold | every view: decision / familiar Unknown / novel "
+      "wrong | one view per pose: decision / familiar Unknown / novel wrong "
+      "|\n|---|---|---|\n",
+      thresholds, 5, 4, false, &Regime::decision_by_split);
   study.markdown = md.str();
   study.json = json{{"views", views.size()},
                     {"categories", index.categories.size()},

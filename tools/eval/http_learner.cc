@@ -32,6 +32,17 @@ StatusOr<const Json*> Member(const Json& obj, const char* key,
   return v;
 }
 
+// `parsed`, a name the server reported parsed into one of ours; an unknown
+// name is FailedPrecondition, saying whose (`what`) it is.
+template <typename T>
+StatusOr<T> Reported(StatusOr<T> parsed, const std::string& what) {
+  if (!parsed.ok()) {
+    return FailedPreconditionError("the server's " + what + ": " +
+                                   parsed.status().message());
+  }
+  return parsed;
+}
+
 }  // namespace
 
 StatusOr<ServerConfiguration> CheckServerForEvaluation(client::Client& client) {
@@ -52,12 +63,9 @@ StatusOr<ServerConfiguration> CheckServerForEvaluation(client::Client& client) {
   }
   out.descriptor.kind = DescriptorKind::kGood;
   out.descriptor.good.bins = bins->get<int>();
-  auto sign_rule = perception::ParseSignRule(rule->get<std::string>());
-  if (!sign_rule.ok()) {
-    return FailedPreconditionError("the server's GOOD sign rule: " +
-                                   sign_rule.status().message());
-  }
-  out.descriptor.good.sign_rule = *sign_rule;
+  ASSIGN_OR_RETURN(out.descriptor.good.sign_rule,
+                   Reported(perception::ParseSignRule(rule->get<std::string>()),
+                            "GOOD sign rule"));
   // Newer servers may report these; the in-process defaults are assumed
   // otherwise (engramd has no flag for them).
   if (const Json* t = api::Find(*good, "sign_threshold"); t && t->is_number()) {
@@ -72,17 +80,15 @@ StatusOr<ServerConfiguration> CheckServerForEvaluation(client::Client& client) {
     return FailedPreconditionError(
         "GET /v1/info: /parameters/category_model/count_mode is missing");
   }
-  auto count_mode = models::ParseCountMode(mode->get<std::string>());
-  if (!count_mode.ok()) {
-    return FailedPreconditionError("the server's count mode: " +
-                                   count_mode.status().message());
-  }
-  out.learner.params.count_mode = *count_mode;
+  ASSIGN_OR_RETURN(
+      out.learner.params.count_mode,
+      Reported(models::ParseCountMode(mode->get<std::string>()), "count mode"));
+  const models::CountMode count_mode = out.learner.params.count_mode;
   if (const Json* m = api::Find(*cm, "scaled_mass"); m && m->is_number()) {
     out.learner.params.scaled_mass = m->get<double>();
   }
-  out.learner.name = "nb-" + std::string(models::CountModeName(*count_mode));
-  if (*count_mode == models::CountMode::kScaledMass) {
+  out.learner.name = "nb-" + std::string(models::CountModeName(count_mode));
+  if (count_mode == models::CountMode::kScaledMass) {
     char mass[64];
     std::snprintf(mass, sizeof(mass), ":%g", out.learner.params.scaled_mass);
     out.learner.name += mass;
