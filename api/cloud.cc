@@ -189,14 +189,8 @@ StatusOr<WireCloud> DecodeCloud(const Json& v, const std::string& pointer,
                       "not used with the \"" + enc + "\" encoding");
   }
   const std::string data_ptr = Child(pointer, "data");
-  if (data == nullptr) return FieldError(data_ptr, "required");
-  if (!data->is_string()) {
-    return FieldError(data_ptr, "expected a base64 string, got " +
-                                    std::string(TypeName(*data)));
-  }
-  StatusOr<std::string> bytes =
-      Base64Decode(data->get_ref<const std::string&>());
-  if (!bytes.ok()) return FieldError(data_ptr, bytes.status().message());
+  StatusOr<std::string> bytes = DecodeBase64Field(data, data_ptr);
+  if (!bytes.ok()) return bytes.status();
   if (enc == "pcd") {
     out.encoding = CloudEncoding::kPcd;
     out.pcd = *std::move(bytes);

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <vector>
 
+#include "api/base64.h"
+
 namespace engram::api {
 namespace {
 
@@ -231,6 +233,19 @@ StatusOr<int64_t> GetInt(const Json& obj, std::string_view key,
                    GetOptionalInt(obj, key, pointer, lo, hi));
   if (!i) return FieldError(Child(pointer, key), "required");
   return *i;
+}
+
+StatusOr<std::string> DecodeBase64Field(const Json* data,
+                                        const std::string& pointer) {
+  if (data == nullptr) return FieldError(pointer, "required");
+  if (!data->is_string()) {
+    return FieldError(pointer, "expected a base64 string, got " +
+                                   std::string(TypeName(*data)));
+  }
+  StatusOr<std::string> bytes =
+      Base64Decode(data->get_ref<const std::string&>());
+  if (!bytes.ok()) return FieldError(pointer, bytes.status().message());
+  return bytes;
 }
 
 }  // namespace engram::api

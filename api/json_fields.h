@@ -51,6 +51,11 @@ Status ExpectObject(const Json& v, const std::string& pointer,
 /// The member `key` of object `obj`, or nullptr when absent (or null).
 const Json* Find(const Json& obj, std::string_view key);
 
+/// The bytes of a base64 string field `data` (nullptr when absent) named
+/// `pointer`: InvalidArgument "<pointer>: required", "expected a base64
+/// string, got <type>", or the decoder's reason.
+StatusOr<std::string> DecodeBase64Field(const Json* data,
+                                        const std::string& pointer);
 StatusOr<std::string> GetString(const Json& obj, std::string_view key,
                                 const std::string& pointer);
 StatusOr<std::optional<std::string>> GetOptionalString(

@@ -210,19 +210,12 @@ StatusOr<SceneCloudWire> DecodeSceneCloud(const Json& v,
       out.cloud.frame = *frame;
     }
     const std::string data_ptr = Child(pointer, "data");
-    const Json* data = Find(v, "data");
-    if (data == nullptr) return FieldError(data_ptr, "required");
-    if (!data->is_string()) {
-      return FieldError(data_ptr, "expected a base64 string, got " +
-                                      std::string(TypeName(*data)));
-    }
-    StatusOr<std::string> bytes =
-        Base64Decode(data->get_ref<const std::string&>());
-    if (!bytes.ok()) return FieldError(data_ptr, bytes.status().message());
+    ASSIGN_OR_RETURN(std::string bytes,
+                     DecodeBase64Field(Find(v, "data"), data_ptr));
     out.cloud.encoding =
         enc == "xyz32" ? CloudEncoding::kXyz32 : CloudEncoding::kXyzRgb32;
     RETURN_IF_ERROR(DecodeBinaryKeepingNaN(
-        *std::move(bytes), out.cloud.encoding == CloudEncoding::kXyzRgb32,
+        std::move(bytes), out.cloud.encoding == CloudEncoding::kXyzRgb32,
         data_ptr, limits, keep_floats, out));
   } else {
     Json plain = v;

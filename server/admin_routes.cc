@@ -15,8 +15,6 @@ namespace {
 using api::Json;
 using api::RouteId;
 
-int Ok(RouteId id) { return SuccessStatus(id); }
-
 }  // namespace
 
 void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
@@ -25,13 +23,11 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
   const HttpOptions* options = c.options;
   const Metrics* metrics = c.metrics;
   const std::chrono::steady_clock::time_point started = c.started;
-  auto add = [handlers](RouteId id, Handler handler) {
-    AddHandler(handlers, id, std::move(handler));
-  };
+  const HandlerAdder add(handlers);
 
   add(RouteId::kHealth,
       [](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
-        return JsonReply(Ok(RouteId::kHealth), {{"status", "ok"}});
+        return JsonReply(SuccessStatus(RouteId::kHealth), {{"status", "ok"}});
       });
   add(RouteId::kMetrics,
       [knowledge, tokens, options, metrics, started](
@@ -40,7 +36,7 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
                                   std::chrono::steady_clock::now() - started)
                                   .count();
         return Reply{
-            Ok(RouteId::kMetrics),
+            SuccessStatus(RouteId::kMetrics),
             metrics->Render(knowledge->Summary(),
                             options->no_auth ? 0 : tokens->size(), uptime),
             "text/plain; version=0.0.4"};
@@ -68,7 +64,7 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
               {"corrections", k.corrections},
               {"affordance_instances", k.affordance_instances},
               {"grasp_templates", k.grasp_templates}}}};
-        return JsonReply(Ok(RouteId::kInfo), info);
+        return JsonReply(SuccessStatus(RouteId::kInfo), info);
       });
   add(RouteId::kListTokens,
       [tokens](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
@@ -79,7 +75,7 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
                           {"created_at", t.created_at},
                           {"created_by", t.created_by}});
         }
-        return JsonReply(Ok(RouteId::kListTokens),
+        return JsonReply(SuccessStatus(RouteId::kListTokens),
                          {{"tokens", std::move(list)}});
       });
   add(RouteId::kCreateToken,
@@ -92,7 +88,7 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
         ASSIGN_OR_RETURN(std::string secret,
                          tokens->Issue(r.name, role, who.name));
         return JsonReply(
-            Ok(RouteId::kCreateToken),
+            SuccessStatus(RouteId::kCreateToken),
             {{"name", r.name}, {"role", r.role}, {"token", secret}});
       });
   add(RouteId::kDeleteToken,
@@ -101,13 +97,14 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
         const std::string& name = req.param(0);
         RETURN_IF_ERROR(api::ValidateName(name, "/name"));
         RETURN_IF_ERROR(tokens->Remove(name, who.name));
-        return JsonReply(Ok(RouteId::kDeleteToken), {{"deleted", name}});
+        return JsonReply(SuccessStatus(RouteId::kDeleteToken),
+                         {{"deleted", name}});
       });
   add(RouteId::kWhoAmI,
       [options](const HttpRequest&, const Principal& who) -> StatusOr<Reply> {
         const bool robots = options->robots_may_teach;
         return JsonReply(
-            Ok(RouteId::kWhoAmI),
+            SuccessStatus(RouteId::kWhoAmI),
             {{"name", who.name},
              {"role", RoleName(who.role)},
              {"may",
@@ -128,7 +125,7 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
           before = static_cast<int64_t>(b);
         }
         ASSIGN_OR_RETURN(Json out, knowledge->Audit(before, limit));
-        return JsonReply(Ok(RouteId::kAudit), out);
+        return JsonReply(SuccessStatus(RouteId::kAudit), out);
       });
 }
 

@@ -42,9 +42,7 @@ std::optional<std::string> ReadWholeFile(const std::string& path) {
 
 void AddConsoleHandlers(const RouteContext& c, HandlerMap* handlers) {
   const std::string web_root = c.options->web_root;
-  auto add = [handlers](RouteId id, Handler handler) {
-    AddHandler(handlers, id, std::move(handler));
-  };
+  const HandlerAdder add(handlers);
 
   add(RouteId::kConsoleIndex,
       [web_root](const HttpRequest&, const Principal&) -> StatusOr<Reply> {

@@ -23,8 +23,8 @@ Reply JsonReply(int status, const api::Json& body) {
           kJsonContentType};
 }
 
-void AddHandler(HandlerMap* handlers, api::RouteId id, Handler handler) {
-  KS_CHECK(handlers->emplace(id, std::move(handler)).second)
+void HandlerAdder::operator()(api::RouteId id, Handler handler) const {
+  KS_CHECK(handlers_->emplace(id, std::move(handler)).second)
       << "two handlers for " << api::RouteFor(id).path;
 }
 

@@ -9,15 +9,11 @@ namespace {
 
 using api::RouteId;
 
-int Ok(RouteId id) { return SuccessStatus(id); }
-
 }  // namespace
 
 void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
   KnowledgeService* knowledge = c.knowledge;
-  auto add = [handlers](RouteId id, Handler handler) {
-    AddHandler(handlers, id, std::move(handler));
-  };
+  const HandlerAdder add(handlers);
 
   add(RouteId::kRecognize,
       [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
@@ -26,11 +22,11 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
         ASSIGN_OR_RETURN(api::RecognizeResponse out,
                          knowledge->Recognize(in.view.cloud, in.view.frame,
                                               in.view.table_normal, in.top));
-        return JsonReply(Ok(RouteId::kRecognize), api::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kRecognize), api::ToJson(out));
       });
   add(RouteId::kListCategories,
       [knowledge](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
-        return JsonReply(Ok(RouteId::kListCategories),
+        return JsonReply(SuccessStatus(RouteId::kListCategories),
                          api::ToJson(knowledge->ListCategories()));
       });
   add(RouteId::kTeachView,
@@ -42,7 +38,7 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
             api::TeachViewResponse out,
             knowledge->TeachView(in.category, in.view.cloud, in.view.frame,
                                  in.correction, who.name));
-        return JsonReply(Ok(RouteId::kTeachView), api::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kTeachView), api::ToJson(out));
       });
   add(RouteId::kCategoryViews,
       [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
@@ -52,12 +48,12 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
                          wire::CountParam(req, "points", 2000, 20000));
         ASSIGN_OR_RETURN(api::Json out,
                          knowledge->CategoryViews(req.param(0), limit, points));
-        return JsonReply(Ok(RouteId::kCategoryViews), out);
+        return JsonReply(SuccessStatus(RouteId::kCategoryViews), out);
       });
   add(RouteId::kGetCategory,
       [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(api::Json out, knowledge->GetCategory(req.param(0)));
-        return JsonReply(Ok(RouteId::kGetCategory), out);
+        return JsonReply(SuccessStatus(RouteId::kGetCategory), out);
       });
   add(RouteId::kDeleteCategory,
       [knowledge](const HttpRequest& req,
@@ -65,7 +61,7 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
         const std::string& name = req.param(0);
         ASSIGN_OR_RETURN(const size_t removed,
                          knowledge->DeleteCategory(name, who.name));
-        return JsonReply(Ok(RouteId::kDeleteCategory),
+        return JsonReply(SuccessStatus(RouteId::kDeleteCategory),
                          {{"deleted", name}, {"views_removed", removed}});
       });
   add(RouteId::kTeachAffordance,
@@ -77,11 +73,12 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
                          knowledge->TeachAffordance(
                              in.affordance, in.view.cloud, in.view.frame,
                              in.view.table_normal, who.name));
-        return JsonReply(Ok(RouteId::kTeachAffordance), api::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kTeachAffordance),
+                         api::ToJson(out));
       });
   add(RouteId::kListAffordances,
       [knowledge](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
-        return JsonReply(Ok(RouteId::kListAffordances),
+        return JsonReply(SuccessStatus(RouteId::kListAffordances),
                          knowledge->ListAffordances());
       });
   add(RouteId::kPlanGrasp,
@@ -92,7 +89,7 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
                          knowledge->PlanGrasp(in.view.cloud, in.view.frame,
                                               in.view.table_normal,
                                               in.affordance, in.workspace));
-        return JsonReply(Ok(RouteId::kPlanGrasp), api::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kPlanGrasp), api::ToJson(out));
       });
   add(RouteId::kTeachGrasp,
       [knowledge](const HttpRequest& req,
@@ -103,24 +100,24 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
             api::TeachGraspResponse out,
             knowledge->TeachGrasp(in.affordance, in.view.cloud, in.view.frame,
                                   in.view.table_normal, in.X_WG, who.name));
-        return JsonReply(Ok(RouteId::kTeachGrasp), api::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kTeachGrasp), api::ToJson(out));
       });
   add(RouteId::kListGrasps,
       [knowledge](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(api::Json out, knowledge->ListGrasps());
-        return JsonReply(Ok(RouteId::kListGrasps), out);
+        return JsonReply(SuccessStatus(RouteId::kListGrasps), out);
       });
   add(RouteId::kExport,
       [knowledge](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(api::Json out, knowledge->Export());
-        return JsonReply(Ok(RouteId::kExport), out);
+        return JsonReply(SuccessStatus(RouteId::kExport), out);
       });
   add(RouteId::kImport,
       [knowledge](const HttpRequest& req,
                   const Principal& who) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(api::Json body, wire::JsonBody(req));
         ASSIGN_OR_RETURN(api::Json out, knowledge->Import(body, who.name));
-        return JsonReply(Ok(RouteId::kImport), out);
+        return JsonReply(SuccessStatus(RouteId::kImport), out);
       });
 }
 

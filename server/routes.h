@@ -35,8 +35,16 @@ struct RouteContext {
   std::chrono::steady_clock::time_point started;
 };
 
-/// Adds the handler of `id`. @pre none yet (a second is a bug).
-void AddHandler(HandlerMap* handlers, api::RouteId id, Handler handler);
+/// Fills a HandlerMap: add(id, handler). A second handler for one route is
+/// a bug (KS_CHECK).
+class HandlerAdder {
+ public:
+  explicit HandlerAdder(HandlerMap* handlers) : handlers_(handlers) {}
+  void operator()(api::RouteId id, Handler handler) const;
+
+ private:
+  HandlerMap* handlers_;
+};
 /// The success status of `id`'s row (200, 201).
 int SuccessStatus(api::RouteId id);
 

@@ -10,8 +10,6 @@ namespace {
 
 using api::RouteId;
 
-int Ok(RouteId id) { return SuccessStatus(id); }
-
 // The {track_id} parameter: the route admits 1 to 18 digits only, so it
 // cannot overflow.
 int64_t TrackId(const HttpRequest& req) { return std::stoll(req.param(1)); }
@@ -28,7 +26,7 @@ Handler TrackAction(RouteId id, StatusOr<Request> (*parse)(const api::Json&),
     ASSIGN_OR_RETURN(api::Json body, wire::JsonBody(req));
     ASSIGN_OR_RETURN(Request r, parse(body));
     ASSIGN_OR_RETURN(auto out, act(req.param(0), TrackId(req), r, who));
-    return JsonReply(Ok(id), api::ToJson(out));
+    return JsonReply(SuccessStatus(id), api::ToJson(out));
   };
 }
 
@@ -36,9 +34,7 @@ Handler TrackAction(RouteId id, StatusOr<Request> (*parse)(const api::Json&),
 
 void AddSceneHandlers(const RouteContext& c, HandlerMap* handlers) {
   SceneService* scenes = c.scenes;
-  auto add = [handlers](RouteId id, Handler handler) {
-    AddHandler(handlers, id, std::move(handler));
-  };
+  const HandlerAdder add(handlers);
 
   add(RouteId::kPostScene,
       [scenes](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
@@ -47,30 +43,31 @@ void AddSceneHandlers(const RouteContext& c, HandlerMap* handlers) {
         }
         ASSIGN_OR_RETURN(api::SceneResponse out,
                          scenes->PostScene(req.param(0), req.body));
-        return JsonReply(Ok(RouteId::kPostScene), api::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kPostScene), api::ToJson(out));
       });
   add(RouteId::kListRobots,
       [scenes](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
-        return JsonReply(Ok(RouteId::kListRobots),
+        return JsonReply(SuccessStatus(RouteId::kListRobots),
                          api::ToJson(scenes->ListRobots()));
       });
   add(RouteId::kGetRobot,
       [scenes](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(api::RobotSummaryWire out,
                          scenes->GetRobot(req.param(0)));
-        return JsonReply(Ok(RouteId::kGetRobot), api::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kGetRobot), api::ToJson(out));
       });
   add(RouteId::kListObjects,
       [scenes](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(api::ObjectListResponse out,
                          scenes->ListObjects(req.param(0)));
-        return JsonReply(Ok(RouteId::kListObjects), api::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kListObjects),
+                         api::ToJson(out));
       });
   add(RouteId::kGetObject,
       [scenes](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(api::SceneObjectWire out,
                          scenes->GetObject(req.param(0), TrackId(req)));
-        return JsonReply(Ok(RouteId::kGetObject), api::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kGetObject), api::ToJson(out));
       });
   add(RouteId::kLatestScene,
       [scenes](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
@@ -87,7 +84,7 @@ void AddSceneHandlers(const RouteContext& c, HandlerMap* handlers) {
                          scenes->LatestScene(req.param(0), after));
         // 204: the caller has the latest frame already.
         if (!out) return Reply{204, "", kJsonContentType};
-        return JsonReply(Ok(RouteId::kLatestScene), *out);
+        return JsonReply(SuccessStatus(RouteId::kLatestScene), *out);
       });
   add(RouteId::kTrackCategory,
       TrackAction(

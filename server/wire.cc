@@ -21,6 +21,26 @@ Eigen::Vector3d ToVector(const api::Vec3& v) {
   return Eigen::Vector3d(v[0], v[1], v[2]);
 }
 
+template <typename Request>
+using Parser = StatusOr<Request> (*)(const api::Json&, const api::CloudLimits&);
+
+// The request body as `parse` decodes it, after the content type.
+template <typename Request>
+StatusOr<Request> Body(const HttpRequest& request, Parser<Request> parse,
+                       const api::CloudLimits& limits) {
+  ASSIGN_OR_RETURN(api::Json body, JsonBody(request));
+  return parse(body, limits);
+}
+
+// The same for a route that names what it teaches ({name}): the name is
+// checked first.
+template <typename Request>
+StatusOr<Request> NamedBody(const HttpRequest& request, Parser<Request> parse,
+                            const api::CloudLimits& limits) {
+  RETURN_IF_ERROR(api::ValidateName(request.param(0), "/name"));
+  return Body(request, parse, limits);
+}
+
 }  // namespace
 
 bool HasJsonContentType(std::string_view content_type) {
@@ -88,9 +108,8 @@ StatusOr<models::Workspace> ToWorkspace(const api::WireWorkspace& ws) {
 
 StatusOr<RecognizeInput> DecodeRecognize(const HttpRequest& request,
                                          const api::CloudLimits& limits) {
-  ASSIGN_OR_RETURN(api::Json body, JsonBody(request));
   ASSIGN_OR_RETURN(api::RecognizeRequest r,
-                   api::ParseRecognizeRequest(body, limits));
+                   Body(request, api::ParseRecognizeRequest, limits));
   RecognizeInput in;
   ASSIGN_OR_RETURN(in.view, View(r.cloud, r.table_normal, limits));
   in.top = r.top;
@@ -99,12 +118,10 @@ StatusOr<RecognizeInput> DecodeRecognize(const HttpRequest& request,
 
 StatusOr<TeachViewInput> DecodeTeachView(const HttpRequest& request,
                                          const api::CloudLimits& limits) {
+  ASSIGN_OR_RETURN(api::TeachViewRequest r,
+                   NamedBody(request, api::ParseTeachViewRequest, limits));
   TeachViewInput in;
   in.category = request.param(0);
-  RETURN_IF_ERROR(api::ValidateName(in.category, "/name"));
-  ASSIGN_OR_RETURN(api::Json body, JsonBody(request));
-  ASSIGN_OR_RETURN(api::TeachViewRequest r,
-                   api::ParseTeachViewRequest(body, limits));
   ASSIGN_OR_RETURN(in.view, View(r.cloud, std::nullopt, limits));
   in.correction = r.correction;
   return in;
@@ -112,21 +129,19 @@ StatusOr<TeachViewInput> DecodeTeachView(const HttpRequest& request,
 
 StatusOr<TeachAffordanceInput> DecodeTeachAffordance(
     const HttpRequest& request, const api::CloudLimits& limits) {
+  ASSIGN_OR_RETURN(
+      api::TeachAffordanceRequest r,
+      NamedBody(request, api::ParseTeachAffordanceRequest, limits));
   TeachAffordanceInput in;
   in.affordance = request.param(0);
-  RETURN_IF_ERROR(api::ValidateName(in.affordance, "/name"));
-  ASSIGN_OR_RETURN(api::Json body, JsonBody(request));
-  ASSIGN_OR_RETURN(api::TeachAffordanceRequest r,
-                   api::ParseTeachAffordanceRequest(body, limits));
   ASSIGN_OR_RETURN(in.view, View(r.cloud, r.table_normal, limits));
   return in;
 }
 
 StatusOr<TeachGraspInput> DecodeTeachGrasp(const HttpRequest& request,
                                            const api::CloudLimits& limits) {
-  ASSIGN_OR_RETURN(api::Json body, JsonBody(request));
   ASSIGN_OR_RETURN(api::TeachGraspRequest r,
-                   api::ParseTeachGraspRequest(body, limits));
+                   Body(request, api::ParseTeachGraspRequest, limits));
   TeachGraspInput in;
   ASSIGN_OR_RETURN(in.view, View(r.cloud, r.table_normal, limits));
   ASSIGN_OR_RETURN(in.X_WG, ToPose(r.pose));
@@ -136,9 +151,8 @@ StatusOr<TeachGraspInput> DecodeTeachGrasp(const HttpRequest& request,
 
 StatusOr<PlanGraspInput> DecodePlanGrasp(const HttpRequest& request,
                                          const api::CloudLimits& limits) {
-  ASSIGN_OR_RETURN(api::Json body, JsonBody(request));
   ASSIGN_OR_RETURN(api::PlanGraspRequest r,
-                   api::ParsePlanGraspRequest(body, limits));
+                   Body(request, api::ParsePlanGraspRequest, limits));
   PlanGraspInput in;
   ASSIGN_OR_RETURN(in.view, View(r.cloud, r.table_normal, limits));
   if (r.workspace) {

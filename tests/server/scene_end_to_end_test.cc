@@ -93,11 +93,15 @@ std::string CategoryOf(const SceneFrame& frame, const api::Json& object) {
   return "none";
 }
 
+// engramd on a fresh database in `dir`, with the test tokens.
+StatusOr<std::unique_ptr<EngramdProcess>> StartEngramd(const TempDir& dir) {
+  return EngramdProcess::Start(dir.File("engram.db"), dir.path(),
+                               {"--tokens", WriteTokensFile(dir)});
+}
+
 TEST(SceneEndToEndTest, PostTrackTeachAskGraspOverHttp) {
   TempDir dir;
-  const std::string tokens = WriteTokensFile(dir);
-  StatusOr<std::unique_ptr<EngramdProcess>> server = EngramdProcess::Start(
-      dir.File("engram.db"), dir.path(), {"--tokens", tokens});
+  StatusOr<std::unique_ptr<EngramdProcess>> server = StartEngramd(dir);
   ASSERT_OK(server);
   const int port = (*server)->port();
   client::Client robot = MakeClient(port, kRobotToken);
@@ -305,9 +309,7 @@ TEST(SceneEndToEndTest, PostTrackTeachAskGraspOverHttp) {
 // GET /v1/robots/{robot}: one robot's summary, as it appears in the list.
 TEST(SceneEndToEndTest, OneRobotsSummaryByName) {
   TempDir dir;
-  const std::string tokens = WriteTokensFile(dir);
-  StatusOr<std::unique_ptr<EngramdProcess>> server = EngramdProcess::Start(
-      dir.File("engram.db"), dir.path(), {"--tokens", tokens});
+  StatusOr<std::unique_ptr<EngramdProcess>> server = StartEngramd(dir);
   ASSERT_OK(server);
   const int port = (*server)->port();
   client::Client robot = MakeClient(port, kRobotToken);
