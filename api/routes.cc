@@ -122,12 +122,21 @@ Status ExpandTemplate(std::string_view path, std::string* out, Value value) {
 
 const std::vector<Route>& Routes() { return Table(); }
 
+// The rows are in RouteId order, so a reply's row is found by index (checked
+// once, on first use).
 const Route& RouteFor(RouteId id) {
-  for (const Route& r : Table()) {
-    if (r.id == id) return r;
-  }
-  KS_CHECK(false) << "no row for route " << static_cast<int>(id);
-  return Table().front();
+  static const bool kInOrder = [] {
+    for (size_t i = 0; i < Table().size(); ++i) {
+      KS_CHECK(static_cast<size_t>(Table()[i].id) == i)
+          << "route table row " << i << " (" << Table()[i].path
+          << ") is out of RouteId order";
+    }
+    return true;
+  }();
+  (void)kInOrder;
+  const size_t i = static_cast<size_t>(id);
+  KS_CHECK(i < Table().size()) << "no row for route " << i;
+  return Table()[i];
 }
 
 std::vector<Route> MatchOrder() {

@@ -35,6 +35,7 @@ namespace engram::api {
 /// the permission (docs/api.md "Authentication and roles").
 enum class Access { kPublic, kAsk, kPlan, kTeach, kTransfer, kAdmin };
 
+/// In the order of the table's rows (api/routes.cc).
 enum class RouteId {
   kHealth,
   kMetrics,

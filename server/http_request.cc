@@ -1,7 +1,6 @@
 #include "server/http_request.h"
 
 #include "common/check.h"
-#include "server/routes.h"
 
 namespace engram::server {
 

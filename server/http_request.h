@@ -58,6 +58,19 @@ using Handler =
     std::function<StatusOr<Reply>(const HttpRequest&, const Principal&)>;
 using HandlerMap = std::map<api::RouteId, Handler>;
 
+/// Fills a HandlerMap: add(id, handler). A second handler for one route is
+/// a bug (KS_CHECK).
+class HandlerAdder {
+ public:
+  explicit HandlerAdder(HandlerMap* handlers) : handlers_(handlers) {}
+  void operator()(api::RouteId id, Handler handler) const;
+
+ private:
+  HandlerMap* handlers_;
+};
+/// The success status of `id`'s row (200, 201).
+int SuccessStatus(api::RouteId id);
+
 }  // namespace engram::server
 
 #endif  // ENGRAM_SERVER_HTTP_REQUEST_H_

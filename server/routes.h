@@ -35,19 +35,6 @@ struct RouteContext {
   std::chrono::steady_clock::time_point started;
 };
 
-/// Fills a HandlerMap: add(id, handler). A second handler for one route is
-/// a bug (KS_CHECK).
-class HandlerAdder {
- public:
-  explicit HandlerAdder(HandlerMap* handlers) : handlers_(handlers) {}
-  void operator()(api::RouteId id, Handler handler) const;
-
- private:
-  HandlerMap* handlers_;
-};
-/// The success status of `id`'s row (200, 201).
-int SuccessStatus(api::RouteId id);
-
 void AddKnowledgeHandlers(const RouteContext& context, HandlerMap* handlers);
 void AddAdminHandlers(const RouteContext& context, HandlerMap* handlers);
 void AddSceneHandlers(const RouteContext& context, HandlerMap* handlers);

@@ -5,9 +5,10 @@
 // and names a bad field by its JSON pointer; this layer then turns wire
 // types into domain types (perception::PointCloud, Eigen vectors,
 // perception::Pose, models::Workspace), so the services know nothing of
-// JSON or HTTP. Every JSON-pointer error of a request is attached here or in
-// api/, in one order per request: path parameters, content type, body,
-// cloud. Pure functions: thread-safe.
+// JSON or HTTP. The errors of decoding are attached here or in api/, in
+// one order per request: path parameters, content type, body, cloud (a
+// use case still names "/cloud" when the descriptor rejects the cloud).
+// Pure functions: thread-safe.
 #ifndef ENGRAM_SERVER_WIRE_H_
 #define ENGRAM_SERVER_WIRE_H_
 
