@@ -4,6 +4,7 @@
 #include "server/http_server.h"
 #include "server/routes.h"
 #include "server/wire.h"
+#include "server/wire_knowledge.h"
 
 #ifndef ENGRAM_VERSION
 #define ENGRAM_VERSION "0.0.0"
@@ -53,7 +54,7 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
             {"auth", options->no_auth ? "none" : "bearer"},
             {"robots_may_teach", options->robots_may_teach},
             {"principal", {{"name", who.name}, {"role", RoleName(who.role)}}},
-            {"parameters", knowledge->Parameters()},
+            {"parameters", wire::ParametersJson(knowledge->options())},
             {"limits",
              {{"max_body_bytes", options->max_body_bytes},
               {"max_points", knowledge->limits().max_points},
@@ -124,8 +125,8 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
                            wire::CountParam(req, "before", 0, 999999999));
           before = static_cast<int64_t>(b);
         }
-        ASSIGN_OR_RETURN(Json out, knowledge->Audit(before, limit));
-        return JsonReply(SuccessStatus(RouteId::kAudit), out);
+        ASSIGN_OR_RETURN(AuditPage out, knowledge->Audit(before, limit));
+        return JsonReply(SuccessStatus(RouteId::kAudit), wire::ToJson(out));
       });
 }
 

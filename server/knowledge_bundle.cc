@@ -55,11 +55,7 @@ StatusOr<const Json*> RequireArray(const Json& v, std::string_view key) {
 
 }  // namespace
 
-Json EncodeBundle(const std::vector<storage::ViewRecord>& views,
-                  const std::vector<storage::AffordanceRecord>& instances,
-                  const std::vector<storage::GraspRecord>& grasps,
-                  const perception::GoodParams& good,
-                  const std::string& exported_at) {
+Json EncodeBundle(const KnowledgeExport& knowledge) {
   auto encode = [](const perception::PointCloud& cloud,
                    const std::string& frame) {
     return api::EncodeCloud(ToWireCloud(cloud, frame),
@@ -67,7 +63,7 @@ Json EncodeBundle(const std::vector<storage::ViewRecord>& views,
                                                : api::CloudEncoding::kXyz32);
   };
   Json jviews = Json::array();
-  for (const storage::ViewRecord& v : views) {
+  for (const storage::ViewRecord& v : knowledge.views) {
     jviews.push_back({{"category", v.category},
                       {"correction", v.correction},
                       {"taught_by", v.provenance.taught_by},
@@ -75,7 +71,7 @@ Json EncodeBundle(const std::vector<storage::ViewRecord>& views,
                       {"cloud", encode(v.cloud, v.frame)}});
   }
   Json jinstances = Json::array();
-  for (const storage::AffordanceRecord& a : instances) {
+  for (const storage::AffordanceRecord& a : knowledge.instances) {
     jinstances.push_back({{"affordance", a.affordance},
                           {"table_normal", Vec(a.table_normal)},
                           {"taught_by", a.provenance.taught_by},
@@ -83,7 +79,7 @@ Json EncodeBundle(const std::vector<storage::ViewRecord>& views,
                           {"cloud", encode(a.cloud, a.frame)}});
   }
   Json jgrasps = Json::array();
-  for (const storage::GraspRecord& g : grasps) {
+  for (const storage::GraspRecord& g : knowledge.grasps) {
     perception::Pose X_WG;
     X_WG.position = g.p_WG;
     X_WG.orientation = g.R_WG;
@@ -94,15 +90,16 @@ Json EncodeBundle(const std::vector<storage::ViewRecord>& views,
                        {"taught_at", g.provenance.taught_at},
                        {"cloud", encode(g.cloud, g.frame)}});
   }
-  return Json{{"format", kBundleFormat},
-              {"version", kBundleVersion},
-              {"exported_at", exported_at},
-              {"good",
-               {{"bins", good.bins},
-                {"sign_rule", perception::SignRuleName(good.sign_rule)}}},
-              {"views", std::move(jviews)},
-              {"affordance_instances", std::move(jinstances)},
-              {"grasp_templates", std::move(jgrasps)}};
+  return Json{
+      {"format", kBundleFormat},
+      {"version", kBundleVersion},
+      {"exported_at", knowledge.exported_at},
+      {"good",
+       {{"bins", knowledge.good.bins},
+        {"sign_rule", perception::SignRuleName(knowledge.good.sign_rule)}}},
+      {"views", std::move(jviews)},
+      {"affordance_instances", std::move(jinstances)},
+      {"grasp_templates", std::move(jgrasps)}};
 }
 
 StatusOr<storage::ImportBatch> DecodeBundle(const Json& bundle,

@@ -23,6 +23,7 @@
 #include "common/status.h"
 #include "perception/good.h"
 #include "perception/pose.h"
+#include "server/knowledge_results.h"
 #include "storage/knowledge_store.h"
 
 namespace engram::server::wire {
@@ -30,12 +31,8 @@ namespace engram::server::wire {
 inline constexpr const char* kBundleFormat = "engram-knowledge";
 inline constexpr int kBundleVersion = 1;
 
-/// The bundle of these records; `good` is written for information only.
-api::Json EncodeBundle(const std::vector<storage::ViewRecord>& views,
-                       const std::vector<storage::AffordanceRecord>& instances,
-                       const std::vector<storage::GraspRecord>& grasps,
-                       const perception::GoodParams& good,
-                       const std::string& exported_at);
+/// The bundle of an export; its GOOD is written for information only.
+api::Json EncodeBundle(const KnowledgeExport& knowledge);
 
 /// Called once per decoded entry, with the entry's JSON pointer
 /// ("/views/3"); a non-OK Status refuses the bundle as it is.

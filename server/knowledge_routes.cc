@@ -1,8 +1,9 @@
 // The knowledge use cases over HTTP: teach, ask, grasp, and the transfer of
 // the whole knowledge base (docs/api.md "Endpoints").
-#include "api/messages.h"
+#include "server/knowledge_bundle.h"
 #include "server/routes.h"
 #include "server/wire.h"
+#include "server/wire_knowledge.h"
 
 namespace engram::server {
 namespace {
@@ -19,15 +20,17 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
       [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(wire::RecognizeInput in,
                          wire::DecodeRecognize(req, knowledge->limits()));
-        ASSIGN_OR_RETURN(api::RecognizeResponse out,
+        ASSIGN_OR_RETURN(Recognition out,
                          knowledge->Recognize(in.view.cloud, in.view.frame,
                                               in.view.table_normal, in.top));
-        return JsonReply(SuccessStatus(RouteId::kRecognize), api::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kRecognize),
+                         api::ToJson(wire::ToWire(out)));
       });
   add(RouteId::kListCategories,
       [knowledge](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
-        return JsonReply(SuccessStatus(RouteId::kListCategories),
-                         api::ToJson(knowledge->ListCategories()));
+        return JsonReply(
+            SuccessStatus(RouteId::kListCategories),
+            api::ToJson(wire::ToWire(knowledge->ListCategories())));
       });
   add(RouteId::kTeachView,
       [knowledge](const HttpRequest& req,
@@ -35,10 +38,11 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
         ASSIGN_OR_RETURN(wire::TeachViewInput in,
                          wire::DecodeTeachView(req, knowledge->limits()));
         ASSIGN_OR_RETURN(
-            api::TeachViewResponse out,
+            TeachViewResult out,
             knowledge->TeachView(in.category, in.view.cloud, in.view.frame,
                                  in.correction, who.name));
-        return JsonReply(SuccessStatus(RouteId::kTeachView), api::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kTeachView),
+                         api::ToJson(wire::ToWire(out)));
       });
   add(RouteId::kCategoryViews,
       [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
@@ -46,14 +50,17 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
                          wire::CountParam(req, "limit", 3, 50));
         ASSIGN_OR_RETURN(const size_t points,
                          wire::CountParam(req, "points", 2000, 20000));
-        ASSIGN_OR_RETURN(api::Json out,
+        ASSIGN_OR_RETURN(ViewPage out,
                          knowledge->CategoryViews(req.param(0), limit, points));
-        return JsonReply(SuccessStatus(RouteId::kCategoryViews), out);
+        return JsonReply(SuccessStatus(RouteId::kCategoryViews),
+                         wire::ToJson(out));
       });
   add(RouteId::kGetCategory,
       [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
-        ASSIGN_OR_RETURN(api::Json out, knowledge->GetCategory(req.param(0)));
-        return JsonReply(SuccessStatus(RouteId::kGetCategory), out);
+        ASSIGN_OR_RETURN(CategoryDetail out,
+                         knowledge->GetCategory(req.param(0)));
+        return JsonReply(SuccessStatus(RouteId::kGetCategory),
+                         wire::ToJson(out));
       });
   add(RouteId::kDeleteCategory,
       [knowledge](const HttpRequest& req,
@@ -62,34 +69,35 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
         ASSIGN_OR_RETURN(const size_t removed,
                          knowledge->DeleteCategory(name, who.name));
         return JsonReply(SuccessStatus(RouteId::kDeleteCategory),
-                         {{"deleted", name}, {"views_removed", removed}});
+                         wire::DeletedCategoryJson(name, removed));
       });
   add(RouteId::kTeachAffordance,
       [knowledge](const HttpRequest& req,
                   const Principal& who) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(wire::TeachAffordanceInput in,
                          wire::DecodeTeachAffordance(req, knowledge->limits()));
-        ASSIGN_OR_RETURN(api::TeachAffordanceResponse out,
+        ASSIGN_OR_RETURN(AffordanceTeachResult out,
                          knowledge->TeachAffordance(
                              in.affordance, in.view.cloud, in.view.frame,
                              in.view.table_normal, who.name));
         return JsonReply(SuccessStatus(RouteId::kTeachAffordance),
-                         api::ToJson(out));
+                         api::ToJson(wire::ToWire(out)));
       });
   add(RouteId::kListAffordances,
       [knowledge](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
         return JsonReply(SuccessStatus(RouteId::kListAffordances),
-                         knowledge->ListAffordances());
+                         wire::ToJson(knowledge->ListAffordances()));
       });
   add(RouteId::kPlanGrasp,
       [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(wire::PlanGraspInput in,
                          wire::DecodePlanGrasp(req, knowledge->limits()));
-        ASSIGN_OR_RETURN(api::PlanGraspResponse out,
+        ASSIGN_OR_RETURN(GraspPlanResult out,
                          knowledge->PlanGrasp(in.view.cloud, in.view.frame,
                                               in.view.table_normal,
                                               in.affordance, in.workspace));
-        return JsonReply(SuccessStatus(RouteId::kPlanGrasp), api::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kPlanGrasp),
+                         api::ToJson(wire::ToWire(out)));
       });
   add(RouteId::kTeachGrasp,
       [knowledge](const HttpRequest& req,
@@ -97,27 +105,31 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
         ASSIGN_OR_RETURN(wire::TeachGraspInput in,
                          wire::DecodeTeachGrasp(req, knowledge->limits()));
         ASSIGN_OR_RETURN(
-            api::TeachGraspResponse out,
+            GraspTeachResult out,
             knowledge->TeachGrasp(in.affordance, in.view.cloud, in.view.frame,
                                   in.view.table_normal, in.X_WG, who.name));
-        return JsonReply(SuccessStatus(RouteId::kTeachGrasp), api::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kTeachGrasp),
+                         api::ToJson(wire::ToWire(out)));
       });
   add(RouteId::kListGrasps,
       [knowledge](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
-        ASSIGN_OR_RETURN(api::Json out, knowledge->ListGrasps());
-        return JsonReply(SuccessStatus(RouteId::kListGrasps), out);
+        ASSIGN_OR_RETURN(std::vector<storage::GraspRecord> out,
+                         knowledge->ListGrasps());
+        return JsonReply(SuccessStatus(RouteId::kListGrasps),
+                         wire::GraspListJson(out));
       });
   add(RouteId::kExport,
       [knowledge](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
-        ASSIGN_OR_RETURN(api::Json out, knowledge->Export());
-        return JsonReply(SuccessStatus(RouteId::kExport), out);
+        ASSIGN_OR_RETURN(KnowledgeExport out, knowledge->Export());
+        return JsonReply(SuccessStatus(RouteId::kExport),
+                         wire::EncodeBundle(out));
       });
   add(RouteId::kImport,
       [knowledge](const HttpRequest& req,
                   const Principal& who) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(api::Json body, wire::JsonBody(req));
-        ASSIGN_OR_RETURN(api::Json out, knowledge->Import(body, who.name));
-        return JsonReply(SuccessStatus(RouteId::kImport), out);
+        ASSIGN_OR_RETURN(ImportCounts out, knowledge->Import(body, who.name));
+        return JsonReply(SuccessStatus(RouteId::kImport), wire::ToJson(out));
       });
 }
 

@@ -4,8 +4,7 @@
 #include <cstring>
 #include <utility>
 
-#include "api/base64.h"
-#include "api/float_cloud_codec.h"
+#include "api/messages.h"
 #include "common/check.h"
 #include "common/clock.h"
 #include "server/cloud_decode.h"
@@ -14,30 +13,15 @@
 namespace engram::server {
 namespace {
 
-using api::Json;
-
 constexpr const char* kSystemActor = "engramd";
 
-Json Vec(const Eigen::Vector3d& v) {
-  return Json::array({v.x(), v.y(), v.z()});
-}
-
-api::Vec3 ToArray(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-api::WirePose ToWire(const perception::Pose& pose) {
-  api::WirePose w;
-  w.position = ToArray(pose.position);
-  w.orientation = perception::QuaternionXyzw(pose.orientation);
-  return w;
-}
-
-api::GraspCandidateWire ToWire(const models::GraspCandidate& c) {
-  api::GraspCandidateWire w;
-  w.pose = ToWire(c.X_WG);
-  w.key_point = ToArray(c.key_point_W);
-  w.template_id = c.template_id;
-  w.score = c.score;
-  return w;
+AffordanceResult ToResult(const models::AffordanceAnswer& a) {
+  AffordanceResult r;
+  r.name = a.affordance;
+  r.known = a.known;
+  r.distance = a.distance;
+  r.nearest_instance = a.nearest_instance;
+  return r;
 }
 
 StatusOr<perception::GoodDescriptor> ObjectGood(
@@ -189,7 +173,7 @@ Status KnowledgeService::Rebuild() {
   return OkStatus();
 }
 
-StatusOr<api::TeachViewResponse> KnowledgeService::TeachView(
+StatusOr<TeachViewResult> KnowledgeService::TeachView(
     const std::string& category, const perception::PointCloud& cloud,
     const std::string& frame, bool correction, const std::string& actor) {
   RETURN_IF_ERROR(api::ValidateName(category, "/name"));
@@ -205,7 +189,7 @@ StatusOr<api::TeachViewResponse> KnowledgeService::TeachView(
 
   std::lock_guard<std::mutex> write(write_mu_);
   ASSIGN_OR_RETURN(storage::AddViewResult added, store_->AddView(view, actor));
-  api::TeachViewResponse r;
+  TeachViewResult r;
   {
     std::unique_lock<std::shared_mutex> lock(mu_);
     const Status s = categories_.Teach(category, d.histogram, d.points_used);
@@ -224,45 +208,40 @@ StatusOr<api::TeachViewResponse> KnowledgeService::TeachView(
   return r;
 }
 
-StatusOr<api::RecognizeResponse> KnowledgeService::Recognize(
+StatusOr<Recognition> KnowledgeService::Recognize(
     const perception::PointCloud& cloud, const std::string& frame,
     const Eigen::Vector3d& table_normal, int top) const {
   ASSIGN_OR_RETURN(perception::GoodDescriptor d,
                    ObjectGood(cloud, options_.good, "/cloud"));
   ASSIGN_OR_RETURN(perception::GoodDescriptor t,
                    TableGood(cloud, table_normal, options_.good, "/cloud"));
-  api::RecognizeResponse r;
+  Recognition r;
   r.frame = frame;
-  r.object.box_center = ToArray(d.box_center);
-  r.object.box_dimensions = ToArray(d.box_dimensions);
-  r.object.points = cloud.size();
+  r.box_center = d.box_center;
+  r.box_dimensions = d.box_dimensions;
+  r.points = cloud.size();
   std::shared_lock<std::shared_mutex> lock(mu_);
   if (categories_.TotalViews() == 0) {
     r.reason = "no category has been taught yet";
   } else {
     ASSIGN_OR_RETURN(models::Classification c,
                      categories_.Classify(d.histogram, d.points_used));
-    r.category = c.category;
+    r.category = std::move(c.category);
     const size_t n = std::min(c.scores.size(), static_cast<size_t>(top));
-    for (size_t i = 0; i < n; ++i) {
-      r.scores.push_back({c.scores[i].category, c.scores[i].posterior,
-                          c.scores[i].log_likelihood});
-    }
+    c.scores.resize(n);
+    r.scores = std::move(c.scores);
   }
   if (affordances_.size() > 0) {
     ASSIGN_OR_RETURN(models::AffordanceAnswer a,
                      affordances_.Recognize(t.histogram));
-    r.affordance.name = a.affordance;
-    r.affordance.known = a.known;
-    r.affordance.distance = a.distance;
-    r.affordance.nearest_instance = a.nearest_instance;
+    r.affordance = ToResult(a);
   }
   return r;
 }
 
-api::CategoryList KnowledgeService::ListCategories() const {
+CategoryCounts KnowledgeService::ListCategories() const {
   std::shared_lock<std::shared_mutex> lock(mu_);
-  api::CategoryList list;
+  CategoryCounts list;
   for (const std::string& name : categories_.Categories()) {
     auto it = corrections_.find(name);
     list.categories.push_back({name, categories_.ViewCount(name),
@@ -272,87 +251,56 @@ api::CategoryList KnowledgeService::ListCategories() const {
   return list;
 }
 
-StatusOr<Json> KnowledgeService::GetCategory(const std::string& name) const {
+StatusOr<CategoryDetail> KnowledgeService::GetCategory(
+    const std::string& name) const {
   RETURN_IF_ERROR(api::ValidateName(name, "/name"));
   ASSIGN_OR_RETURN(std::vector<storage::ViewRecord> views,
                    store_->LoadViews(/*with_clouds=*/false, name));
   if (views.empty()) return NotFoundError("no category named '" + name + "'");
-  Json list = Json::array();
-  size_t corrections = 0;
-  for (const storage::ViewRecord& v : views) {
-    corrections += v.correction ? 1 : 0;
-    list.push_back({{"id", v.id},
-                    {"points", v.point_count},
-                    {"points_used", v.points_used},
-                    {"frame", v.frame},
-                    {"correction", v.correction},
-                    {"taught_by", v.provenance.taught_by},
-                    {"taught_at", v.provenance.taught_at}});
-  }
-  return Json{{"name", name},
-              {"views", views.size()},
-              {"corrections", corrections},
-              {"view_list", std::move(list)}};
+  CategoryDetail out;
+  out.name = name;
+  for (const storage::ViewRecord& v : views) out.corrections += v.correction;
+  out.views = std::move(views);
+  return out;
 }
 
-StatusOr<Json> KnowledgeService::CategoryViews(const std::string& name,
-                                               size_t limit,
-                                               size_t max_points) const {
+StatusOr<ViewPage> KnowledgeService::CategoryViews(const std::string& name,
+                                                   size_t limit,
+                                                   size_t max_points) const {
   RETURN_IF_ERROR(api::ValidateName(name, "/name"));
   KS_CHECK(limit > 0 && max_points > 0) << "CategoryViews: zero limit";
   ASSIGN_OR_RETURN(std::vector<storage::ViewRecord> views,
                    store_->LoadViews(/*with_clouds=*/true, name));
   if (views.empty()) return NotFoundError("no category named '" + name + "'");
-  Json list = Json::array();
-  for (size_t i = views.size(); i > 0 && list.size() < limit; --i) {
-    const storage::ViewRecord& v = views[i - 1];
+  ViewPage out;
+  out.name = name;
+  out.views = views.size();
+  for (size_t i = views.size(); i > 0 && out.newest.size() < limit; --i) {
+    storage::ViewRecord& v = views[i - 1];
     const size_t n = v.cloud.size();
     const size_t keep = std::min(n, max_points);
-    std::string bytes;
-    bytes.reserve(keep * 12);
+    perception::PointCloud thinned;
+    thinned.points.reserve(keep);
     for (size_t k = 0; k < keep; ++k) {
       // Evenly spaced indices: a thinned copy that keeps the shape.
-      const Eigen::Vector3d& p = v.cloud.points[k * n / keep];
-      api::AppendFloatPoint(
-          bytes, api::FloatCloudLayout::kXyz,
-          {static_cast<float>(p.x()), static_cast<float>(p.y()),
-           static_cast<float>(p.z())});
+      thinned.points.push_back(v.cloud.points[k * n / keep]);
     }
-    list.push_back({{"id", v.id},
-                    {"points", n},
-                    {"frame", v.frame},
-                    {"correction", v.correction},
-                    {"taught_by", v.provenance.taught_by},
-                    {"taught_at", v.provenance.taught_at},
-                    {"cloud",
-                     {{"frame", v.frame},
-                      {"encoding", "xyz32"},
-                      {"count", keep},
-                      {"data", api::Base64Encode(bytes)}}}});
+    v.cloud = std::move(thinned);
+    v.point_count = n;
+    out.newest.push_back(std::move(v));
   }
-  return Json{
-      {"name", name}, {"views", views.size()}, {"view_list", std::move(list)}};
+  return out;
 }
 
-StatusOr<Json> KnowledgeService::Audit(std::optional<int64_t> before,
-                                       size_t limit) const {
+StatusOr<AuditPage> KnowledgeService::Audit(std::optional<int64_t> before,
+                                            size_t limit) const {
   KS_CHECK(limit > 0) << "Audit: zero limit";
-  ASSIGN_OR_RETURN(std::vector<storage::AuditEntry> rows,
-                   store_->LoadAuditNewest(before, limit));
-  Json list = Json::array();
-  for (const storage::AuditEntry& e : rows) {
-    Json detail = Json::parse(e.detail, nullptr, /*allow_exceptions=*/false);
-    if (detail.is_discarded()) detail = e.detail;
-    list.push_back({{"id", e.id},
-                    {"at", e.at},
-                    {"actor", e.actor},
-                    {"action", e.action},
-                    {"subject", e.subject},
-                    {"detail", std::move(detail)}});
+  AuditPage out;
+  ASSIGN_OR_RETURN(out.entries, store_->LoadAuditNewest(before, limit));
+  if (out.entries.size() == limit && out.entries.back().id > 1) {
+    out.next_before = out.entries.back().id;
   }
-  Json next = nullptr;
-  if (rows.size() == limit && rows.back().id > 1) next = rows.back().id;
-  return Json{{"entries", std::move(list)}, {"next_before", std::move(next)}};
+  return out;
 }
 
 StatusOr<size_t> KnowledgeService::DeleteCategory(const std::string& name,
@@ -371,7 +319,7 @@ StatusOr<size_t> KnowledgeService::DeleteCategory(const std::string& name,
   return removed;
 }
 
-StatusOr<api::TeachAffordanceResponse> KnowledgeService::TeachAffordance(
+StatusOr<AffordanceTeachResult> KnowledgeService::TeachAffordance(
     const std::string& affordance, const perception::PointCloud& cloud,
     const std::string& frame, const Eigen::Vector3d& table_normal,
     const std::string& actor) {
@@ -391,7 +339,7 @@ StatusOr<api::TeachAffordanceResponse> KnowledgeService::TeachAffordance(
   std::lock_guard<std::mutex> write(write_mu_);
   ASSIGN_OR_RETURN(const int64_t id,
                    store_->AddAffordanceInstance(instance, actor));
-  api::TeachAffordanceResponse r;
+  AffordanceTeachResult r;
   {
     std::unique_lock<std::shared_mutex> lock(mu_);
     const Status s = affordances_.Teach(id, affordance, t.histogram);
@@ -406,26 +354,21 @@ StatusOr<api::TeachAffordanceResponse> KnowledgeService::TeachAffordance(
   return r;
 }
 
-Json KnowledgeService::ListAffordances() const {
+AffordanceCounts KnowledgeService::ListAffordances() const {
   std::shared_lock<std::shared_mutex> lock(mu_);
   std::map<std::string, size_t> templates_of;
   for (const auto& [id, t] : grasps_.List()) ++templates_of[t.affordance];
-  Json list = Json::array();
+  AffordanceCounts out;
   for (const auto& [name, count] : affordances_.Affordances()) {
-    const size_t templates = templates_of[name];
-    list.push_back(
-        {{"name", name}, {"instances", count}, {"grasp_templates", templates}});
+    out.affordances.push_back({name, count, templates_of[name]});
   }
-  return Json{{"affordances", std::move(list)},
-              {"instances", affordances_.size()},
-              {"unknown_rule",
-               models::UnknownRuleName(affordances_.params().unknown_rule)},
-              // The distance in force now (the relative rule's moves with
-              // what has been taught).
-              {"unknown_threshold", affordances_.current_threshold()}};
+  out.instances = affordances_.size();
+  out.unknown_rule = affordances_.params().unknown_rule;
+  out.unknown_threshold = affordances_.current_threshold();
+  return out;
 }
 
-StatusOr<api::TeachGraspResponse> KnowledgeService::TeachGrasp(
+StatusOr<GraspTeachResult> KnowledgeService::TeachGrasp(
     const std::string& affordance, const perception::PointCloud& cloud,
     const std::string& frame, const Eigen::Vector3d& table_normal,
     const perception::Pose& X_WG, const std::string& actor) {
@@ -449,9 +392,9 @@ StatusOr<api::TeachGraspResponse> KnowledgeService::TeachGrasp(
   grasp.R_WG = X_WG.orientation;
   grasp.frame = frame;
 
-  api::TeachGraspResponse r;
+  GraspTeachResult r;
   r.affordance = affordance;
-  r.key_point = ToArray(key_point_W);
+  r.key_point_W = key_point_W;
   r.radius = t.radius;
   std::lock_guard<std::mutex> write(write_mu_);
   ASSIGN_OR_RETURN(r.template_id, store_->AddGraspTemplate(grasp, actor));
@@ -462,34 +405,19 @@ StatusOr<api::TeachGraspResponse> KnowledgeService::TeachGrasp(
   return r;
 }
 
-StatusOr<Json> KnowledgeService::ListGrasps() const {
-  ASSIGN_OR_RETURN(std::vector<storage::GraspRecord> grasps,
-                   store_->LoadGraspTemplates(/*with_clouds=*/false));
-  Json list = Json::array();
-  for (const storage::GraspRecord& g : grasps) {
-    perception::Pose X_WG;
-    X_WG.position = g.p_WG;
-    X_WG.orientation = g.R_WG;
-    list.push_back({{"id", g.id},
-                    {"affordance", g.affordance},
-                    {"points", g.point_count},
-                    {"frame", g.frame},
-                    {"pose", api::ToJson(ToWire(X_WG))},
-                    {"table_normal", Vec(g.table_normal)},
-                    {"taught_by", g.provenance.taught_by},
-                    {"taught_at", g.provenance.taught_at}});
-  }
-  return Json{{"grasps", std::move(list)}};
+StatusOr<std::vector<storage::GraspRecord>> KnowledgeService::ListGrasps()
+    const {
+  return store_->LoadGraspTemplates(/*with_clouds=*/false);
 }
 
-StatusOr<api::PlanGraspResponse> KnowledgeService::PlanGrasp(
+StatusOr<GraspPlanResult> KnowledgeService::PlanGrasp(
     const perception::PointCloud& cloud, const std::string& frame,
     const Eigen::Vector3d& table_normal,
     const std::optional<std::string>& affordance,
     const std::optional<models::Workspace>& workspace) const {
   ASSIGN_OR_RETURN(perception::GoodDescriptor t,
                    TableGood(cloud, table_normal, options_.good, "/cloud"));
-  api::PlanGraspResponse r;
+  GraspPlanResult r;
   r.frame = frame;
   std::shared_lock<std::shared_mutex> lock(mu_);
   if (affordance) {
@@ -498,10 +426,7 @@ StatusOr<api::PlanGraspResponse> KnowledgeService::PlanGrasp(
   } else if (affordances_.size() > 0) {
     ASSIGN_OR_RETURN(models::AffordanceAnswer a,
                      affordances_.Recognize(t.histogram));
-    r.affordance.name = a.affordance;
-    r.affordance.known = a.known;
-    r.affordance.distance = a.distance;
-    r.affordance.nearest_instance = a.nearest_instance;
+    r.affordance = ToResult(a);
   }
   StatusOr<models::GraspPlan> plan = grasps_.Plan(
       cloud, table_normal, r.affordance.name, workspace, options_.grasp);
@@ -510,28 +435,27 @@ StatusOr<api::PlanGraspResponse> KnowledgeService::PlanGrasp(
   r.reason = plan->reason;
   if (!r.found && r.reason.empty()) r.reason = "no grasp found";
   if (plan->found) {
-    r.grasp = ToWire(plan->best);
-    for (const models::GraspCandidate& c : plan->alternatives) {
-      r.alternatives.push_back(ToWire(c));
-    }
+    r.grasp = std::move(plan->best);
+    r.alternatives = std::move(plan->alternatives);
   }
   return r;
 }
 
-StatusOr<Json> KnowledgeService::Export() const {
+StatusOr<KnowledgeExport> KnowledgeService::Export() const {
   std::lock_guard<std::mutex> write(write_mu_);
-  ASSIGN_OR_RETURN(std::vector<storage::ViewRecord> views,
-                   store_->LoadViews(/*with_clouds=*/true));
-  ASSIGN_OR_RETURN(std::vector<storage::AffordanceRecord> instances,
+  KnowledgeExport out;
+  ASSIGN_OR_RETURN(out.views, store_->LoadViews(/*with_clouds=*/true));
+  ASSIGN_OR_RETURN(out.instances,
                    store_->LoadAffordanceInstances(/*with_clouds=*/true));
-  ASSIGN_OR_RETURN(std::vector<storage::GraspRecord> grasps,
+  ASSIGN_OR_RETURN(out.grasps,
                    store_->LoadGraspTemplates(/*with_clouds=*/true));
-  return wire::EncodeBundle(views, instances, grasps, options_.good,
-                            UtcNowIso8601());
+  out.good = options_.good;
+  out.exported_at = UtcNowIso8601();
+  return out;
 }
 
-StatusOr<Json> KnowledgeService::Import(const Json& bundle,
-                                        const std::string& actor) {
+StatusOr<ImportCounts> KnowledgeService::Import(const api::Json& bundle,
+                                                const std::string& actor) {
   // Descriptors and templates are recomputed with this knowledge base's
   // parameters, entry by entry as the bundle is decoded.
   struct TeachLater {
@@ -596,10 +520,9 @@ StatusOr<Json> KnowledgeService::Import(const Json& bundle,
         grasps_.Add(ids.grasp_template_ids[i], std::move(templates[i]));
     KS_CHECK(s.ok()) << "imported template rejected: " << s.ToString();
   }
-  return Json{{"views", batch.views.size()},
-              {"new_categories", new_categories},
-              {"affordance_instances", batch.affordance_instances.size()},
-              {"grasp_templates", batch.grasp_templates.size()}};
+  return ImportCounts{batch.views.size(), new_categories,
+                      batch.affordance_instances.size(),
+                      batch.grasp_templates.size()};
 }
 
 KnowledgeSummary KnowledgeService::Summary() const {
@@ -611,32 +534,6 @@ KnowledgeSummary KnowledgeService::Summary() const {
   s.affordance_instances = affordances_.size();
   s.grasp_templates = grasps_.size();
   return s;
-}
-
-Json KnowledgeService::Parameters() const {
-  const models::GraspParams& g = options_.grasp;
-  return Json{
-      {"good",
-       {{"bins", options_.good.bins},
-        {"sign_rule", perception::SignRuleName(options_.good.sign_rule)},
-        {"length", 3 * options_.good.bins * options_.good.bins}}},
-      {"category_model",
-       {{"count_mode", models::CountModeName(options_.category.count_mode)},
-        {"scaled_mass", options_.category.scaled_mass}}},
-      {"affordance",
-       {{"unknown_rule",
-         models::UnknownRuleName(options_.affordance.unknown_rule)},
-        {"unknown_threshold", options_.affordance.unknown_threshold},
-        {"relative_threshold", options_.affordance.relative_threshold}}},
-      {"grasp",
-       {{"spin_image_width", g.spin_image.image_width},
-        {"support_length", g.spin_image.support_length},
-        {"normal_radius", g.normal_radius},
-        {"selection", models::GraspSelectionName(g.selection)},
-        {"max_alternatives", g.max_alternatives}}},
-      {"limits",
-       {{"max_points", options_.limits.max_points},
-        {"min_points", options_.limits.min_points}}}};
 }
 
 }  // namespace engram::server

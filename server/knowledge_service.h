@@ -18,6 +18,12 @@
 // keeps its own, whatever ServiceOptions says, because its descriptors were
 // computed with them.
 //
+// It takes and answers domain values (server/knowledge_results.h) and knows
+// nothing of JSON or HTTP: the wire layer (server/wire.h) decodes requests
+// and encodes answers. Where a use case rejects its cloud or pose it says
+// so as the request's field ("/cloud: ...", "/pose: ..."), the one place a
+// field's name comes from here.
+//
 // Thread-safe: readers (Recognize, PlanGrasp, lists) share a lock and never
 // wait for each other; writers are serialised and hold the exclusive lock
 // only for the in-memory update. Scenes and TrackIDs are a use-case
@@ -34,7 +40,7 @@
 #include <string>
 
 #include "api/cloud.h"
-#include "api/messages.h"
+#include "api/json_fields.h"
 #include "common/status.h"
 #include "models/affordance_memory.h"
 #include "models/category_model.h"
@@ -42,6 +48,7 @@
 #include "perception/good.h"
 #include "perception/point_cloud.h"
 #include "perception/pose.h"
+#include "server/knowledge_results.h"
 #include "server/knowledge_summary.h"
 #include "storage/knowledge_store.h"
 
@@ -68,55 +75,60 @@ class KnowledgeService {
   /// teach-category / correct-category: adds the view to `category`
   /// (creating it). InvalidArgument for a bad name or a cloud GOOD rejects
   /// (messages start with "/cloud").
-  StatusOr<api::TeachViewResponse> TeachView(
-      const std::string& category, const perception::PointCloud& cloud,
-      const std::string& frame, bool correction, const std::string& actor);
+  StatusOr<TeachViewResult> TeachView(const std::string& category,
+                                      const perception::PointCloud& cloud,
+                                      const std::string& frame, bool correction,
+                                      const std::string& actor);
 
   /// ask-category: the category (with the `top` best posteriors) and the
   /// affordance of the object. Nothing taught yet is an answer with no
   /// category and a reason, not an error.
-  StatusOr<api::RecognizeResponse> Recognize(
-      const perception::PointCloud& cloud, const std::string& frame,
-      const Eigen::Vector3d& table_normal, int top) const;
+  StatusOr<Recognition> Recognize(const perception::PointCloud& cloud,
+                                  const std::string& frame,
+                                  const Eigen::Vector3d& table_normal,
+                                  int top) const;
 
-  api::CategoryList ListCategories() const;
+  CategoryCounts ListCategories() const;
   /// The category's views (no clouds); NotFound if unknown.
-  StatusOr<api::Json> GetCategory(const std::string& name) const;
+  StatusOr<CategoryDetail> GetCategory(const std::string& name) const;
   /// Deletes the category and its views; NotFound if unknown.
   StatusOr<size_t> DeleteCategory(const std::string& name,
                                   const std::string& actor);
   /// The newest `limit` stored views of the category (newest first) with
-  /// their points, each evenly thinned to at most `max_points` and encoded
-  /// as xyz32 base64 (docs/api.md "GET /v1/categories/{name}/views"): what
-  /// the web console draws. NotFound if unknown.
-  StatusOr<api::Json> CategoryViews(const std::string& name, size_t limit,
-                                    size_t max_points) const;
+  /// their points, each evenly thinned to at most `max_points` (docs/api.md
+  /// "GET /v1/categories/{name}/views"): what the web console draws.
+  /// NotFound if unknown. @pre limit > 0 and max_points > 0.
+  StatusOr<ViewPage> CategoryViews(const std::string& name, size_t limit,
+                                   size_t max_points) const;
   /// One page of the audit log, newest first: rows with id < `before`
-  /// (all when nullopt), at most `limit`, and "next_before" for the next
-  /// page (null at the end).
-  StatusOr<api::Json> Audit(std::optional<int64_t> before, size_t limit) const;
+  /// (all when nullopt), at most `limit`, and where the next page starts.
+  /// @pre limit > 0.
+  StatusOr<AuditPage> Audit(std::optional<int64_t> before, size_t limit) const;
 
   /// teach-affordance. InvalidArgument for a bad name ("Unknown" included)
   /// or a cloud table-frame GOOD rejects.
-  StatusOr<api::TeachAffordanceResponse> TeachAffordance(
+  StatusOr<AffordanceTeachResult> TeachAffordance(
       const std::string& affordance, const perception::PointCloud& cloud,
       const std::string& frame, const Eigen::Vector3d& table_normal,
       const std::string& actor);
-  api::Json ListAffordances() const;
+  AffordanceCounts ListAffordances() const;
 
   /// teach-grasp: stores the template of the end-effector pose X_WG (in the
   /// cloud's frame). FailedPrecondition when the pose does not point at the
   /// object (see models::MakeGraspTemplate).
-  StatusOr<api::TeachGraspResponse> TeachGrasp(
-      const std::string& affordance, const perception::PointCloud& cloud,
-      const std::string& frame, const Eigen::Vector3d& table_normal,
-      const perception::Pose& X_WG, const std::string& actor);
-  StatusOr<api::Json> ListGrasps() const;
+  StatusOr<GraspTeachResult> TeachGrasp(const std::string& affordance,
+                                        const perception::PointCloud& cloud,
+                                        const std::string& frame,
+                                        const Eigen::Vector3d& table_normal,
+                                        const perception::Pose& X_WG,
+                                        const std::string& actor);
+  /// Every grasp template, without clouds, in the order taught.
+  StatusOr<std::vector<storage::GraspRecord>> ListGrasps() const;
 
   /// grasp: recognises the affordance (unless given) and plans with its
   /// templates. No template, an Unknown affordance or nothing reachable is
   /// found = false with a reason.
-  StatusOr<api::PlanGraspResponse> PlanGrasp(
+  StatusOr<GraspPlanResult> PlanGrasp(
       const perception::PointCloud& cloud, const std::string& frame,
       const Eigen::Vector3d& table_normal,
       const std::optional<std::string>& affordance,
@@ -124,16 +136,18 @@ class KnowledgeService {
 
   /// The whole knowledge base as one bundle (docs/api.md "Export"), with the
   /// raw views; consistent (taken under the writer mutex).
-  StatusOr<api::Json> Export() const;
+  StatusOr<KnowledgeExport> Export() const;
   /// Adds a bundle's views, instances and templates, recomputing their
   /// descriptors and templates with this server's parameters; all or
   /// nothing. InvalidArgument naming the field for a malformed bundle.
   /// Returns what was added.
-  StatusOr<api::Json> Import(const api::Json& bundle, const std::string& actor);
+  StatusOr<ImportCounts> Import(const api::Json& bundle,
+                                const std::string& actor);
 
   KnowledgeSummary Summary() const;
-  /// Descriptor and learner parameters, for /v1/info.
-  api::Json Parameters() const;
+  /// The options in force: the knowledge base's own GOOD, the configured
+  /// learners and limits (/v1/info's "parameters").
+  const ServiceOptions& options() const { return options_; }
   const api::CloudLimits& limits() const { return options_.limits; }
 
  private:

@@ -4,6 +4,7 @@
 #include "api/scene_messages.h"
 #include "server/routes.h"
 #include "server/wire.h"
+#include "server/wire_knowledge.h"
 
 namespace engram::server {
 namespace {
@@ -26,7 +27,7 @@ Handler TrackAction(RouteId id, StatusOr<Request> (*parse)(const api::Json&),
     ASSIGN_OR_RETURN(api::Json body, wire::JsonBody(req));
     ASSIGN_OR_RETURN(Request r, parse(body));
     ASSIGN_OR_RETURN(auto out, act(req.param(0), TrackId(req), r, who));
-    return JsonReply(SuccessStatus(id), api::ToJson(out));
+    return JsonReply(SuccessStatus(id), api::ToJson(wire::ToWire(out)));
   };
 }
 
@@ -113,7 +114,7 @@ void AddSceneHandlers(const RouteContext& c, HandlerMap* handlers) {
           RouteId::kTrackPlanGrasp, api::ParseTrackPlanRequest,
           [scenes](const std::string& robot, int64_t track_id,
                    const api::TrackPlanRequest& r,
-                   const Principal&) -> StatusOr<api::PlanGraspResponse> {
+                   const Principal&) -> StatusOr<GraspPlanResult> {
             std::optional<models::Workspace> workspace;
             if (r.workspace) {
               ASSIGN_OR_RETURN(workspace, wire::ToWorkspace(*r.workspace));
@@ -121,15 +122,15 @@ void AddSceneHandlers(const RouteContext& c, HandlerMap* handlers) {
             return scenes->PlanGrasp(robot, track_id, r.affordance, workspace);
           }));
   add(RouteId::kTrackGrasp,
-      TrackAction(
-          RouteId::kTrackGrasp, api::ParseTrackGraspRequest,
-          [scenes](const std::string& robot, int64_t track_id,
-                   const api::TrackGraspRequest& r,
-                   const Principal& who) -> StatusOr<api::TeachGraspResponse> {
-            ASSIGN_OR_RETURN(const perception::Pose X_WG, wire::ToPose(r.pose));
-            return scenes->TeachGrasp(robot, track_id, r.affordance, X_WG,
-                                      who.name);
-          }));
+      TrackAction(RouteId::kTrackGrasp, api::ParseTrackGraspRequest,
+                  [scenes](const std::string& robot, int64_t track_id,
+                           const api::TrackGraspRequest& r,
+                           const Principal& who) -> StatusOr<GraspTeachResult> {
+                    ASSIGN_OR_RETURN(const perception::Pose X_WG,
+                                     wire::ToPose(r.pose));
+                    return scenes->TeachGrasp(robot, track_id, r.affordance,
+                                              X_WG, who.name);
+                  }));
 }
 
 }  // namespace engram::server

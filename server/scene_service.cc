@@ -12,6 +12,7 @@
 #include "api/float_cloud_codec.h"
 #include "perception/cloud_io.h"
 #include "server/cloud_decode.h"
+#include "server/wire_knowledge.h"
 
 namespace engram::server {
 namespace {
@@ -218,7 +219,7 @@ StatusOr<api::SceneResponse> SceneService::PostScene(
     object.table_normal = up;
     object.frame = request.cloud.cloud.frame;
     if (NeedsRecognition(object, generation, options_.refresh)) {
-      StatusOr<api::RecognizeResponse> r = knowledge_->Recognize(
+      StatusOr<Recognition> r = knowledge_->Recognize(
           object.view, object.frame, object.table_normal, options_.top);
       if (r.ok()) {
         object.recognition = *std::move(r);
@@ -256,7 +257,7 @@ api::SceneObjectWire SceneService::ToWire(const TrackedObject& o,
     if (w.category && !o.recognition->scores.empty()) {
       w.confidence = o.recognition->scores.front().posterior;
     }
-    w.scores = o.recognition->scores;
+    w.scores = wire::ToWire(o.recognition->scores);
     w.affordance = o.recognition->affordance.name;
   }
   w.first_frame = o.track.first_frame;
@@ -412,7 +413,7 @@ void SceneService::Refresh(const std::string& robot, int64_t track_id) {
   StatusOr<ViewCopy> view = CopyView(robot, track_id);
   if (!view.ok()) return;
   const uint64_t generation = KnowledgeGeneration();
-  StatusOr<api::RecognizeResponse> r = knowledge_->Recognize(
+  StatusOr<Recognition> r = knowledge_->Recognize(
       view->view, view->frame, view->table_normal, options_.top);
   if (!r.ok()) return;
   RobotMemory* memory = memory_.Find(robot);
@@ -425,35 +426,35 @@ void SceneService::Refresh(const std::string& robot, int64_t track_id) {
   it->second.recognised_generation = generation;
 }
 
-StatusOr<api::TeachViewResponse> SceneService::TeachCategory(
+StatusOr<TeachViewResult> SceneService::TeachCategory(
     const std::string& robot, int64_t track_id, const std::string& category,
     bool correction, const std::string& actor) {
   ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id));
   ASSIGN_OR_RETURN(
-      api::TeachViewResponse out,
+      TeachViewResult out,
       knowledge_->TeachView(category, v.view, v.frame, correction, actor));
   Refresh(robot, track_id);
   return out;
 }
 
-StatusOr<api::RecognizeResponse> SceneService::Recognize(
-    const std::string& robot, int64_t track_id, int top) {
+StatusOr<Recognition> SceneService::Recognize(const std::string& robot,
+                                              int64_t track_id, int top) {
   ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id));
   return knowledge_->Recognize(v.view, v.frame, v.table_normal, top);
 }
 
-StatusOr<api::TeachAffordanceResponse> SceneService::TeachAffordance(
+StatusOr<AffordanceTeachResult> SceneService::TeachAffordance(
     const std::string& robot, int64_t track_id, const std::string& affordance,
     const std::string& actor) {
   ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id));
-  ASSIGN_OR_RETURN(api::TeachAffordanceResponse out,
+  ASSIGN_OR_RETURN(AffordanceTeachResult out,
                    knowledge_->TeachAffordance(affordance, v.view, v.frame,
                                                v.table_normal, actor));
   Refresh(robot, track_id);
   return out;
 }
 
-StatusOr<api::TeachGraspResponse> SceneService::TeachGrasp(
+StatusOr<GraspTeachResult> SceneService::TeachGrasp(
     const std::string& robot, int64_t track_id, const std::string& affordance,
     const perception::Pose& X_WG, const std::string& actor) {
   ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id));
@@ -461,7 +462,7 @@ StatusOr<api::TeachGraspResponse> SceneService::TeachGrasp(
                                 X_WG, actor);
 }
 
-StatusOr<api::PlanGraspResponse> SceneService::PlanGrasp(
+StatusOr<GraspPlanResult> SceneService::PlanGrasp(
     const std::string& robot, int64_t track_id,
     const std::optional<std::string>& affordance,
     const std::optional<models::Workspace>& workspace) const {

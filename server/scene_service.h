@@ -79,23 +79,24 @@ class SceneService {
 
   /// By TrackID, each with the track's latest view. Errors: NotFound for an
   /// unknown robot or track, then those of the KnowledgeService call.
-  StatusOr<api::TeachViewResponse> TeachCategory(const std::string& robot,
-                                                 int64_t track_id,
-                                                 const std::string& category,
-                                                 bool correction,
-                                                 const std::string& actor);
-  StatusOr<api::RecognizeResponse> Recognize(const std::string& robot,
-                                             int64_t track_id, int top);
-  StatusOr<api::TeachAffordanceResponse> TeachAffordance(
-      const std::string& robot, int64_t track_id, const std::string& affordance,
-      const std::string& actor);
+  StatusOr<TeachViewResult> TeachCategory(const std::string& robot,
+                                          int64_t track_id,
+                                          const std::string& category,
+                                          bool correction,
+                                          const std::string& actor);
+  StatusOr<Recognition> Recognize(const std::string& robot, int64_t track_id,
+                                  int top);
+  StatusOr<AffordanceTeachResult> TeachAffordance(const std::string& robot,
+                                                  int64_t track_id,
+                                                  const std::string& affordance,
+                                                  const std::string& actor);
   /// X_WG in the frame of the robot's scene cloud.
-  StatusOr<api::TeachGraspResponse> TeachGrasp(const std::string& robot,
-                                               int64_t track_id,
-                                               const std::string& affordance,
-                                               const perception::Pose& X_WG,
-                                               const std::string& actor);
-  StatusOr<api::PlanGraspResponse> PlanGrasp(
+  StatusOr<GraspTeachResult> TeachGrasp(const std::string& robot,
+                                        int64_t track_id,
+                                        const std::string& affordance,
+                                        const perception::Pose& X_WG,
+                                        const std::string& actor);
+  StatusOr<GraspPlanResult> PlanGrasp(
       const std::string& robot, int64_t track_id,
       const std::optional<std::string>& affordance,
       const std::optional<models::Workspace>& workspace) const;

@@ -29,10 +29,11 @@
 #include <string>
 #include <vector>
 
-#include "api/messages.h"
+#include "api/json_fields.h"
 #include "perception/oriented_box.h"
 #include "perception/point_cloud.h"
 #include "perception/scene_tracker.h"
+#include "server/knowledge_results.h"
 
 namespace engram::server {
 
@@ -61,7 +62,7 @@ struct TrackedObject {
   std::vector<int> indices;
 
   /// The cached recognition and the view it was computed from.
-  std::optional<api::RecognizeResponse> recognition;
+  std::optional<Recognition> recognition;
   Eigen::Isometry3d recognised_pose = Eigen::Isometry3d::Identity();
   size_t recognised_points = 0;
   uint64_t recognised_generation = 0;

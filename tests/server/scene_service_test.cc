@@ -231,7 +231,7 @@ TEST_F(SceneServiceTest, TeachAffordanceAndGraspByTrackThenPlan) {
   ASSERT_OK(out.status());
   ASSERT_FALSE(out->objects.empty());
   const int64_t id = out->objects.front().track_id;
-  StatusOr<api::PlanGraspResponse> plan =
+  StatusOr<GraspPlanResult> plan =
       scenes_->PlanGrasp("r1", id, std::nullopt, std::nullopt);
   ASSERT_OK(plan.status());
   EXPECT_FALSE(plan->found);
@@ -254,7 +254,7 @@ TEST_F(SceneServiceTest, TeachAffordanceAndGraspByTrackThenPlan) {
   plan = scenes_->PlanGrasp("r1", id, std::nullopt, std::nullopt);
   ASSERT_OK(plan.status());
   EXPECT_TRUE(plan->found) << plan->reason;
-  StatusOr<api::RecognizeResponse> ask = scenes_->Recognize("r1", id, 5);
+  StatusOr<Recognition> ask = scenes_->Recognize("r1", id, 5);
   ASSERT_OK(ask.status());
   EXPECT_EQ(ask->affordance.name, "top_grasp");
 }

@@ -7,6 +7,7 @@
 #include "server/config.h"
 #include "server/knowledge_service.h"
 #include "server/metrics.h"
+#include "server/wire_knowledge.h"
 #include "storage/sqlite_store.h"
 #include "tests/server/engramd_testing.h"
 #include "tests/testing/status_matchers.h"
@@ -124,7 +125,8 @@ TEST(KnowledgeServiceTest, FailedCommitChangesNeitherStoreNorModel) {
               StatusIs(StatusCode::kUnavailable));
   auto after = (*service)->Recognize(probe, "cam", kUp, 5);
   ASSERT_OK(after);
-  EXPECT_EQ(api::ToJson(*after), api::ToJson(*before));
+  EXPECT_EQ(api::ToJson(wire::ToWire(*after)),
+            api::ToJson(wire::ToWire(*before)));
   EXPECT_EQ((*service)->Summary().views, 2u);
   EXPECT_EQ((*service)->Summary().affordance_instances, 0u);
   EXPECT_EQ(store.Counts()->views, 2u);
@@ -154,9 +156,9 @@ TEST(KnowledgeServiceTest, ReopeningRebuildsIdenticalAnswers) {
     for (const char* kind : {"box", "can", "mug"}) {
       auto r = (*service)->Recognize(SyntheticView(kind, 30), "cam", kUp, 3);
       ASSERT_OK(r);
-      all += api::ToJson(*r).dump();
+      all += api::ToJson(wire::ToWire(*r)).dump();
     }
-    all += api::ToJson((*service)->ListCategories()).dump();
+    all += api::ToJson(wire::ToWire((*service)->ListCategories())).dump();
     answers.push_back(all);
   }
   EXPECT_EQ(answers[0], answers[1]);
@@ -176,8 +178,8 @@ TEST(KnowledgeServiceTest, StoredGoodParametersWinOverConfiguredOnes) {
   ASSERT_OK(store);
   auto service = KnowledgeService::Open(store->get(), {});
   ASSERT_OK(service);
-  EXPECT_EQ((*service)->Parameters()["good"]["bins"], 8);
-  EXPECT_EQ((*service)->Parameters()["good"]["length"], 192);
+  EXPECT_EQ(wire::ParametersJson((*service)->options())["good"]["bins"], 8);
+  EXPECT_EQ(wire::ParametersJson((*service)->options())["good"]["length"], 192);
 }
 
 TEST(KnowledgeServiceTest, KnowledgeBaseFromBeforeTheSignFixKeepsItsRule) {
@@ -195,7 +197,8 @@ TEST(KnowledgeServiceTest, KnowledgeBaseFromBeforeTheSignFixKeepsItsRule) {
     ASSERT_OK(store);
     auto service = KnowledgeService::Open(store->get(), {});
     ASSERT_OK(service);
-    EXPECT_EQ((*service)->Parameters()["good"]["sign_rule"], "third_moment_x");
+    EXPECT_EQ(wire::ParametersJson((*service)->options())["good"]["sign_rule"],
+              "third_moment_x");
   }
   // A new knowledge base gets today's rule, and keeps it.
   const std::string fresh = dir.File("fresh.db");
@@ -204,7 +207,8 @@ TEST(KnowledgeServiceTest, KnowledgeBaseFromBeforeTheSignFixKeepsItsRule) {
     ASSERT_OK(store);
     auto service = KnowledgeService::Open(store->get(), {});
     ASSERT_OK(service);
-    EXPECT_EQ((*service)->Parameters()["good"]["sign_rule"], "third_moment");
+    EXPECT_EQ(wire::ParametersJson((*service)->options())["good"]["sign_rule"],
+              "third_moment");
   }
 }
 
