@@ -2,10 +2,10 @@
 
 #include <cmath>
 
+#include "common/names.h"
+
 namespace engram::api {
 namespace {
-
-constexpr size_t kMaxNameLength = 64;
 
 Json Vec(const Vec3& v) { return Json::array({v[0], v[1], v[2]}); }
 
@@ -76,11 +76,8 @@ Status ValidateName(std::string_view name, const std::string& pointer) {
                                    std::to_string(name.size()));
   }
   for (size_t i = 0; i < name.size(); ++i) {
+    if (IsNameCharacter(name[i], i)) continue;
     const unsigned char c = static_cast<unsigned char>(name[i]);
-    const bool alnum = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
-                       (c >= '0' && c <= '9');
-    if (alnum) continue;
-    if (i > 0 && (c == '_' || c == '-' || c == '.')) continue;
     std::string what;
     if (c >= 0x80) {
       what = "a non-ASCII byte";

@@ -23,10 +23,9 @@
 
 namespace engram::api {
 
-/// Category, affordance and token names: 1 to 64 characters of [A-Za-z0-9_.-]
-/// starting with a letter or digit. They appear in URL paths, logs and
-/// metrics, so quotes, slashes, spaces, control and non-ASCII characters are
-/// refused (InvalidArgument "<pointer>: ..." saying which character).
+/// Category, affordance, robot and token names by the rule of
+/// common/names.h (IsValidName): InvalidArgument "<pointer>: ..." saying
+/// what is wrong (which character) otherwise.
 Status ValidateName(std::string_view name, const std::string& pointer);
 
 /// "Unknown" is the affordance memory's answer, never a taught label.

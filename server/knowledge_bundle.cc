@@ -4,6 +4,8 @@
 
 #include "api/messages.h"
 #include "server/cloud_decode.h"
+#include "server/wire.h"
+#include "server/wire_knowledge.h"
 
 namespace engram::server::wire {
 namespace {
@@ -12,20 +14,7 @@ using api::Json;
 
 constexpr size_t kMaxProvenanceBytes = 256;
 
-Json Vec(const Eigen::Vector3d& v) {
-  return Json::array({v.x(), v.y(), v.z()});
-}
-
-Eigen::Vector3d ToEigen(const api::Vec3& v) {
-  return Eigen::Vector3d(v[0], v[1], v[2]);
-}
-
-api::WirePose ToWirePose(const perception::Pose& pose) {
-  api::WirePose w;
-  w.position = {pose.position.x(), pose.position.y(), pose.position.z()};
-  w.orientation = perception::QuaternionXyzw(pose.orientation);
-  return w;
-}
+Json Vec(const Eigen::Vector3d& v) { return Json(ToVec3(v)); }
 
 Status CheckProvenance(const Json& v, const std::string& pointer,
                        storage::Provenance& out) {
@@ -85,7 +74,7 @@ Json EncodeBundle(const KnowledgeExport& knowledge) {
     X_WG.orientation = g.R_WG;
     jgrasps.push_back({{"affordance", g.affordance},
                        {"table_normal", Vec(g.table_normal)},
-                       {"pose", api::ToJson(ToWirePose(X_WG))},
+                       {"pose", api::ToJson(ToWire(X_WG))},
                        {"taught_by", g.provenance.taught_by},
                        {"taught_at", g.provenance.taught_at},
                        {"cloud", encode(g.cloud, g.frame)}});
@@ -102,9 +91,9 @@ Json EncodeBundle(const KnowledgeExport& knowledge) {
       {"grasp_templates", std::move(jgrasps)}};
 }
 
-StatusOr<storage::ImportBatch> DecodeBundle(const Json& bundle,
-                                            const api::CloudLimits& limits,
-                                            const BundleHooks& hooks) {
+StatusOr<PendingImport> DecodeBundle(const Json& bundle,
+                                     const api::CloudLimits& limits,
+                                     const KnowledgeService& knowledge) {
   RETURN_IF_ERROR(
       api::ExpectObject(bundle, "",
                         {"format", "version", "exported_at", "good", "views",
@@ -121,7 +110,7 @@ StatusOr<storage::ImportBatch> DecodeBundle(const Json& bundle,
   }
   // The bundle's own GOOD parameters are informative only: descriptors are
   // recomputed from the raw views with the importer's.
-  storage::ImportBatch batch;
+  PendingImport import;
 
   ASSIGN_OR_RETURN(const Json* views, RequireArray(bundle, "views"));
   for (size_t i = 0; views != nullptr && i < views->size(); ++i) {
@@ -144,8 +133,8 @@ StatusOr<storage::ImportBatch> DecodeBundle(const Json& bundle,
     ASSIGN_OR_RETURN(nv.cloud,
                      ToPointCloud(wire, api::Child(p, "cloud"), limits));
     nv.frame = wire.frame;
-    RETURN_IF_ERROR(hooks.view(nv, p));
-    batch.views.push_back(std::move(nv));
+    RETURN_IF_ERROR(knowledge.PrepareImport(std::move(nv), &import)
+                        .WithContext(api::Child(p, "cloud")));
   }
   ASSIGN_OR_RETURN(const Json* instances,
                    RequireArray(bundle, "affordance_instances"));
@@ -165,7 +154,7 @@ StatusOr<storage::ImportBatch> DecodeBundle(const Json& bundle,
     }
     ASSIGN_OR_RETURN(std::optional<api::Vec3> n,
                      api::ParseOptionalNormal(v, "table_normal", p));
-    a.table_normal = n ? ToEigen(*n) : Eigen::Vector3d::UnitZ();
+    a.table_normal = TableNormal(n);
     RETURN_IF_ERROR(CheckProvenance(v, p, a.provenance));
     const Json* cloud = api::Find(v, "cloud");
     if (cloud == nullptr)
@@ -175,8 +164,8 @@ StatusOr<storage::ImportBatch> DecodeBundle(const Json& bundle,
     ASSIGN_OR_RETURN(a.cloud,
                      ToPointCloud(wire, api::Child(p, "cloud"), limits));
     a.frame = wire.frame;
-    RETURN_IF_ERROR(hooks.instance(a, p));
-    batch.affordance_instances.push_back(std::move(a));
+    RETURN_IF_ERROR(knowledge.PrepareImport(std::move(a), &import)
+                        .WithContext(api::Child(p, "cloud")));
   }
   ASSIGN_OR_RETURN(const Json* grasps, RequireArray(bundle, "grasp_templates"));
   for (size_t i = 0; grasps != nullptr && i < grasps->size(); ++i) {
@@ -191,7 +180,7 @@ StatusOr<storage::ImportBatch> DecodeBundle(const Json& bundle,
         api::ValidateName(g.affordance, api::Child(p, "affordance")));
     ASSIGN_OR_RETURN(std::optional<api::Vec3> n,
                      api::ParseOptionalNormal(v, "table_normal", p));
-    g.table_normal = n ? ToEigen(*n) : Eigen::Vector3d::UnitZ();
+    g.table_normal = TableNormal(n);
     const Json* pose = api::Find(v, "pose");
     if (pose == nullptr)
       return api::FieldError(api::Child(p, "pose"), "required");
@@ -199,11 +188,8 @@ StatusOr<storage::ImportBatch> DecodeBundle(const Json& bundle,
                      api::ParsePose(*pose, api::Child(p, "pose")));
     ASSIGN_OR_RETURN(Eigen::Quaterniond q,
                      perception::QuaternionFromXyzw(wp.orientation));
-    perception::Pose X_WG;
-    X_WG.position = ToEigen(wp.position);
-    X_WG.orientation = q;
-    g.p_WG = X_WG.position;
-    g.R_WG = X_WG.orientation;
+    g.p_WG = ToVector(wp.position);
+    g.R_WG = q;
     RETURN_IF_ERROR(CheckProvenance(v, p, g.provenance));
     const Json* cloud = api::Find(v, "cloud");
     if (cloud == nullptr)
@@ -213,10 +199,10 @@ StatusOr<storage::ImportBatch> DecodeBundle(const Json& bundle,
     ASSIGN_OR_RETURN(g.cloud,
                      ToPointCloud(wire, api::Child(p, "cloud"), limits));
     g.frame = wire.frame;
-    RETURN_IF_ERROR(hooks.grasp(g, X_WG, p));
-    batch.grasp_templates.push_back(std::move(g));
+    RETURN_IF_ERROR(
+        knowledge.PrepareImport(std::move(g), &import).WithContext(p));
   }
-  return batch;
+  return import;
 }
 
 }  // namespace engram::server::wire

@@ -8,13 +8,11 @@
 // its own parameters. This file is the codec only: encoding stored records,
 // and decoding a bundle into records to store, naming any bad field by its
 // JSON pointer. What the knowledge base computes from each decoded entry
-// (descriptors, templates) it does in the hooks, which DecodeBundle calls
-// in bundle order with the entry's pointer, so that a bundle is refused at
-// its first bad entry whatever is wrong with it. Pure: thread-safe.
+// (descriptors, templates) it computes in KnowledgeService::PrepareImport,
+// which DecodeBundle calls in bundle order. Thread-safe.
 #ifndef ENGRAM_SERVER_KNOWLEDGE_BUNDLE_H_
 #define ENGRAM_SERVER_KNOWLEDGE_BUNDLE_H_
 
-#include <functional>
 #include <string>
 #include <vector>
 
@@ -24,6 +22,7 @@
 #include "perception/good.h"
 #include "perception/pose.h"
 #include "server/knowledge_results.h"
+#include "server/knowledge_service.h"
 #include "storage/knowledge_store.h"
 
 namespace engram::server::wire {
@@ -34,25 +33,17 @@ inline constexpr int kBundleVersion = 1;
 /// The bundle of an export; its GOOD is written for information only.
 api::Json EncodeBundle(const KnowledgeExport& knowledge);
 
-/// Called once per decoded entry, with the entry's JSON pointer
-/// ("/views/3"); a non-OK Status refuses the bundle as it is.
-struct BundleHooks {
-  std::function<Status(storage::NewView&, const std::string& pointer)> view;
-  std::function<Status(storage::NewAffordanceInstance&,
-                       const std::string& pointer)>
-      instance;
-  std::function<Status(storage::NewGraspTemplate&, const perception::Pose& X_WG,
-                       const std::string& pointer)>
-      grasp;
-};
-
-/// The records of `bundle`, each cloud within `limits`. InvalidArgument
-/// naming the field for a malformed bundle (another format or version, an
-/// unknown field, a bad name, "Unknown" as an affordance, provenance over
-/// 256 bytes, a bad cloud or pose), or the first error of a hook.
-StatusOr<storage::ImportBatch> DecodeBundle(const api::Json& bundle,
-                                            const api::CloudLimits& limits,
-                                            const BundleHooks& hooks);
+/// Decodes `bundle` entry by entry, each cloud within `limits`, and hands
+/// each entry to `knowledge.PrepareImport` as soon as it is decoded, so
+/// that the bundle is refused at its first bad entry whatever is wrong
+/// with it. InvalidArgument naming the field for a malformed bundle
+/// (another format or version, an unknown field, a bad name, "Unknown" as
+/// an affordance, provenance over 256 bytes, a bad cloud or pose), or
+/// PrepareImport's error named by the entry's cloud ("/views/3/cloud: ...")
+/// or, for a grasp, the entry ("/grasp_templates/0: ...").
+StatusOr<PendingImport> DecodeBundle(const api::Json& bundle,
+                                     const api::CloudLimits& limits,
+                                     const KnowledgeService& knowledge);
 
 }  // namespace engram::server::wire
 

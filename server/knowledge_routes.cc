@@ -50,22 +50,23 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
                          wire::CountParam(req, "limit", 3, 50));
         ASSIGN_OR_RETURN(const size_t points,
                          wire::CountParam(req, "points", 2000, 20000));
+        ASSIGN_OR_RETURN(const std::string name, wire::NameParam(req));
         ASSIGN_OR_RETURN(ViewPage out,
-                         knowledge->CategoryViews(req.param(0), limit, points));
+                         knowledge->CategoryViews(name, limit, points));
         return JsonReply(SuccessStatus(RouteId::kCategoryViews),
                          wire::ToJson(out));
       });
   add(RouteId::kGetCategory,
       [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
-        ASSIGN_OR_RETURN(CategoryDetail out,
-                         knowledge->GetCategory(req.param(0)));
+        ASSIGN_OR_RETURN(const std::string name, wire::NameParam(req));
+        ASSIGN_OR_RETURN(CategoryDetail out, knowledge->GetCategory(name));
         return JsonReply(SuccessStatus(RouteId::kGetCategory),
                          wire::ToJson(out));
       });
   add(RouteId::kDeleteCategory,
       [knowledge](const HttpRequest& req,
                   const Principal& who) -> StatusOr<Reply> {
-        const std::string& name = req.param(0);
+        ASSIGN_OR_RETURN(const std::string name, wire::NameParam(req));
         ASSIGN_OR_RETURN(const size_t removed,
                          knowledge->DeleteCategory(name, who.name));
         return JsonReply(SuccessStatus(RouteId::kDeleteCategory),
@@ -128,7 +129,11 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
       [knowledge](const HttpRequest& req,
                   const Principal& who) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(api::Json body, wire::JsonBody(req));
-        ASSIGN_OR_RETURN(ImportCounts out, knowledge->Import(body, who.name));
+        ASSIGN_OR_RETURN(
+            PendingImport in,
+            wire::DecodeBundle(body, knowledge->limits(), *knowledge));
+        ASSIGN_OR_RETURN(ImportCounts out,
+                         knowledge->CommitImport(std::move(in), who.name));
         return JsonReply(SuccessStatus(RouteId::kImport), wire::ToJson(out));
       });
 }

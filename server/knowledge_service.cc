@@ -4,16 +4,24 @@
 #include <cstring>
 #include <utility>
 
-#include "api/messages.h"
 #include "common/check.h"
 #include "common/clock.h"
-#include "server/cloud_decode.h"
-#include "server/knowledge_bundle.h"
+#include "common/names.h"
 
 namespace engram::server {
 namespace {
 
 constexpr const char* kSystemActor = "engramd";
+
+// The preconditions on names: the wire layer has checked them.
+void CheckName(const std::string& name, const char* use_case) {
+  KS_CHECK(IsValidName(name)) << use_case << ": name '" << name << "'";
+}
+void CheckAffordance(const std::string& name, const char* use_case) {
+  CheckName(name, use_case);
+  KS_CHECK(name != models::kUnknownAffordance)
+      << use_case << ": \"Unknown\" as an affordance";
+}
 
 AffordanceResult ToResult(const models::AffordanceAnswer& a) {
   AffordanceResult r;
@@ -24,36 +32,32 @@ AffordanceResult ToResult(const models::AffordanceAnswer& a) {
   return r;
 }
 
-StatusOr<perception::GoodDescriptor> ObjectGood(
-    const perception::PointCloud& cloud, const perception::GoodParams& params,
-    const std::string& pointer) {
-  StatusOr<perception::GoodDescriptor> d =
-      perception::ComputeGood(cloud, params);
-  if (!d.ok()) return d.status().WithContext(pointer);
-  if (d->points_used == 0) {
-    return InvalidArgumentError(pointer +
-                                ": no point fell inside the GOOD grid");
-  }
-  return d;
+// `value`, or its error prefixed by `context` ("/cloud: ...").
+template <typename T>
+StatusOr<T> Named(StatusOr<T> value, std::string_view context) {
+  if (!value.ok()) return value.status().WithContext(context);
+  return value;
 }
 
-StatusOr<perception::GoodDescriptor> TableGood(
-    const perception::PointCloud& cloud, const Eigen::Vector3d& normal,
-    const perception::GoodParams& params, const std::string& pointer) {
-  StatusOr<perception::GoodDescriptor> d =
-      perception::ComputeTableGood(cloud, normal, params);
-  if (!d.ok()) return d.status().WithContext(pointer);
+// GOOD of an object view; InvalidArgument when no point counts.
+StatusOr<perception::GoodDescriptor> ObjectGood(
+    const perception::PointCloud& cloud, const perception::GoodParams& params) {
+  ASSIGN_OR_RETURN(perception::GoodDescriptor d,
+                   perception::ComputeGood(cloud, params));
+  if (d.points_used == 0) {
+    return InvalidArgumentError("no point fell inside the GOOD grid");
+  }
   return d;
 }
 
 StatusOr<models::GraspTemplate> MakeTemplate(
     const perception::PointCloud& cloud, const Eigen::Vector3d& normal,
     const perception::Pose& X_WG, const std::string& affordance,
-    const models::GraspParams& params, const std::string& pointer) {
-  StatusOr<models::GraspTemplate> t =
-      models::MakeGraspTemplate(cloud, normal, X_WG, affordance, params);
-  if (!t.ok()) return t.status().WithContext(pointer);
-  RETURN_IF_ERROR(models::ValidateTemplate(*t).WithContext(pointer));
+    const models::GraspParams& params) {
+  ASSIGN_OR_RETURN(
+      models::GraspTemplate t,
+      models::MakeGraspTemplate(cloud, normal, X_WG, affordance, params));
+  RETURN_IF_ERROR(models::ValidateTemplate(t));
   return t;
 }
 
@@ -162,8 +166,10 @@ Status KnowledgeService::Rebuild() {
     perception::Pose X_WG;
     X_WG.position = g.p_WG;
     X_WG.orientation = g.R_WG.normalized();
-    StatusOr<models::GraspTemplate> t = MakeTemplate(
-        g.cloud, g.table_normal, X_WG, g.affordance, options_.grasp, "stored");
+    StatusOr<models::GraspTemplate> t =
+        Named(MakeTemplate(g.cloud, g.table_normal, X_WG, g.affordance,
+                           options_.grasp),
+              "stored");
     Status s = t.ok() ? grasps_.Add(g.id, *std::move(t)) : t.status();
     if (!s.ok()) {
       return DataLossError("stored grasp template " + std::to_string(g.id) +
@@ -176,9 +182,9 @@ Status KnowledgeService::Rebuild() {
 StatusOr<TeachViewResult> KnowledgeService::TeachView(
     const std::string& category, const perception::PointCloud& cloud,
     const std::string& frame, bool correction, const std::string& actor) {
-  RETURN_IF_ERROR(api::ValidateName(category, "/name"));
+  CheckName(category, "TeachView");
   ASSIGN_OR_RETURN(perception::GoodDescriptor d,
-                   ObjectGood(cloud, options_.good, "/cloud"));
+                   Named(ObjectGood(cloud, options_.good), "/cloud"));
   storage::NewView view;
   view.category = category;
   view.cloud = cloud;
@@ -212,9 +218,11 @@ StatusOr<Recognition> KnowledgeService::Recognize(
     const perception::PointCloud& cloud, const std::string& frame,
     const Eigen::Vector3d& table_normal, int top) const {
   ASSIGN_OR_RETURN(perception::GoodDescriptor d,
-                   ObjectGood(cloud, options_.good, "/cloud"));
-  ASSIGN_OR_RETURN(perception::GoodDescriptor t,
-                   TableGood(cloud, table_normal, options_.good, "/cloud"));
+                   Named(ObjectGood(cloud, options_.good), "/cloud"));
+  ASSIGN_OR_RETURN(
+      perception::GoodDescriptor t,
+      Named(perception::ComputeTableGood(cloud, table_normal, options_.good),
+            "/cloud"));
   Recognition r;
   r.frame = frame;
   r.box_center = d.box_center;
@@ -253,7 +261,7 @@ CategoryCounts KnowledgeService::ListCategories() const {
 
 StatusOr<CategoryDetail> KnowledgeService::GetCategory(
     const std::string& name) const {
-  RETURN_IF_ERROR(api::ValidateName(name, "/name"));
+  CheckName(name, "GetCategory");
   ASSIGN_OR_RETURN(std::vector<storage::ViewRecord> views,
                    store_->LoadViews(/*with_clouds=*/false, name));
   if (views.empty()) return NotFoundError("no category named '" + name + "'");
@@ -267,7 +275,7 @@ StatusOr<CategoryDetail> KnowledgeService::GetCategory(
 StatusOr<ViewPage> KnowledgeService::CategoryViews(const std::string& name,
                                                    size_t limit,
                                                    size_t max_points) const {
-  RETURN_IF_ERROR(api::ValidateName(name, "/name"));
+  CheckName(name, "CategoryViews");
   KS_CHECK(limit > 0 && max_points > 0) << "CategoryViews: zero limit";
   ASSIGN_OR_RETURN(std::vector<storage::ViewRecord> views,
                    store_->LoadViews(/*with_clouds=*/true, name));
@@ -305,7 +313,7 @@ StatusOr<AuditPage> KnowledgeService::Audit(std::optional<int64_t> before,
 
 StatusOr<size_t> KnowledgeService::DeleteCategory(const std::string& name,
                                                   const std::string& actor) {
-  RETURN_IF_ERROR(api::ValidateName(name, "/name"));
+  CheckName(name, "DeleteCategory");
   std::lock_guard<std::mutex> write(write_mu_);
   ASSIGN_OR_RETURN(const size_t removed, store_->DeleteCategory(name, actor));
   std::unique_lock<std::shared_mutex> lock(mu_);
@@ -323,12 +331,11 @@ StatusOr<AffordanceTeachResult> KnowledgeService::TeachAffordance(
     const std::string& affordance, const perception::PointCloud& cloud,
     const std::string& frame, const Eigen::Vector3d& table_normal,
     const std::string& actor) {
-  RETURN_IF_ERROR(api::ValidateName(affordance, "/name"));
-  if (affordance == api::kUnknown) {
-    return api::FieldError("/name", "\"Unknown\" is not an affordance");
-  }
-  ASSIGN_OR_RETURN(perception::GoodDescriptor t,
-                   TableGood(cloud, table_normal, options_.good, "/cloud"));
+  CheckAffordance(affordance, "TeachAffordance");
+  ASSIGN_OR_RETURN(
+      perception::GoodDescriptor t,
+      Named(perception::ComputeTableGood(cloud, table_normal, options_.good),
+            "/cloud"));
   storage::NewAffordanceInstance instance;
   instance.affordance = affordance;
   instance.cloud = cloud;
@@ -372,13 +379,15 @@ StatusOr<GraspTeachResult> KnowledgeService::TeachGrasp(
     const std::string& affordance, const perception::PointCloud& cloud,
     const std::string& frame, const Eigen::Vector3d& table_normal,
     const perception::Pose& X_WG, const std::string& actor) {
-  RETURN_IF_ERROR(api::ValidateName(affordance, "/affordance"));
-  ASSIGN_OR_RETURN(models::GraspTemplate t,
-                   MakeTemplate(cloud, table_normal, X_WG, affordance,
-                                options_.grasp, "/pose"));
+  CheckName(affordance, "TeachGrasp");
   ASSIGN_OR_RETURN(
-      perception::GoodDescriptor frame_good,
-      TableGood(cloud, table_normal, options_.grasp.good, "/cloud"));
+      models::GraspTemplate t,
+      Named(MakeTemplate(cloud, table_normal, X_WG, affordance, options_.grasp),
+            "/pose"));
+  ASSIGN_OR_RETURN(perception::GoodDescriptor frame_good,
+                   Named(perception::ComputeTableGood(cloud, table_normal,
+                                                      options_.grasp.good),
+                         "/cloud"));
   Eigen::Isometry3d X_TW = Eigen::Isometry3d::Identity();
   X_TW.matrix() = frame_good.transform;
   const Eigen::Vector3d key_point_W =
@@ -415,8 +424,11 @@ StatusOr<GraspPlanResult> KnowledgeService::PlanGrasp(
     const Eigen::Vector3d& table_normal,
     const std::optional<std::string>& affordance,
     const std::optional<models::Workspace>& workspace) const {
-  ASSIGN_OR_RETURN(perception::GoodDescriptor t,
-                   TableGood(cloud, table_normal, options_.good, "/cloud"));
+  if (affordance) CheckName(*affordance, "PlanGrasp");
+  ASSIGN_OR_RETURN(
+      perception::GoodDescriptor t,
+      Named(perception::ComputeTableGood(cloud, table_normal, options_.good),
+            "/cloud"));
   GraspPlanResult r;
   r.frame = frame;
   std::shared_lock<std::shared_mutex> lock(mu_);
@@ -454,57 +466,55 @@ StatusOr<KnowledgeExport> KnowledgeService::Export() const {
   return out;
 }
 
-StatusOr<ImportCounts> KnowledgeService::Import(const api::Json& bundle,
-                                                const std::string& actor) {
-  // Descriptors and templates are recomputed with this knowledge base's
-  // parameters, entry by entry as the bundle is decoded.
-  struct TeachLater {
-    std::vector<float> histogram;
-    size_t points_used;
-  };
-  std::vector<TeachLater> view_models;
-  std::vector<models::GraspTemplate> templates;
-  wire::BundleHooks hooks;
-  hooks.view = [&](storage::NewView& v, const std::string& p) -> Status {
-    ASSIGN_OR_RETURN(
-        perception::GoodDescriptor d,
-        ObjectGood(v.cloud, options_.good, api::Child(p, "cloud")));
-    v.descriptor = d.histogram;
-    v.points_used = d.points_used;
-    view_models.push_back({d.histogram, d.points_used});
-    return OkStatus();
-  };
-  hooks.instance = [&](storage::NewAffordanceInstance& a,
-                       const std::string& p) -> Status {
-    ASSIGN_OR_RETURN(perception::GoodDescriptor t,
-                     TableGood(a.cloud, a.table_normal, options_.good,
-                               api::Child(p, "cloud")));
-    a.descriptor = t.histogram;
-    return OkStatus();
-  };
-  hooks.grasp = [&](storage::NewGraspTemplate& g, const perception::Pose& X_WG,
-                    const std::string& p) -> Status {
-    ASSIGN_OR_RETURN(models::GraspTemplate t,
-                     MakeTemplate(g.cloud, g.table_normal, X_WG, g.affordance,
-                                  options_.grasp, p));
-    templates.push_back(std::move(t));
-    return OkStatus();
-  };
-  ASSIGN_OR_RETURN(storage::ImportBatch batch,
-                   wire::DecodeBundle(bundle, options_.limits, hooks));
+Status KnowledgeService::PrepareImport(storage::NewView view,
+                                       PendingImport* import) const {
+  CheckName(view.category, "PrepareImport");
+  ASSIGN_OR_RETURN(perception::GoodDescriptor d,
+                   ObjectGood(view.cloud, options_.good));
+  view.descriptor = std::move(d.histogram);
+  view.points_used = d.points_used;
+  import->batch_.views.push_back(std::move(view));
+  return OkStatus();
+}
 
+Status KnowledgeService::PrepareImport(storage::NewAffordanceInstance instance,
+                                       PendingImport* import) const {
+  CheckAffordance(instance.affordance, "PrepareImport");
+  ASSIGN_OR_RETURN(perception::GoodDescriptor t,
+                   perception::ComputeTableGood(
+                       instance.cloud, instance.table_normal, options_.good));
+  instance.descriptor = std::move(t.histogram);
+  import->batch_.affordance_instances.push_back(std::move(instance));
+  return OkStatus();
+}
+
+Status KnowledgeService::PrepareImport(storage::NewGraspTemplate grasp,
+                                       PendingImport* import) const {
+  CheckName(grasp.affordance, "PrepareImport");
+  perception::Pose X_WG;
+  X_WG.position = grasp.p_WG;
+  X_WG.orientation = grasp.R_WG;
+  ASSIGN_OR_RETURN(models::GraspTemplate t,
+                   MakeTemplate(grasp.cloud, grasp.table_normal, X_WG,
+                                grasp.affordance, options_.grasp));
+  import->templates_.push_back(std::move(t));
+  import->batch_.grasp_templates.push_back(std::move(grasp));
+  return OkStatus();
+}
+
+StatusOr<ImportCounts> KnowledgeService::CommitImport(
+    PendingImport import, const std::string& actor) {
+  const storage::ImportBatch& batch = import.batch_;
   std::lock_guard<std::mutex> write(write_mu_);
   ASSIGN_OR_RETURN(storage::ImportIds ids, store_->Import(batch, actor));
   std::unique_lock<std::shared_mutex> lock(mu_);
   size_t new_categories = 0;
-  for (size_t i = 0; i < batch.views.size(); ++i) {
-    const std::string& name = batch.views[i].category;
-    if (categories_.ViewCount(name) == 0) ++new_categories;
-    const Status s = categories_.Teach(name, view_models[i].histogram,
-                                       view_models[i].points_used);
+  for (const storage::NewView& v : batch.views) {
+    if (categories_.ViewCount(v.category) == 0) ++new_categories;
+    const Status s = categories_.Teach(v.category, v.descriptor, v.points_used);
     KS_CHECK(s.ok()) << "imported view rejected by the model: " << s.ToString();
-    if (batch.views[i].correction) {
-      ++corrections_[name];
+    if (v.correction) {
+      ++corrections_[v.category];
       ++total_corrections_;
     }
   }
@@ -515,9 +525,9 @@ StatusOr<ImportCounts> KnowledgeService::Import(const api::Json& bundle,
                            batch.affordance_instances[i].descriptor);
     KS_CHECK(s.ok()) << "imported instance rejected: " << s.ToString();
   }
-  for (size_t i = 0; i < templates.size(); ++i) {
+  for (size_t i = 0; i < import.templates_.size(); ++i) {
     const Status s =
-        grasps_.Add(ids.grasp_template_ids[i], std::move(templates[i]));
+        grasps_.Add(ids.grasp_template_ids[i], std::move(import.templates_[i]));
     KS_CHECK(s.ok()) << "imported template rejected: " << s.ToString();
   }
   return ImportCounts{batch.views.size(), new_categories,

@@ -40,7 +40,6 @@
 #include <string>
 
 #include "api/cloud.h"
-#include "api/json_fields.h"
 #include "common/status.h"
 #include "models/affordance_memory.h"
 #include "models/category_model.h"
@@ -64,6 +63,31 @@ struct ServiceOptions {
   api::CloudLimits limits;
 };
 
+class KnowledgeService;
+
+/// A bundle's entries on their way in, each with the descriptor or
+/// template this knowledge base computed for it
+/// (KnowledgeService::PrepareImport); nothing is stored until
+/// KnowledgeService::CommitImport.
+class PendingImport {
+ public:
+  size_t views() const { return batch_.views.size(); }
+  size_t affordance_instances() const {
+    return batch_.affordance_instances.size();
+  }
+  size_t grasp_templates() const { return batch_.grasp_templates.size(); }
+
+ private:
+  friend class KnowledgeService;
+  storage::ImportBatch batch_;
+  // One per batch_.grasp_templates entry.
+  std::vector<models::GraspTemplate> templates_;
+};
+
+// Every name a use case takes (category, affordance) is valid by the rule
+// of common/names.h: the caller has checked it (the wire layer, once per
+// request), and a use case given an invalid one stops the program
+// (KS_CHECK), as for any other broken precondition.
 class KnowledgeService {
  public:
   /// Rebuilds the learners from `store`. DataLoss for stored rows that do not
@@ -73,8 +97,8 @@ class KnowledgeService {
       storage::KnowledgeStore* store, const ServiceOptions& options);
 
   /// teach-category / correct-category: adds the view to `category`
-  /// (creating it). InvalidArgument for a bad name or a cloud GOOD rejects
-  /// (messages start with "/cloud").
+  /// (creating it). InvalidArgument "/cloud: ..." for a cloud GOOD rejects;
+  /// the store's error when the commit fails (nothing changes then).
   StatusOr<TeachViewResult> TeachView(const std::string& category,
                                       const perception::PointCloud& cloud,
                                       const std::string& frame, bool correction,
@@ -105,8 +129,9 @@ class KnowledgeService {
   /// @pre limit > 0.
   StatusOr<AuditPage> Audit(std::optional<int64_t> before, size_t limit) const;
 
-  /// teach-affordance. InvalidArgument for a bad name ("Unknown" included)
-  /// or a cloud table-frame GOOD rejects.
+  /// teach-affordance. InvalidArgument "/cloud: ..." for a cloud
+  /// table-frame GOOD rejects. @pre affordance is not
+  /// models::kUnknownAffordance.
   StatusOr<AffordanceTeachResult> TeachAffordance(
       const std::string& affordance, const perception::PointCloud& cloud,
       const std::string& frame, const Eigen::Vector3d& table_normal,
@@ -114,8 +139,9 @@ class KnowledgeService {
   AffordanceCounts ListAffordances() const;
 
   /// teach-grasp: stores the template of the end-effector pose X_WG (in the
-  /// cloud's frame). FailedPrecondition when the pose does not point at the
-  /// object (see models::MakeGraspTemplate).
+  /// cloud's frame). "/pose: ..." errors for a pose models::MakeGraspTemplate
+  /// refuses (FailedPrecondition when it does not point at the object),
+  /// InvalidArgument "/cloud: ..." for a cloud table-frame GOOD rejects.
   StatusOr<GraspTeachResult> TeachGrasp(const std::string& affordance,
                                         const perception::PointCloud& cloud,
                                         const std::string& frame,
@@ -127,7 +153,8 @@ class KnowledgeService {
 
   /// grasp: recognises the affordance (unless given) and plans with its
   /// templates. No template, an Unknown affordance or nothing reachable is
-  /// found = false with a reason.
+  /// found = false with a reason; InvalidArgument "/cloud: ..." for a
+  /// cloud the descriptors reject.
   StatusOr<GraspPlanResult> PlanGrasp(
       const perception::PointCloud& cloud, const std::string& frame,
       const Eigen::Vector3d& table_normal,
@@ -137,12 +164,27 @@ class KnowledgeService {
   /// The whole knowledge base as one bundle (docs/api.md "Export"), with the
   /// raw views; consistent (taken under the writer mutex).
   StatusOr<KnowledgeExport> Export() const;
-  /// Adds a bundle's views, instances and templates, recomputing their
-  /// descriptors and templates with this server's parameters; all or
-  /// nothing. InvalidArgument naming the field for a malformed bundle.
-  /// Returns what was added.
-  StatusOr<ImportCounts> Import(const api::Json& bundle,
-                                const std::string& actor);
+  /// Import of a bundle (docs/api.md "Import"), in two steps, so that a
+  /// caller that decodes a bundle entry by entry (wire::DecodeBundle)
+  /// refuses it at its first bad entry whatever is wrong with it.
+  /// PrepareImport computes one entry's descriptor (a view, an affordance
+  /// instance) or template (a grasp, from its p_WG and R_WG) with this
+  /// knowledge base's parameters, whatever those of the knowledge base it
+  /// came from, and adds the entry to `import`. InvalidArgument when GOOD
+  /// rejects the cloud, or the error of models::MakeGraspTemplate for a
+  /// grasp pose (FailedPrecondition when it does not point at the object),
+  /// naming no field: the caller knows which entry it is; `import` is then
+  /// unchanged. @pre an instance's affordance is not
+  /// models::kUnknownAffordance; clouds within limits().
+  Status PrepareImport(storage::NewView view, PendingImport* import) const;
+  Status PrepareImport(storage::NewAffordanceInstance instance,
+                       PendingImport* import) const;
+  Status PrepareImport(storage::NewGraspTemplate grasp,
+                       PendingImport* import) const;
+  /// Stores every prepared entry and teaches the learners, all or nothing
+  /// (a failed commit changes neither). Returns what was added.
+  StatusOr<ImportCounts> CommitImport(PendingImport import,
+                                      const std::string& actor);
 
   KnowledgeSummary Summary() const;
   /// The options in force: the knowledge base's own GOOD, the configured

@@ -17,10 +17,6 @@ StatusOr<ObjectView> View(const api::WireCloud& wire,
   return view;
 }
 
-Eigen::Vector3d ToVector(const api::Vec3& v) {
-  return Eigen::Vector3d(v[0], v[1], v[2]);
-}
-
 template <typename Request>
 using Parser = StatusOr<Request> (*)(const api::Json&, const api::CloudLimits&);
 
@@ -37,7 +33,7 @@ StatusOr<Request> Body(const HttpRequest& request, Parser<Request> parse,
 template <typename Request>
 StatusOr<Request> NamedBody(const HttpRequest& request, Parser<Request> parse,
                             const api::CloudLimits& limits) {
-  RETURN_IF_ERROR(api::ValidateName(request.param(0), "/name"));
+  RETURN_IF_ERROR(NameParam(request).status());
   return Body(request, parse, limits);
 }
 
@@ -63,6 +59,11 @@ StatusOr<api::Json> JsonBody(const HttpRequest& request) {
   return api::ParseJson(request.body);
 }
 
+StatusOr<std::string> NameParam(const HttpRequest& request) {
+  RETURN_IF_ERROR(api::ValidateName(request.param(0), "/name"));
+  return request.param(0);
+}
+
 StatusOr<size_t> CountParam(const HttpRequest& request, const char* name,
                             size_t fallback, size_t max) {
   const std::optional<std::string> value = request.query_value(name);
@@ -76,6 +77,10 @@ StatusOr<size_t> CountParam(const HttpRequest& request, const char* name,
                                 std::to_string(max) + ", got '" + a + "'");
   }
   return static_cast<size_t>(std::stoul(a));
+}
+
+Eigen::Vector3d ToVector(const api::Vec3& v) {
+  return Eigen::Vector3d(v[0], v[1], v[2]);
 }
 
 Eigen::Vector3d TableNormal(const std::optional<api::Vec3>& normal) {
@@ -135,6 +140,9 @@ StatusOr<TeachAffordanceInput> DecodeTeachAffordance(
   TeachAffordanceInput in;
   in.affordance = request.param(0);
   ASSIGN_OR_RETURN(in.view, View(r.cloud, r.table_normal, limits));
+  if (in.affordance == api::kUnknown) {
+    return api::FieldError("/name", "\"Unknown\" is not an affordance");
+  }
   return in;
 }
 

@@ -1,13 +1,18 @@
-// The wire layer: from a request's JSON body to the domain values a use case
-// takes.
+// The wire layer: from a request to the domain values a use case takes,
+// and from its domain answer to the answer's body.
 //
 // api/ decodes JSON into wire types (api/messages.h, api/scene_messages.h)
 // and names a bad field by its JSON pointer; this layer then turns wire
 // types into domain types (perception::PointCloud, Eigen vectors,
 // perception::Pose, models::Workspace), so the services know nothing of
-// JSON or HTTP. The errors of decoding are attached here or in api/, in
-// one order per request: path parameters, content type, body, cloud (a
-// use case still names "/cloud" when the descriptor rejects the cloud).
+// JSON or HTTP. Every name a request carries is validated once, here or in
+// the api/ decoders; the use cases take valid names as a precondition. The
+// errors of decoding are attached here or in api/, in one order per
+// request: path parameters, content type, body, cloud (a use case still
+// names "/cloud" or "/pose" when a descriptor rejects what it was given).
+// This file decodes the knowledge requests; server/wire_knowledge.h
+// encodes their answers, server/knowledge_bundle.h is the bundle's codec
+// and server/wire_scene.h the scene routes' wire layer.
 // Pure functions: thread-safe.
 #ifndef ENGRAM_SERVER_WIRE_H_
 #define ENGRAM_SERVER_WIRE_H_
@@ -34,11 +39,16 @@ StatusOr<api::Json> JsonBody(const HttpRequest& request);
 /// Whether the Content-Type is application/json (parameters allowed).
 bool HasJsonContentType(std::string_view content_type);
 
+/// The {name} path parameter (the first); InvalidArgument "/name: ..." for a
+/// name api::ValidateName refuses.
+StatusOr<std::string> NameParam(const HttpRequest& request);
+
 /// A `name` query parameter in 1..max, or `fallback` when absent;
 /// InvalidArgument "/<name>: expected a number in 1..max" otherwise.
 StatusOr<size_t> CountParam(const HttpRequest& request, const char* name,
                             size_t fallback, size_t max);
 
+Eigen::Vector3d ToVector(const api::Vec3& v);
 /// The table's up direction, +z when the request gives none.
 Eigen::Vector3d TableNormal(const std::optional<api::Vec3>& normal);
 /// X_WG of a wire pose; InvalidArgument "/pose/orientation: ..." for a
@@ -80,7 +90,9 @@ struct PlanGraspInput {
 };
 
 // The cloud-carrying use cases. The name, when the path carries one, is
-// `request.param(0)` and validated first ("/name").
+// `request.param(0)` and validated first ("/name"); names in the body are
+// validated by the api/ decoders; a taught affordance named "Unknown" is
+// refused after the body ("/name").
 StatusOr<RecognizeInput> DecodeRecognize(const HttpRequest& request,
                                          const api::CloudLimits& limits);
 StatusOr<TeachViewInput> DecodeTeachView(const HttpRequest& request,

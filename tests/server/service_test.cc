@@ -5,6 +5,7 @@
 
 #include "server/auth.h"
 #include "server/config.h"
+#include "server/knowledge_bundle.h"
 #include "server/knowledge_service.h"
 #include "server/metrics.h"
 #include "server/wire_knowledge.h"
@@ -229,6 +230,57 @@ TEST(KnowledgeServiceTest, DeleteAndNotFound) {
   auto r = (*service)->Recognize(SyntheticView("box", 2), "cam", kUp, 5);
   ASSERT_OK(r);
   EXPECT_FALSE(r->category.has_value());
+}
+
+// An import goes through the wire layer's decoder, which hands each entry
+// to the service as it decodes it: the bundle is refused at its first bad
+// entry (here a view whose points coincide, before an instance with an
+// unknown field), naming it, and nothing is imported; a good bundle is
+// imported whole.
+TEST(KnowledgeServiceTest, ImportRefusedAtItsFirstBadEntryChangesNothing) {
+  auto from_store = Memory();
+  auto from = KnowledgeService::Open(from_store.get(), {});
+  ASSERT_OK(from);
+  ASSERT_OK(
+      (*from)->TeachView("box", SyntheticView("box", 1), "cam", false, "t"));
+  ASSERT_OK((*from)->TeachAffordance("lift", SyntheticView("box", 2), "cam",
+                                     kUp, "t"));
+  StatusOr<KnowledgeExport> exported = (*from)->Export();
+  ASSERT_OK(exported);
+  const api::Json good = wire::EncodeBundle(*exported);
+
+  auto store = Memory();
+  auto service = KnowledgeService::Open(store.get(), {});
+  ASSERT_OK(service);
+  api::Json bad = good;
+  api::Json flat = bad["views"][0];
+  flat["cloud"] = {
+      {"points", {{0.1, 0.1, 0.1}, {0.1, 0.1, 0.1}, {0.1, 0.1, 0.1}}}};
+  bad["views"].push_back(flat);
+  bad["affordance_instances"][0]["colour"] = "red";
+  EXPECT_THAT(
+      wire::DecodeBundle(bad, (*service)->limits(), **service).status(),
+      StatusIs(StatusCode::kInvalidArgument, HasSubstr("/views/1/cloud: ")));
+  EXPECT_EQ((*service)->Summary().views, 0u);
+
+  StatusOr<PendingImport> in =
+      wire::DecodeBundle(good, (*service)->limits(), **service);
+  ASSERT_OK(in);
+  EXPECT_EQ(in->views(), 1u);
+  EXPECT_EQ(in->affordance_instances(), 1u);
+  StatusOr<ImportCounts> added = (*service)->CommitImport(*std::move(in), "t");
+  ASSERT_OK(added);
+  EXPECT_EQ(added->views, 1u);
+  EXPECT_EQ(added->new_categories, 1u);
+  EXPECT_EQ(added->affordance_instances, 1u);
+  EXPECT_EQ((*service)->Summary().views, 1u);
+  const perception::PointCloud probe = SyntheticView("box", 9);
+  auto there = (*from)->Recognize(probe, "cam", kUp, 5);
+  auto here = (*service)->Recognize(probe, "cam", kUp, 5);
+  ASSERT_OK(there);
+  ASSERT_OK(here);
+  EXPECT_EQ(api::ToJson(wire::ToWire(*here)),
+            api::ToJson(wire::ToWire(*there)));
 }
 
 TEST(AuthTest, Sha256KnownVectors) {
