@@ -30,6 +30,7 @@
 #include "perception/scene_baselines.h"
 #include "server/knowledge_service.h"
 #include "server/scene_service.h"
+#include "server/wire_scene.h"
 #include "storage/sqlite_store.h"
 #include "tests/testing/scene_sequences.h"
 
@@ -95,10 +96,12 @@ SceneFixture& Fixture() {
     // Teach the scene's objects through a scratch robot, then 20 more
     // categories.
     server::SceneService teach(fx->knowledge.get());
-    auto out = teach.PostScene("teacher", fx->body);
+    auto in = server::wire::DecodeSceneBody(fx->body, {});
+    KS_CHECK(in.ok());
+    auto out = teach.PostScene("teacher", std::move(in->input));
     KS_CHECK(out.ok());
     fx->objects = out->objects.size();
-    for (const api::SceneObjectWire& o : out->objects) {
+    for (const server::ObjectSnapshot& o : out->objects) {
       KS_CHECK(teach
                    .TeachCategory("teacher", o.track_id,
                                   "object" + std::to_string(o.track_id), false,
@@ -132,16 +135,22 @@ void RunScene(benchmark::State& state, bool force_refresh,
   api::SceneTimingWire sum;
   size_t categorised = 0;
   for (auto _ : state) {
-    StatusOr<api::SceneResponse> out = scenes.PostScene("r1", fx.*body);
-    KS_CHECK(out.ok());
-    const api::SceneTimingWire& t = out->timing_ms;
+    // What the handler does: decode, detect-track-recognise, encode.
+    StatusOr<server::wire::DecodedScene> in =
+        server::wire::DecodeSceneBody(fx.*body, fx.knowledge->limits());
+    KS_CHECK(in.ok());
+    StatusOr<server::SceneResult> result =
+        scenes.PostScene("r1", std::move(in->input));
+    KS_CHECK(result.ok());
+    const api::SceneResponse out = server::wire::ToWire(*result, *in);
+    const api::SceneTimingWire& t = out.timing_ms;
     sum.decode += t.decode;
     sum.filter += t.filter;
     sum.plane += t.plane;
     sum.clusters += t.clusters;
     sum.descriptors += t.descriptors;
     sum.recognition += t.recognition;
-    for (const api::SceneObjectWire& o : out->objects) {
+    for (const api::SceneObjectWire& o : out.objects) {
       categorised += o.category.has_value() && o.affordance.has_value();
     }
   }

@@ -1,32 +1,26 @@
 // Scenes and tracked objects over HTTP (docs/api.md "Scenes"): posting a
 // scene is a robot's act, reading the world model anyone's, teaching by
 // TrackID follows the teach endpoints, planning is a robot's.
-#include "api/scene_messages.h"
 #include "server/routes.h"
-#include "server/wire.h"
 #include "server/wire_knowledge.h"
+#include "server/wire_scene.h"
 
 namespace engram::server {
 namespace {
 
 using api::RouteId;
 
-// The {track_id} parameter: the route admits 1 to 18 digits only, so it
-// cannot overflow.
-int64_t TrackId(const HttpRequest& req) { return std::stoll(req.param(1)); }
-
 // An action on one tracked object, POST
-// /v1/robots/{robot}/objects/{track_id}/ACTION: the JSON body is parsed by
-// `parse`, then `act(robot, track_id, request, principal)` gives a StatusOr
-// of a response, answered with the row's status and its api::ToJson.
-template <typename Request, typename Act>
-Handler TrackAction(RouteId id, StatusOr<Request> (*parse)(const api::Json&),
+// /v1/robots/{robot}/objects/{track_id}/ACTION: the request is decoded by
+// `decode`, then `act(input, principal)` gives a StatusOr of a domain
+// answer, answered with the row's status and its wire form.
+template <typename Input, typename Act>
+Handler TrackAction(RouteId id, StatusOr<Input> (*decode)(const HttpRequest&),
                     Act act) {
-  return [id, parse, act](const HttpRequest& req,
-                          const Principal& who) -> StatusOr<Reply> {
-    ASSIGN_OR_RETURN(api::Json body, wire::JsonBody(req));
-    ASSIGN_OR_RETURN(Request r, parse(body));
-    ASSIGN_OR_RETURN(auto out, act(req.param(0), TrackId(req), r, who));
+  return [id, decode, act](const HttpRequest& req,
+                           const Principal& who) -> StatusOr<Reply> {
+    ASSIGN_OR_RETURN(Input in, decode(req));
+    ASSIGN_OR_RETURN(auto out, act(in, who));
     return JsonReply(SuccessStatus(id), api::ToJson(wire::ToWire(out)));
   };
 }
@@ -35,102 +29,90 @@ Handler TrackAction(RouteId id, StatusOr<Request> (*parse)(const api::Json&),
 
 void AddSceneHandlers(const RouteContext& c, HandlerMap* handlers) {
   SceneService* scenes = c.scenes;
+  const api::CloudLimits limits = c.knowledge->limits();
   const HandlerAdder add(handlers);
 
   add(RouteId::kPostScene,
-      [scenes](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
-        if (!wire::HasJsonContentType(req.content_type)) {
-          RETURN_IF_ERROR(wire::JsonBody(req).status());
-        }
-        ASSIGN_OR_RETURN(api::SceneResponse out,
-                         scenes->PostScene(req.param(0), req.body));
-        return JsonReply(SuccessStatus(RouteId::kPostScene), api::ToJson(out));
+      [scenes, limits](const HttpRequest& req,
+                       const Principal&) -> StatusOr<Reply> {
+        ASSIGN_OR_RETURN(wire::DecodedScene in, wire::DecodeScene(req, limits));
+        ASSIGN_OR_RETURN(SceneResult out,
+                         scenes->PostScene(req.param(0), std::move(in.input)));
+        return JsonReply(SuccessStatus(RouteId::kPostScene),
+                         api::ToJson(wire::ToWire(out, in)));
       });
   add(RouteId::kListRobots,
       [scenes](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
         return JsonReply(SuccessStatus(RouteId::kListRobots),
-                         api::ToJson(scenes->ListRobots()));
+                         api::ToJson(wire::ToWire(scenes->ListRobots())));
       });
   add(RouteId::kGetRobot,
       [scenes](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
-        ASSIGN_OR_RETURN(api::RobotSummaryWire out,
-                         scenes->GetRobot(req.param(0)));
-        return JsonReply(SuccessStatus(RouteId::kGetRobot), api::ToJson(out));
+        ASSIGN_OR_RETURN(const std::string robot, wire::RobotParam(req));
+        ASSIGN_OR_RETURN(RobotSummary out, scenes->GetRobot(robot));
+        return JsonReply(SuccessStatus(RouteId::kGetRobot),
+                         api::ToJson(wire::ToWire(out)));
       });
   add(RouteId::kListObjects,
       [scenes](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
-        ASSIGN_OR_RETURN(api::ObjectListResponse out,
-                         scenes->ListObjects(req.param(0)));
+        ASSIGN_OR_RETURN(const std::string robot, wire::RobotParam(req));
+        ASSIGN_OR_RETURN(ObjectList out, scenes->ListObjects(robot));
         return JsonReply(SuccessStatus(RouteId::kListObjects),
-                         api::ToJson(out));
+                         api::ToJson(wire::ToWire(out)));
       });
   add(RouteId::kGetObject,
       [scenes](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
-        ASSIGN_OR_RETURN(api::SceneObjectWire out,
-                         scenes->GetObject(req.param(0), TrackId(req)));
-        return JsonReply(SuccessStatus(RouteId::kGetObject), api::ToJson(out));
+        ASSIGN_OR_RETURN(const std::string robot, wire::RobotParam(req));
+        ASSIGN_OR_RETURN(ObjectSnapshot out,
+                         scenes->GetObject(robot, wire::TrackIdParam(req)));
+        return JsonReply(SuccessStatus(RouteId::kGetObject),
+                         api::ToJson(wire::ToWire(out)));
       });
   add(RouteId::kLatestScene,
       [scenes](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
-        std::optional<int64_t> after;
-        if (std::optional<std::string> a = req.query_value("after")) {
-          if (a->empty() || a->size() > 18 ||
-              a->find_first_not_of("0123456789") != std::string::npos) {
-            return InvalidArgumentError(
-                "/after: expected a frame number, got '" + *a + "'");
-          }
-          after = std::stoll(*a);
-        }
-        ASSIGN_OR_RETURN(std::optional<api::Json> out,
-                         scenes->LatestScene(req.param(0), after));
+        ASSIGN_OR_RETURN(const std::optional<int64_t> after,
+                         wire::AfterParam(req));
+        ASSIGN_OR_RETURN(const std::string robot, wire::RobotParam(req));
+        ASSIGN_OR_RETURN(std::shared_ptr<const DisplayScene> out,
+                         scenes->LatestScene(robot, after));
         // 204: the caller has the latest frame already.
         if (!out) return Reply{204, "", kJsonContentType};
-        return JsonReply(SuccessStatus(RouteId::kLatestScene), *out);
+        return JsonReply(SuccessStatus(RouteId::kLatestScene),
+                         wire::ToJson(*out));
       });
   add(RouteId::kTrackCategory,
       TrackAction(
-          RouteId::kTrackCategory, api::ParseTrackCategoryRequest,
-          [scenes](const std::string& robot, int64_t track_id,
-                   const api::TrackCategoryRequest& r, const Principal& who) {
-            return scenes->TeachCategory(robot, track_id, r.category,
-                                         r.correction, who.name);
+          RouteId::kTrackCategory, wire::DecodeTrackCategory,
+          [scenes](const wire::TrackCategoryInput& in, const Principal& who) {
+            return scenes->TeachCategory(in.robot, in.track_id, in.category,
+                                         in.correction, who.name);
           }));
   add(RouteId::kTrackRecognize,
-      TrackAction(RouteId::kTrackRecognize, api::ParseTrackRecognizeRequest,
-                  [scenes](const std::string& robot, int64_t track_id,
-                           const int& top, const Principal&) {
-                    return scenes->Recognize(robot, track_id, top);
-                  }));
+      TrackAction(
+          RouteId::kTrackRecognize, wire::DecodeTrackRecognize,
+          [scenes](const wire::TrackRecognizeInput& in, const Principal&) {
+            return scenes->Recognize(in.robot, in.track_id, in.top);
+          }));
   add(RouteId::kTrackAffordance,
       TrackAction(
-          RouteId::kTrackAffordance, api::ParseTrackAffordanceRequest,
-          [scenes](const std::string& robot, int64_t track_id,
-                   const std::string& affordance, const Principal& who) {
-            return scenes->TeachAffordance(robot, track_id, affordance,
+          RouteId::kTrackAffordance, wire::DecodeTrackAffordance,
+          [scenes](const wire::TrackAffordanceInput& in, const Principal& who) {
+            return scenes->TeachAffordance(in.robot, in.track_id, in.affordance,
                                            who.name);
           }));
   add(RouteId::kTrackPlanGrasp,
-      TrackAction(
-          RouteId::kTrackPlanGrasp, api::ParseTrackPlanRequest,
-          [scenes](const std::string& robot, int64_t track_id,
-                   const api::TrackPlanRequest& r,
-                   const Principal&) -> StatusOr<GraspPlanResult> {
-            std::optional<models::Workspace> workspace;
-            if (r.workspace) {
-              ASSIGN_OR_RETURN(workspace, wire::ToWorkspace(*r.workspace));
-            }
-            return scenes->PlanGrasp(robot, track_id, r.affordance, workspace);
-          }));
-  add(RouteId::kTrackGrasp,
-      TrackAction(RouteId::kTrackGrasp, api::ParseTrackGraspRequest,
-                  [scenes](const std::string& robot, int64_t track_id,
-                           const api::TrackGraspRequest& r,
-                           const Principal& who) -> StatusOr<GraspTeachResult> {
-                    ASSIGN_OR_RETURN(const perception::Pose X_WG,
-                                     wire::ToPose(r.pose));
-                    return scenes->TeachGrasp(robot, track_id, r.affordance,
-                                              X_WG, who.name);
+      TrackAction(RouteId::kTrackPlanGrasp, wire::DecodeTrackPlan,
+                  [scenes](const wire::TrackPlanInput& in, const Principal&) {
+                    return scenes->PlanGrasp(in.robot, in.track_id,
+                                             in.affordance, in.workspace);
                   }));
+  add(RouteId::kTrackGrasp,
+      TrackAction(
+          RouteId::kTrackGrasp, wire::DecodeTrackGrasp,
+          [scenes](const wire::TrackGraspInput& in, const Principal& who) {
+            return scenes->TeachGrasp(in.robot, in.track_id, in.affordance,
+                                      in.X_WG, who.name);
+          }));
 }
 
 }  // namespace engram::server

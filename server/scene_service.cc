@@ -1,106 +1,20 @@
 #include "server/scene_service.h"
 
-#include <time.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
-#include <ctime>
 
-#include "api/base64.h"
-#include "api/float_cloud_codec.h"
+#include "common/check.h"
+#include "common/clock.h"
+#include "common/names.h"
 #include "perception/cloud_io.h"
-#include "server/cloud_decode.h"
-#include "server/wire_knowledge.h"
 
 namespace engram::server {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// CPU seconds of the calling thread, as DetectionTimings reports its
-// stages, so that the stages of one answer add up on one core.
-double ThreadSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) +
-         1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-api::Vec3 ToVec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-std::string Rfc3339(std::chrono::system_clock::time_point t) {
-  const std::time_t tt = std::chrono::system_clock::to_time_t(t);
-  std::tm tm{};
-  gmtime_r(&tt, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 std::string TrackName(int64_t id) { return "track " + std::to_string(id); }
-
-// The request's cloud as a perception cloud, organized when it says so.
-StatusOr<perception::PointCloud> SceneCloud(const api::SceneCloudWire& wire,
-                                            const api::CloudLimits& limits) {
-  perception::PointCloud cloud;
-  if (wire.cloud.encoding == api::CloudEncoding::kPcd) {
-    ASSIGN_OR_RETURN(cloud, ParseWirePcd(wire.cloud.pcd, "/cloud", limits));
-    if (wire.height > 1) {
-      if (static_cast<size_t>(wire.width) * wire.height != cloud.size()) {
-        return InvalidArgumentError(
-            "/cloud/width: width * height is not the PCD's point count " +
-            std::to_string(cloud.size()));
-      }
-      cloud.width = wire.width;
-      cloud.height = wire.height;
-    }
-    if (!cloud.is_organized()) {
-      size_t dropped = 0;
-      cloud = perception::DropNonFinite(cloud, &dropped);
-    }
-    if (cloud.size() < limits.min_points) {
-      return InvalidArgumentError("/cloud/data: fewer than " +
-                                  std::to_string(limits.min_points) +
-                                  " finite points");
-    }
-    return cloud;
-  }
-  if (!wire.floats.empty()) {
-    // The checked bytes of xyz32 / xyzrgb32 (api::ParseSceneRequestBody).
-    const api::FloatCloudLayout layout = wire.floats_rgb
-                                             ? api::FloatCloudLayout::kXyzRgb
-                                             : api::FloatCloudLayout::kXyz;
-    const size_t n = wire.floats.size() / api::FloatPointBytes(layout);
-    cloud.points.resize(n);
-    if (wire.floats_rgb) cloud.colors.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-      const std::array<float, 3> xyz =
-          api::ReadFloatXyz(wire.floats, layout, i);
-      cloud.points[i] = perception::Point(xyz[0], xyz[1], xyz[2]);
-      if (wire.floats_rgb) {
-        const std::array<float, 3> rgb = api::ReadFloatRgb(wire.floats, i);
-        for (size_t k = 0; k < 3; ++k) {
-          cloud.colors[i][k] = static_cast<uint8_t>(std::lround(rgb[k]));
-        }
-      }
-    }
-    cloud.width = wire.width;
-    cloud.height = wire.height;
-    return cloud;
-  }
-  cloud.points.reserve(wire.cloud.points.size());
-  for (const auto& p : wire.cloud.points) {
-    cloud.points.emplace_back(p[0], p[1], p[2]);
-  }
-  cloud.colors.reserve(wire.cloud.colors.size());
-  for (const auto& c : wire.cloud.colors)
-    cloud.colors.push_back({c[0], c[1], c[2]});
-  cloud.width = wire.width;
-  cloud.height = wire.height;
-  return cloud;
-}
 
 }  // namespace
 
@@ -122,53 +36,25 @@ uint64_t SceneService::KnowledgeGeneration() const {
   return h;
 }
 
-StatusOr<api::SceneResponse> SceneService::PostScene(const std::string& robot,
-                                                     std::string_view body) {
+StatusOr<SceneResult> SceneService::PostScene(const std::string& robot,
+                                              SceneInput input) {
   const Clock::time_point start = Clock::now();
-  const double t0 = ThreadSeconds();
-  RETURN_IF_ERROR(api::ValidateName(robot, "/robot"));
-  ASSIGN_OR_RETURN(api::SceneRequest request,
-                   api::ParseSceneRequestBody(body, knowledge_->limits()));
-  const double parse = ThreadSeconds() - t0;
-  ASSIGN_OR_RETURN(api::SceneResponse out, PostScene(robot, request));
-  out.timing_ms.decode += 1e3 * parse;
-  out.timing_ms.total =
-      1e3 * std::chrono::duration<double>(Clock::now() - start).count();
-  return out;
-}
-
-StatusOr<api::SceneResponse> SceneService::PostScene(
-    const std::string& robot, const api::SceneRequest& request) {
-  const Clock::time_point start = Clock::now();
-  RETURN_IF_ERROR(api::ValidateName(robot, "/robot"));
-  api::SceneResponse out;
+  KS_CHECK(IsValidName(robot)) << "PostScene: robot '" << robot << "'";
+  SceneResult out;
   out.robot = robot;
-  double t = ThreadSeconds();
+  double t = ThreadCpuSeconds();
   auto lap = [&t] {
-    const double now = ThreadSeconds();
+    const double now = ThreadCpuSeconds();
     const double ms = 1e3 * (now - t);
     t = now;
     return ms;
   };
-  ASSIGN_OR_RETURN(perception::PointCloud cloud,
-                   SceneCloud(request.cloud, knowledge_->limits()));
-  auto scene = std::make_shared<const perception::PointCloud>(std::move(cloud));
-  out.timing_ms.decode = lap();
+  auto scene =
+      std::make_shared<const perception::PointCloud>(std::move(input.cloud));
 
   perception::DetectionParams params = options_.detection;
-  if (request.table_normal) {
-    const api::Vec3& n = *request.table_normal;
-    params.up = Eigen::Vector3d(n[0], n[1], n[2]);
-  } else if (request.sensor_pose) {
-    StatusOr<Eigen::Quaterniond> q =
-        perception::QuaternionFromXyzw(request.sensor_pose->orientation);
-    if (!q.ok()) return q.status().WithContext("/sensor_pose/orientation");
-    params.up = q->toRotationMatrix().transpose() * Eigen::Vector3d::UnitZ();
-  }
-  if (request.viewpoint) {
-    const api::Vec3& v = *request.viewpoint;
-    params.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
-  }
+  if (input.up) params.up = *input.up;
+  if (input.viewpoint) params.viewpoint = *input.viewpoint;
   StatusOr<perception::SceneDetection> detection =
       perception::DetectObjects(*scene, params);
   if (!detection.ok() && detection.status().code() != StatusCode::kNotFound) {
@@ -179,8 +65,8 @@ StatusOr<api::SceneResponse> SceneService::PostScene(
     out.timing_ms.filter = 1e3 * dt.filter;
     out.timing_ms.plane = 1e3 * dt.plane;
     out.timing_ms.clusters = 1e3 * (dt.clusters + dt.objects);
-    out.table = api::TableWire{ToVec(detection->table.normal),
-                               ToVec(detection->table.pose.translation())};
+    out.table = TableEstimate{detection->table.normal,
+                              detection->table.pose.translation()};
   }
   lap();
   std::vector<perception::DetectedObject> detected;
@@ -217,7 +103,7 @@ StatusOr<api::SceneResponse> SceneService::PostScene(
     object.box = detected[i].box;
     object.indices = std::move(detected[i].indices);
     object.table_normal = up;
-    object.frame = request.cloud.cloud.frame;
+    object.frame = input.frame;
     if (NeedsRecognition(object, generation, options_.refresh)) {
       StatusOr<Recognition> r = knowledge_->Recognize(
           object.view, object.frame, object.table_normal, options_.top);
@@ -231,45 +117,41 @@ StatusOr<api::SceneResponse> SceneService::PostScene(
   }
   out.timing_ms.recognition = lap();
   memory->scene = std::move(scene);
-  memory->scene_frame = request.cloud.cloud.frame;
+  memory->scene_frame = input.frame;
   memory->updated = std::chrono::system_clock::now();
   out.frame = update.frame;
+  out.objects.reserve(update.track_ids.size());
   for (size_t i = 0; i < update.track_ids.size(); ++i) {
-    out.objects.push_back(ToWire(memory->objects.at(update.track_ids[i]),
-                                 request.include_indices));
+    out.objects.push_back(Snapshot(memory->objects.at(update.track_ids[i]),
+                                   input.include_indices));
   }
   out.timing_ms.total =
       1e3 * std::chrono::duration<double>(Clock::now() - start).count();
   return out;
 }
 
-api::SceneObjectWire SceneService::ToWire(const TrackedObject& o,
-                                          bool indices) const {
-  api::SceneObjectWire w;
+ObjectSnapshot SceneService::Snapshot(const TrackedObject& o, bool indices) {
+  ObjectSnapshot w;
   w.track_id = o.track.id;
-  w.box.center = ToVec(o.box.center());
-  w.box.dimensions = ToVec(o.box.dimensions);
-  w.box.orientation =
-      perception::QuaternionXyzw(Eigen::Quaterniond(o.box.pose.linear()));
+  w.box = o.box;
   w.points = o.view.size();
   if (o.recognition) {
     w.category = o.recognition->category;
     if (w.category && !o.recognition->scores.empty()) {
       w.confidence = o.recognition->scores.front().posterior;
     }
-    w.scores = wire::ToWire(o.recognition->scores);
+    w.scores = o.recognition->scores;
     w.affordance = o.recognition->affordance.name;
   }
   w.first_frame = o.track.first_frame;
   w.last_frame = o.track.last_frame;
   w.missed = o.track.missed;
-  if (indices)
-    w.indices = std::vector<int64_t>(o.indices.begin(), o.indices.end());
+  if (indices) w.indices = o.indices;
   return w;
 }
 
 StatusOr<RobotMemory*> SceneService::FindRobot(const std::string& robot) const {
-  RETURN_IF_ERROR(api::ValidateName(robot, "/robot"));
+  KS_CHECK(IsValidName(robot)) << "robot '" << robot << "'";
   RobotMemory* memory = memory_.Find(robot);
   if (memory == nullptr) {
     return NotFoundError("robot '" + robot + "' has sent no scene");
@@ -277,56 +159,52 @@ StatusOr<RobotMemory*> SceneService::FindRobot(const std::string& robot) const {
   return memory;
 }
 
-StatusOr<api::ObjectListResponse> SceneService::ListObjects(
-    const std::string& robot) const {
+StatusOr<ObjectList> SceneService::ListObjects(const std::string& robot) const {
   ASSIGN_OR_RETURN(RobotMemory * memory, FindRobot(robot));
   std::lock_guard<std::mutex> lock(memory->mu);
-  api::ObjectListResponse out;
+  ObjectList out;
   out.robot = robot;
   out.frame = memory->tracker.frame();
   for (const auto& [id, object] : memory->objects) {
-    out.objects.push_back(ToWire(object, false));
+    out.objects.push_back(Snapshot(object, false));
   }
   return out;
 }
 
-StatusOr<api::SceneObjectWire> SceneService::GetObject(const std::string& robot,
-                                                       int64_t track_id) const {
+StatusOr<ObjectSnapshot> SceneService::GetObject(const std::string& robot,
+                                                 int64_t track_id) const {
   ASSIGN_OR_RETURN(RobotMemory * memory, FindRobot(robot));
   std::lock_guard<std::mutex> lock(memory->mu);
   auto it = memory->objects.find(track_id);
   if (it == memory->objects.end()) {
     return NotFoundError("robot '" + robot + "' has no " + TrackName(track_id));
   }
-  return ToWire(it->second, false);
+  return Snapshot(it->second, false);
 }
 
 namespace {
 
-api::RobotSummaryWire Summary(const std::string& name,
-                              const RobotMemory& memory) {
+RobotSummary Summary(const std::string& name, const RobotMemory& memory) {
   std::lock_guard<std::mutex> lock(memory.mu);
-  return {name, memory.tracker.frame(), memory.objects.size(),
-          Rfc3339(memory.updated)};
+  return {name, memory.tracker.frame(), memory.objects.size(), memory.updated};
 }
 
 }  // namespace
 
-std::vector<api::RobotSummaryWire> SceneService::ListRobots() const {
-  std::vector<api::RobotSummaryWire> out;
+std::vector<RobotSummary> SceneService::ListRobots() const {
+  std::vector<RobotSummary> out;
   for (const std::string& name : memory_.Robots()) {
     out.push_back(Summary(name, *memory_.Find(name)));
   }
   return out;
 }
 
-StatusOr<api::RobotSummaryWire> SceneService::GetRobot(
-    const std::string& robot) const {
+StatusOr<RobotSummary> SceneService::GetRobot(const std::string& robot) const {
   ASSIGN_OR_RETURN(RobotMemory * memory, FindRobot(robot));
   return Summary(robot, *memory);
 }
 
-StatusOr<std::optional<api::Json>> SceneService::LatestScene(
+StatusOr<std::shared_ptr<const DisplayScene>> SceneService::LatestScene(
     const std::string& robot, std::optional<int64_t> after) const {
   ASSIGN_OR_RETURN(RobotMemory * memory, FindRobot(robot));
   std::shared_ptr<const perception::PointCloud> scene;
@@ -335,9 +213,11 @@ StatusOr<std::optional<api::Json>> SceneService::LatestScene(
     std::lock_guard<std::mutex> lock(memory->mu);
     scene = memory->scene;
     frame = memory->tracker.frame();
-    if (after && *after == frame) return std::optional<api::Json>();
-    if (memory->display && memory->display_frame == frame) {
-      return std::optional<api::Json>(*memory->display);
+    if (after && *after == frame) {
+      return std::shared_ptr<const DisplayScene>();
+    }
+    if (memory->display && memory->display->frame == frame) {
+      return memory->display;
     }
   }
   perception::PointCloud display;
@@ -366,36 +246,15 @@ StatusOr<std::optional<api::Json>> SceneService::LatestScene(
        leaf *= 1.5) {
     display = perception::VoxelDownsample(*scene, leaf);
   }
-  std::string bytes;
-  bytes.reserve(display.size() * 24);
-  for (size_t i = 0; i < display.size(); ++i) {
-    const perception::Point& p = display.points[i];
-    std::array<float, 3> rgb{200.0f, 200.0f, 200.0f};
-    if (display.has_colors()) {
-      for (size_t k = 0; k < 3; ++k) {
-        rgb[k] = static_cast<float>(display.colors[i][k]);
-      }
-    }
-    api::AppendFloatPoint(bytes, api::FloatCloudLayout::kXyzRgb,
-                          {static_cast<float>(p.x()), static_cast<float>(p.y()),
-                           static_cast<float>(p.z())},
-                          rgb);
-  }
-  auto answer = std::make_shared<const api::Json>(
-      api::Json{{"frame", frame},
-                {"encoding", "xyzrgb32"},
-                {"count", display.size()},
-                {"data", api::Base64Encode(bytes)}});
+  auto answer = std::make_shared<const DisplayScene>(
+      DisplayScene{frame, std::move(display)});
   {
     // Built outside the lock; a newer frame that arrived meanwhile keeps its
     // own cache slot free (its display is built on its first request).
     std::lock_guard<std::mutex> lock(memory->mu);
-    if (memory->tracker.frame() == frame) {
-      memory->display = answer;
-      memory->display_frame = frame;
-    }
+    if (memory->tracker.frame() == frame) memory->display = answer;
   }
-  return std::optional<api::Json>(*answer);
+  return answer;
 }
 
 StatusOr<SceneService::ViewCopy> SceneService::CopyView(

@@ -10,18 +10,21 @@
 // calls KnowledgeService, so what one robot teaches is durable and every
 // robot recognises it; tracks stay per robot.
 //
+// It takes and answers domain values (server/scene_results.h); the wire
+// layer (server/wire_scene.h) decodes the requests and encodes the
+// answers.
+//
 // Thread-safe: robots are independent (one mutex each, held for the whole
 // processing of that robot's scene or teaching action); the knowledge
 // service has its own locking.
 #ifndef ENGRAM_SERVER_SCENE_SERVICE_H_
 #define ENGRAM_SERVER_SCENE_SERVICE_H_
 
+#include <memory>
 #include <optional>
 #include <string>
-#include <string_view>
 #include <vector>
 
-#include "api/scene_messages.h"
 #include "common/status.h"
 #include "models/grasp_memory.h"
 #include "perception/detection.h"
@@ -29,6 +32,7 @@
 #include "perception/pose.h"
 #include "perception/scene_tracker.h"
 #include "server/knowledge_service.h"
+#include "server/scene_results.h"
 #include "server/working_memory.h"
 
 namespace engram::server {
@@ -47,38 +51,40 @@ struct SceneOptions {
   int top = 5;
 };
 
+// Robot names, like the knowledge service's names, are valid by the rule
+// of common/names.h (a precondition of every use case, KS_CHECKed): the
+// wire layer checks them once per request (server/wire_scene.h).
 class SceneService {
  public:
   /// @pre knowledge outlives the service.
   explicit SceneService(KnowledgeService* knowledge, SceneOptions options = {});
 
-  /// POST /v1/robots/{robot}/scenes from the raw request body: decode,
-  /// detect, track, recognise. InvalidArgument naming the field for a bad
-  /// robot name or body (api::ParseSceneRequest); NotFound "no table" when
-  /// detection finds no plane (the robot's tracks then count a missed
-  /// frame).
-  StatusOr<api::SceneResponse> PostScene(const std::string& robot,
-                                         std::string_view body);
-  /// The same for a parsed request (decode time then covers the cloud
-  /// conversion only).
-  StatusOr<api::SceneResponse> PostScene(const std::string& robot,
-                                         const api::SceneRequest& request);
+  /// POST /v1/robots/{robot}/scenes: detects, tracks, recognises. A scene
+  /// where detection finds no table is answered with no table and no
+  /// objects (the robot's tracks count a missed frame); InvalidArgument
+  /// "/cloud: ..." when detection rejects the cloud. The answer's timings
+  /// cover detection, descriptors and recognition; its decode time is the
+  /// caller's to fill.
+  StatusOr<SceneResult> PostScene(const std::string& robot, SceneInput input);
 
   /// The robot's world model. NotFound when the robot has sent no scene.
-  StatusOr<api::ObjectListResponse> ListObjects(const std::string& robot) const;
-  /// One tracked object; NotFound naming the track.
-  StatusOr<api::SceneObjectWire> GetObject(const std::string& robot,
-                                           int64_t track_id) const;
-  std::vector<api::RobotSummaryWire> ListRobots() const;
+  StatusOr<ObjectList> ListObjects(const std::string& robot) const;
+  /// One tracked object; NotFound naming the robot or the track.
+  StatusOr<ObjectSnapshot> GetObject(const std::string& robot,
+                                     int64_t track_id) const;
+  /// Every robot that has sent a scene, sorted by name.
+  std::vector<RobotSummary> ListRobots() const;
   /// One robot's summary; NotFound when it has sent no scene.
-  StatusOr<api::RobotSummaryWire> GetRobot(const std::string& robot) const;
-  /// The latest scene for display ({"frame", "encoding": "xyzrgb32",
-  /// "count", "data"}), or nullopt when `after` is the latest frame.
-  StatusOr<std::optional<api::Json>> LatestScene(
+  StatusOr<RobotSummary> GetRobot(const std::string& robot) const;
+  /// The latest scene for display (shared: built once per frame however
+  /// many consoles poll it), or null when `after` is the latest frame.
+  /// NotFound when the robot has sent no scene.
+  StatusOr<std::shared_ptr<const DisplayScene>> LatestScene(
       const std::string& robot, std::optional<int64_t> after) const;
 
   /// By TrackID, each with the track's latest view. Errors: NotFound for an
-  /// unknown robot or track, then those of the KnowledgeService call.
+  /// unknown robot or track, then those of the KnowledgeService call, whose
+  /// preconditions hold for the names here too.
   StatusOr<TeachViewResult> TeachCategory(const std::string& robot,
                                           int64_t track_id,
                                           const std::string& category,
@@ -111,7 +117,7 @@ class SceneService {
   // Recognises the track again now (after a teach through it).
   void Refresh(const std::string& robot, int64_t track_id);
   uint64_t KnowledgeGeneration() const;
-  api::SceneObjectWire ToWire(const TrackedObject& o, bool indices) const;
+  static ObjectSnapshot Snapshot(const TrackedObject& o, bool indices);
   StatusOr<RobotMemory*> FindRobot(const std::string& robot) const;
 
   KnowledgeService* knowledge_;

@@ -6,8 +6,10 @@
 // robot it holds the tracker, the active tracks with their latest view
 // (points, box, table normal), their latest recognition (category,
 // posterior, affordance), the frame counter and the latest scene cloud (for
-// display). Recognition is cached on the track and refreshed only when the
-// view changed enough (NeedsRecognition) or the shared knowledge changed.
+// display), as domain values (server/knowledge_results.h,
+// server/scene_results.h) that the wire layer encodes. Recognition is
+// cached on the track and refreshed only when the view changed enough
+// (NeedsRecognition) or the shared knowledge changed.
 // Robots never see each other's memory; the knowledge (learners) is shared
 // and lives in KnowledgeService. In memory only: a restart forgets the
 // tracks (a robot re-sends its scene at 30 Hz), not the knowledge.
@@ -29,11 +31,11 @@
 #include <string>
 #include <vector>
 
-#include "api/json_fields.h"
 #include "perception/oriented_box.h"
 #include "perception/point_cloud.h"
 #include "perception/scene_tracker.h"
 #include "server/knowledge_results.h"
+#include "server/scene_results.h"
 
 namespace engram::server {
 
@@ -86,10 +88,10 @@ struct RobotMemory {
   /// The latest scene (shared so that a display request copies no points
   /// under the lock).
   std::shared_ptr<const perception::PointCloud> scene;
-  /// The display answer of `display_frame` (SceneService::LatestScene),
-  /// built once per frame however many consoles poll it; null until then.
-  std::shared_ptr<const api::Json> display;
-  int64_t display_frame = -1;
+  /// The latest scene thinned for display (SceneService::LatestScene),
+  /// built once per frame however many consoles poll it; null until then
+  /// or when it is of an older frame than the tracker's.
+  std::shared_ptr<const DisplayScene> display;
   std::string scene_frame = "world";
   std::chrono::system_clock::time_point updated;
 };

@@ -23,18 +23,19 @@ using ::engram::testing::SceneFrame;
 using ::engram::testing::StatusIs;
 using ::testing::HasSubstr;
 
-api::SceneRequest RequestOf(const SceneFrame& frame) {
-  api::SceneRequest r;
-  r.cloud.cloud.frame = "camera";
-  r.cloud.cloud.encoding = api::CloudEncoding::kXyz32;
-  r.cloud.cloud.points.reserve(frame.cloud.size());
-  for (const perception::Point& p : frame.cloud.points) {
-    r.cloud.cloud.points.push_back({p.x(), p.y(), p.z()});
-  }
-  r.cloud.width = frame.cloud.width;
-  r.cloud.height = frame.cloud.height;
-  r.include_indices = true;
-  return r;
+// The frame's organized cloud (its points only) in the camera's frame.
+SceneInput InputOf(const SceneFrame& frame) {
+  SceneInput in;
+  in.frame = "camera";
+  in.cloud.points = frame.cloud.points;
+  in.cloud.width = frame.cloud.width;
+  in.cloud.height = frame.cloud.height;
+  in.include_indices = true;
+  return in;
+}
+
+std::vector<int64_t> Indices(const ObjectSnapshot& o) {
+  return std::vector<int64_t>(o.indices->begin(), o.indices->end());
 }
 
 class SceneServiceTest : public ::testing::Test {
@@ -91,12 +92,12 @@ void ExpectIdsFollowObjects(SceneService& scenes,
   for (const SceneFrame& frame : frames) {
     for (int n : frame.objects) last_name = std::max(last_name, n);
     if (frame.dropped) continue;
-    StatusOr<api::SceneResponse> out = scenes.PostScene("r1", RequestOf(frame));
+    StatusOr<SceneResult> out = scenes.PostScene("r1", InputOf(frame));
     ASSERT_OK(out.status());
     expected += frame.objects.size();
-    for (const api::SceneObjectWire& o : out->objects) {
+    for (const ObjectSnapshot& o : out->objects) {
       ASSERT_TRUE(o.indices.has_value());
-      const int name = testing::MajorityObject(frame, *o.indices);
+      const int name = testing::MajorityObject(frame, Indices(o));
       ASSERT_NE(name, 0) << "frame " << out->frame << ": track " << o.track_id
                          << " sees no object";
       ++detections;
@@ -120,7 +121,7 @@ void ExpectIdsFollowObjects(SceneService& scenes,
   EXPECT_EQ(added_seen, 1u) << "the added object got a new ID";
   EXPECT_EQ(id_of.size(), static_cast<size_t>(last_name));
   // The removed object's track ended after max_missed frames.
-  StatusOr<api::ObjectListResponse> list = scenes.ListObjects("r1");
+  StatusOr<ObjectList> list = scenes.ListObjects("r1");
   ASSERT_OK(list.status());
   EXPECT_EQ(list->objects.size(), frames.back().objects.size());
 }
@@ -137,51 +138,45 @@ TEST_F(SceneServiceTest, BaseFrameCloudWithViewpointFindsTheSameObjects) {
   // A robot that sends its clouds in its base frame (here the table's, T)
   // says where its camera was and which way is up.
   const SceneFrame& frame = Sequence().front();
-  StatusOr<api::SceneResponse> in_C =
-      scenes_->PostScene("camera_frame", RequestOf(frame));
+  StatusOr<SceneResult> in_C =
+      scenes_->PostScene("camera_frame", InputOf(frame));
   ASSERT_OK(in_C.status());
   ASSERT_EQ(in_C->objects.size(), frame.objects.size());
-  api::SceneRequest r = RequestOf(frame);
-  for (api::Vec3& p : r.cloud.cloud.points) {
-    const Eigen::Vector3d q = frame.X_TC * Eigen::Vector3d(p[0], p[1], p[2]);
-    p = {q.x(), q.y(), q.z()};
-  }
-  r.cloud.cloud.frame = "base";
-  const Eigen::Vector3d eye = frame.X_TC.translation();
-  r.viewpoint = api::Vec3{eye.x(), eye.y(), eye.z()};
-  r.table_normal = api::Vec3{0, 0, 1};
-  StatusOr<api::SceneResponse> in_T = scenes_->PostScene("base_frame", r);
+  SceneInput r = InputOf(frame);
+  for (perception::Point& p : r.cloud.points) p = frame.X_TC * p;
+  r.frame = "base";
+  r.viewpoint = frame.X_TC.translation();
+  r.up = Eigen::Vector3d(0, 0, 1);
+  StatusOr<SceneResult> in_T = scenes_->PostScene("base_frame", r);
   ASSERT_OK(in_T.status());
   ASSERT_EQ(in_T->objects.size(), in_C->objects.size());
   ASSERT_TRUE(in_T->table.has_value());
   EXPECT_GT(in_T->table->normal[2], 0.999);
   EXPECT_NEAR(in_T->table->point[2], 0.0, 0.005);
   for (size_t k = 0; k < in_C->objects.size(); ++k) {
-    const api::Vec3& c = in_C->objects[k].box.center;
-    const api::Vec3& t = in_T->objects[k].box.center;
-    const Eigen::Vector3d expected =
-        frame.X_TC * Eigen::Vector3d(c[0], c[1], c[2]);
-    EXPECT_LT((expected - Eigen::Vector3d(t[0], t[1], t[2])).norm(), 0.002)
-        << "object " << k;
+    const Eigen::Vector3d c = in_C->objects[k].box.center();
+    const Eigen::Vector3d t = in_T->objects[k].box.center();
+    const Eigen::Vector3d expected = frame.X_TC * c;
+    EXPECT_LT((expected - t).norm(), 0.002) << "object " << k;
     EXPECT_EQ(*in_T->objects[k].indices, *in_C->objects[k].indices);
   }
 }
 
 TEST_F(SceneServiceTest, TwoRobotsShareKnowledgeNotWorkingMemory) {
   const SceneFrame& first = Sequence().front();
-  StatusOr<api::SceneResponse> r1 = scenes_->PostScene("r1", RequestOf(first));
+  StatusOr<SceneResult> r1 = scenes_->PostScene("r1", InputOf(first));
   ASSERT_OK(r1.status());
   ASSERT_EQ(r1->objects.size(), first.objects.size());
   // Nothing taught yet: no category, a normal answer.
-  for (const api::SceneObjectWire& o : r1->objects) {
+  for (const ObjectSnapshot& o : r1->objects) {
     EXPECT_FALSE(o.category.has_value());
   }
   EXPECT_THAT(scenes_->ListObjects("r2").status(),
               StatusIs(StatusCode::kNotFound, HasSubstr("'r2'")));
   // r1 teaches each object's category by TrackID.
   std::map<int64_t, std::string> taught;
-  for (const api::SceneObjectWire& o : r1->objects) {
-    const int name = testing::MajorityObject(first, *o.indices);
+  for (const ObjectSnapshot& o : r1->objects) {
+    const int name = testing::MajorityObject(first, Indices(o));
     const size_t k = static_cast<size_t>(
         std::find(first.objects.begin(), first.objects.end(), name) -
         first.objects.begin());
@@ -192,21 +187,21 @@ TEST_F(SceneServiceTest, TwoRobotsShareKnowledgeNotWorkingMemory) {
     taught[o.track_id] = category;
   }
   // r1's world model shows them at once.
-  StatusOr<api::ObjectListResponse> l1 = scenes_->ListObjects("r1");
+  StatusOr<ObjectList> l1 = scenes_->ListObjects("r1");
   ASSERT_OK(l1.status());
-  for (const api::SceneObjectWire& o : l1->objects) {
+  for (const ObjectSnapshot& o : l1->objects) {
     EXPECT_EQ(o.category.value_or("none"), taught[o.track_id]);
   }
   // r2 sees the same table three frames later (the objects moved and
   // turned): its own tracks, from ID 1, recognised with r1's knowledge.
   const SceneFrame& later = Sequence()[3];
-  StatusOr<api::SceneResponse> r2 = scenes_->PostScene("r2", RequestOf(later));
+  StatusOr<SceneResult> r2 = scenes_->PostScene("r2", InputOf(later));
   ASSERT_OK(r2.status());
   EXPECT_EQ(r2->frame, 1);
   size_t correct = 0;
-  for (const api::SceneObjectWire& o : r2->objects) {
+  for (const ObjectSnapshot& o : r2->objects) {
     ASSERT_TRUE(o.category.has_value());
-    const int name = testing::MajorityObject(later, *o.indices);
+    const int name = testing::MajorityObject(later, Indices(o));
     const size_t k = static_cast<size_t>(
         std::find(later.objects.begin(), later.objects.end(), name) -
         later.objects.begin());
@@ -216,10 +211,10 @@ TEST_F(SceneServiceTest, TwoRobotsShareKnowledgeNotWorkingMemory) {
   }
   EXPECT_EQ(correct, r2->objects.size());
   // r1's memory did not change.
-  StatusOr<api::ObjectListResponse> again = scenes_->ListObjects("r1");
+  StatusOr<ObjectList> again = scenes_->ListObjects("r1");
   ASSERT_OK(again.status());
   EXPECT_EQ(again->frame, 1);
-  const std::vector<api::RobotSummaryWire> robots = scenes_->ListRobots();
+  const std::vector<RobotSummary> robots = scenes_->ListRobots();
   ASSERT_EQ(robots.size(), 2u);
   EXPECT_EQ(robots[0].robot, "r1");
   EXPECT_EQ(robots[1].robot, "r2");
@@ -227,7 +222,7 @@ TEST_F(SceneServiceTest, TwoRobotsShareKnowledgeNotWorkingMemory) {
 
 TEST_F(SceneServiceTest, TeachAffordanceAndGraspByTrackThenPlan) {
   const SceneFrame& frame = Sequence().front();
-  StatusOr<api::SceneResponse> out = scenes_->PostScene("r1", RequestOf(frame));
+  StatusOr<SceneResult> out = scenes_->PostScene("r1", InputOf(frame));
   ASSERT_OK(out.status());
   ASSERT_FALSE(out->objects.empty());
   const int64_t id = out->objects.front().track_id;
@@ -237,15 +232,14 @@ TEST_F(SceneServiceTest, TeachAffordanceAndGraspByTrackThenPlan) {
   EXPECT_FALSE(plan->found);
   EXPECT_FALSE(plan->reason.empty());
   ASSERT_OK(scenes_->TeachAffordance("r1", id, "top_grasp", "t").status());
-  StatusOr<api::SceneObjectWire> object = scenes_->GetObject("r1", id);
+  StatusOr<ObjectSnapshot> object = scenes_->GetObject("r1", id);
   ASSERT_OK(object.status());
   EXPECT_EQ(object->affordance.value_or(""), "top_grasp");
   // A kinesthetic grasp from above: approach (+z of G) along -up.
-  const api::BoxWire& box = object->box;
+  const perception::OrientedBox& box = object->box;
   const Eigen::Vector3d up = frame.table_normal;
   const Eigen::Vector3d top =
-      Eigen::Vector3d(box.center[0], box.center[1], box.center[2]) +
-      (0.5 * box.dimensions[2] + 0.08) * up;
+      box.center() + (0.5 * box.dimensions[2] + 0.08) * up;
   perception::Pose X_WG;
   X_WG.position = top;
   X_WG.orientation =
@@ -259,49 +253,28 @@ TEST_F(SceneServiceTest, TeachAffordanceAndGraspByTrackThenPlan) {
   EXPECT_EQ(ask->affordance.name, "top_grasp");
 }
 
-TEST_F(SceneServiceTest, UnknownRobotTrackAndBadBodiesAreClearErrors) {
+TEST_F(SceneServiceTest, UnknownRobotAndTrackAreClearErrors) {
   EXPECT_THAT(scenes_->GetObject("r1", 1).status(),
               StatusIs(StatusCode::kNotFound, HasSubstr("r1")));
-  ASSERT_OK(scenes_->PostScene("r1", RequestOf(Sequence().front())).status());
+  ASSERT_OK(scenes_->PostScene("r1", InputOf(Sequence().front())).status());
   EXPECT_THAT(scenes_->GetObject("r1", 99).status(),
               StatusIs(StatusCode::kNotFound, HasSubstr("track 99")));
   EXPECT_THAT(scenes_->TeachCategory("r1", 99, "mug", false, "t").status(),
               StatusIs(StatusCode::kNotFound, HasSubstr("track 99")));
-  EXPECT_THAT(scenes_->PostScene("bad name", std::string_view("{}")).status(),
-              StatusIs(StatusCode::kInvalidArgument, HasSubstr("/robot")));
-  EXPECT_THAT(scenes_->PostScene("r1", std::string_view("{}")).status(),
-              StatusIs(StatusCode::kInvalidArgument, HasSubstr("/cloud")));
-  EXPECT_THAT(
-      scenes_->PostScene(
-          "r1",
-          std::string_view(R"({"cloud": {"encoding": "xyz32", "data": )"
-                           R"("AAAAAAAAAAAAAAAA", "width": 2, "height": 2}})")),
-      StatusIs(StatusCode::kInvalidArgument, HasSubstr("/cloud/data")));
-  // Many NaN points are fine in an organized cloud, not in an unorganized
-  // one.
-  api::SceneRequest r = RequestOf(Sequence().front());
-  r.cloud.width = 0;
-  r.cloud.height = 1;
-  const api::Json body = api::ToJson(r, api::CloudEncoding::kXyz32);
-  api::Json unorganized = body;
-  unorganized["cloud"].erase("width");
-  unorganized["cloud"].erase("height");
-  EXPECT_THAT(scenes_->PostScene("r1", unorganized.dump()).status(),
-              StatusIs(StatusCode::kInvalidArgument, HasSubstr("not finite")));
 }
 
 TEST_F(SceneServiceTest, LatestSceneForDisplayAndCheapPolling) {
-  ASSERT_OK(scenes_->PostScene("r1", RequestOf(Sequence().front())).status());
-  StatusOr<std::optional<api::Json>> scene =
+  ASSERT_OK(scenes_->PostScene("r1", InputOf(Sequence().front())).status());
+  StatusOr<std::shared_ptr<const DisplayScene>> scene =
       scenes_->LatestScene("r1", std::nullopt);
   ASSERT_OK(scene.status());
-  ASSERT_TRUE(scene->has_value());
-  EXPECT_EQ((**scene)["frame"], 1);
-  EXPECT_LE((**scene)["count"].get<size_t>(), 60000u);
-  EXPECT_GT((**scene)["count"].get<size_t>(), 1000u);
+  ASSERT_NE(*scene, nullptr);
+  EXPECT_EQ((*scene)->frame, 1);
+  EXPECT_LE((*scene)->cloud.size(), 60000u);
+  EXPECT_GT((*scene)->cloud.size(), 1000u);
   scene = scenes_->LatestScene("r1", 1);
   ASSERT_OK(scene.status());
-  EXPECT_FALSE(scene->has_value());
+  EXPECT_EQ(*scene, nullptr);
 }
 
 }  // namespace
