@@ -6,8 +6,8 @@ pkg_check_modules(ENGRAM_NETTLE REQUIRED IMPORTED_TARGET nettle)
 
 add_library(engram_server knowledge_service.cc cloud_decode.cc auth.cc
             metrics.cc log.cc config.cc http_server.cc working_memory.cc
-            scene_service.cc http_request.cc wire.cc wire_knowledge.cc wire_scene.cc
-            knowledge_bundle.cc
+            scene_service.cc http_request.cc wire.cc wire_knowledge.cc
+            wire_scene.cc wire_admin.cc knowledge_bundle.cc
             admin_routes.cc knowledge_routes.cc scene_routes.cc
             console_routes.cc)
 engram_target_options(engram_server)

@@ -4,11 +4,8 @@
 #include "server/http_server.h"
 #include "server/routes.h"
 #include "server/wire.h"
+#include "server/wire_admin.h"
 #include "server/wire_knowledge.h"
-
-#ifndef ENGRAM_VERSION
-#define ENGRAM_VERSION "0.0.0"
-#endif
 
 namespace engram::server {
 namespace {
@@ -28,7 +25,7 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
 
   add(RouteId::kHealth,
       [](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
-        return JsonReply(SuccessStatus(RouteId::kHealth), {{"status", "ok"}});
+        return JsonReply(SuccessStatus(RouteId::kHealth), wire::HealthJson());
       });
   add(RouteId::kMetrics,
       [knowledge, tokens, options, metrics, started](
@@ -45,39 +42,16 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
   add(RouteId::kInfo,
       [knowledge, options](const HttpRequest&,
                            const Principal& who) -> StatusOr<Reply> {
-        const KnowledgeSummary k = knowledge->Summary();
-        Json info = {
-            {"name", "engramd"},
-            {"version", ENGRAM_VERSION},
-            {"schema_version", migrations::LatestVersion()},
-            {"database", options->db_path},
-            {"auth", options->no_auth ? "none" : "bearer"},
-            {"robots_may_teach", options->robots_may_teach},
-            {"principal", {{"name", who.name}, {"role", RoleName(who.role)}}},
-            {"parameters", wire::ParametersJson(knowledge->options())},
-            {"limits",
-             {{"max_body_bytes", options->max_body_bytes},
-              {"max_points", knowledge->limits().max_points},
-              {"min_points", knowledge->limits().min_points}}},
-            {"counts",
-             {{"categories", k.categories},
-              {"views", k.views},
-              {"corrections", k.corrections},
-              {"affordance_instances", k.affordance_instances},
-              {"grasp_templates", k.grasp_templates}}}};
-        return JsonReply(SuccessStatus(RouteId::kInfo), info);
+        const wire::ServerInfo info{options, &knowledge->options(),
+                                    knowledge->Summary(),
+                                    migrations::LatestVersion()};
+        return JsonReply(SuccessStatus(RouteId::kInfo),
+                         wire::InfoJson(info, who));
       });
   add(RouteId::kListTokens,
       [tokens](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
-        Json list = Json::array();
-        for (const TokenRegistry::Listed& t : tokens->List()) {
-          list.push_back({{"name", t.name},
-                          {"role", RoleName(t.role)},
-                          {"created_at", t.created_at},
-                          {"created_by", t.created_by}});
-        }
         return JsonReply(SuccessStatus(RouteId::kListTokens),
-                         {{"tokens", std::move(list)}});
+                         wire::TokenListJson(tokens->List()));
       });
   add(RouteId::kCreateToken,
       [tokens](const HttpRequest& req,
@@ -88,32 +62,21 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
         ASSIGN_OR_RETURN(const Role role, ParseRole(r.role));
         ASSIGN_OR_RETURN(std::string secret,
                          tokens->Issue(r.name, role, who.name));
-        return JsonReply(
-            SuccessStatus(RouteId::kCreateToken),
-            {{"name", r.name}, {"role", r.role}, {"token", secret}});
+        return JsonReply(SuccessStatus(RouteId::kCreateToken),
+                         wire::CreatedTokenJson(r.name, r.role, secret));
       });
   add(RouteId::kDeleteToken,
       [tokens](const HttpRequest& req,
                const Principal& who) -> StatusOr<Reply> {
-        const std::string& name = req.param(0);
-        RETURN_IF_ERROR(api::ValidateName(name, "/name"));
+        ASSIGN_OR_RETURN(const std::string name, wire::NameParam(req));
         RETURN_IF_ERROR(tokens->Remove(name, who.name));
         return JsonReply(SuccessStatus(RouteId::kDeleteToken),
-                         {{"deleted", name}});
+                         wire::DeletedTokenJson(name));
       });
   add(RouteId::kWhoAmI,
       [options](const HttpRequest&, const Principal& who) -> StatusOr<Reply> {
-        const bool robots = options->robots_may_teach;
-        return JsonReply(
-            SuccessStatus(RouteId::kWhoAmI),
-            {{"name", who.name},
-             {"role", RoleName(who.role)},
-             {"may",
-              {{"ask", Allows(who.role, Permission::kAsk, robots)},
-               {"plan", Allows(who.role, Permission::kPlan, robots)},
-               {"teach", Allows(who.role, Permission::kTeach, robots)},
-               {"transfer", Allows(who.role, Permission::kTransfer, robots)},
-               {"admin", Allows(who.role, Permission::kAdmin, robots)}}}});
+        return JsonReply(SuccessStatus(RouteId::kWhoAmI),
+                         wire::WhoAmIJson(who, options->robots_may_teach));
       });
   add(RouteId::kAudit,
       [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {

@@ -11,8 +11,9 @@
 // request: path parameters, content type, body, cloud (a use case still
 // names "/cloud" or "/pose" when a descriptor rejects what it was given).
 // This file decodes the knowledge requests; server/wire_knowledge.h
-// encodes their answers, server/knowledge_bundle.h is the bundle's codec
-// and server/wire_scene.h the scene routes' wire layer.
+// encodes their answers, server/knowledge_bundle.h is the bundle's codec,
+// server/wire_scene.h the scene routes' wire layer and server/wire_admin.h
+// encodes the server's own answers (info, tokens).
 // Pure functions: thread-safe.
 #ifndef ENGRAM_SERVER_WIRE_H_
 #define ENGRAM_SERVER_WIRE_H_

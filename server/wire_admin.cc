@@ -1,0 +1,69 @@
+#include "server/wire_admin.h"
+
+#include <utility>
+
+#include "server/wire_knowledge.h"
+
+#ifndef ENGRAM_VERSION
+#define ENGRAM_VERSION "0.0.0"
+#endif
+
+namespace engram::server::wire {
+
+using api::Json;
+
+Json HealthJson() { return {{"status", "ok"}}; }
+
+Json InfoJson(const ServerInfo& info, const Principal& who) {
+  const HttpOptions& http = *info.http;
+  const KnowledgeSummary& k = info.counts;
+  return {{"name", "engramd"},
+          {"version", ENGRAM_VERSION},
+          {"schema_version", info.schema_version},
+          {"database", http.db_path},
+          {"auth", http.no_auth ? "none" : "bearer"},
+          {"robots_may_teach", http.robots_may_teach},
+          {"principal", {{"name", who.name}, {"role", RoleName(who.role)}}},
+          {"parameters", ParametersJson(*info.service)},
+          {"limits",
+           {{"max_body_bytes", http.max_body_bytes},
+            {"max_points", info.service->limits.max_points},
+            {"min_points", info.service->limits.min_points}}},
+          {"counts",
+           {{"categories", k.categories},
+            {"views", k.views},
+            {"corrections", k.corrections},
+            {"affordance_instances", k.affordance_instances},
+            {"grasp_templates", k.grasp_templates}}}};
+}
+
+Json WhoAmIJson(const Principal& who, bool robots) {
+  return {{"name", who.name},
+          {"role", RoleName(who.role)},
+          {"may",
+           {{"ask", Allows(who.role, Permission::kAsk, robots)},
+            {"plan", Allows(who.role, Permission::kPlan, robots)},
+            {"teach", Allows(who.role, Permission::kTeach, robots)},
+            {"transfer", Allows(who.role, Permission::kTransfer, robots)},
+            {"admin", Allows(who.role, Permission::kAdmin, robots)}}}};
+}
+
+Json TokenListJson(const std::vector<TokenRegistry::Listed>& tokens) {
+  Json list = Json::array();
+  for (const TokenRegistry::Listed& t : tokens) {
+    list.push_back({{"name", t.name},
+                    {"role", RoleName(t.role)},
+                    {"created_at", t.created_at},
+                    {"created_by", t.created_by}});
+  }
+  return {{"tokens", std::move(list)}};
+}
+
+Json CreatedTokenJson(const std::string& name, const std::string& role,
+                      const std::string& secret) {
+  return {{"name", name}, {"role", role}, {"token", secret}};
+}
+
+Json DeletedTokenJson(const std::string& name) { return {{"deleted", name}}; }
+
+}  // namespace engram::server::wire
