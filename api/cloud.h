@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "api/json_fields.h"
+#include "common/cloud_limits.h"
 #include "common/status.h"
 
 namespace engram::api {
@@ -42,12 +43,8 @@ struct WireCloud {
   std::string pcd;
 };
 
-struct CloudLimits {
-  /// More points than this is ResourceExhausted.
-  size_t max_points = 500'000;
-  /// Fewer is InvalidArgument (GOOD needs three distinct points).
-  size_t min_points = 3;
-};
+/// The point limits of common/cloud_limits.h.
+using CloudLimits = ::engram::CloudLimits;
 
 /// Decodes the cloud object at `pointer`. InvalidArgument, naming the field
 /// and why, for: not an object, unknown fields or encoding, points that are

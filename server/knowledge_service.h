@@ -39,7 +39,7 @@
 #include <shared_mutex>
 #include <string>
 
-#include "api/cloud.h"
+#include "common/cloud_limits.h"
 #include "common/status.h"
 #include "models/affordance_memory.h"
 #include "models/category_model.h"
@@ -60,7 +60,7 @@ struct ServiceOptions {
   models::AffordanceParams affordance;
   models::GraspParams grasp;
   /// Point limits of every cloud in a request or an imported bundle.
-  api::CloudLimits limits;
+  CloudLimits limits;
 };
 
 class KnowledgeService;
@@ -190,7 +190,7 @@ class KnowledgeService {
   /// The options in force: the knowledge base's own GOOD, the configured
   /// learners and limits (/v1/info's "parameters").
   const ServiceOptions& options() const { return options_; }
-  const api::CloudLimits& limits() const { return options_.limits; }
+  const CloudLimits& limits() const { return options_.limits; }
 
  private:
   KnowledgeService(storage::KnowledgeStore* store, ServiceOptions options);
