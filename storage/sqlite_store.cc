@@ -704,6 +704,18 @@ StatusOr<std::unique_ptr<KnowledgeStore>> OpenSqliteStore(
   StatusOr<int64_t> probe =
       QueryInt(db, "SELECT count(*) FROM sqlite_master", "read schema");
   if (!probe.ok()) return fail(probe.status());
+  // A database with tables but no schema version is another program's:
+  // refused before anything (WAL mode, the migrations) writes to it.
+  if (*probe > 0) {
+    StatusOr<int64_t> version =
+        QueryInt(db, "PRAGMA user_version", "read schema version");
+    if (!version.ok()) return fail(version.status());
+    if (*version == 0) {
+      return fail(DataLossError(
+          "a SQLite database, but not an engram knowledge base (it has "
+          "tables and no engram schema version)"));
+    }
+  }
   if (path != ":memory:") {
     Statement wal(db, "PRAGMA journal_mode=WAL");
     StatusOr<bool> row = wal.Step("enable WAL");

@@ -40,7 +40,8 @@ struct SqliteStoreOptions {
 /// Opens (creating if needed) the database at `path` (":memory:" for a
 /// private in-memory one) and migrates it. Errors: FailedPrecondition if the
 /// schema is newer than this binary (the message gives both versions),
-/// Unavailable if the file is locked, DataLoss if it is not a database,
+/// Unavailable if the file is locked, DataLoss if it is not a database or
+/// is another program's (tables but no engram schema version; untouched),
 /// Internal for anything else SQLite reports (the message has SQLite's).
 StatusOr<std::unique_ptr<KnowledgeStore>> OpenSqliteStore(
     const std::string& path, const SqliteStoreOptions& options = {});

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 
@@ -102,6 +103,28 @@ TEST(SqliteStoreTest, FileThatIsNotADatabaseIsDataLoss) {
   const std::string path = dir.File("junk.db");
   std::ofstream(path) << std::string(4096, 'x');
   EXPECT_THAT(OpenSqliteStore(path), StatusIs(StatusCode::kDataLoss));
+}
+
+TEST(SqliteStoreTest, AnotherProgramsDatabaseIsDataLossAndUntouched) {
+  TempDir dir;
+  const std::string path = dir.File("other.db");
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE notes (text TEXT)", nullptr, nullptr,
+                         nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  std::ifstream before_in(path, std::ios::binary);
+  const std::string before((std::istreambuf_iterator<char>(before_in)),
+                           std::istreambuf_iterator<char>());
+  EXPECT_THAT(OpenSqliteStore(path),
+              StatusIs(StatusCode::kDataLoss,
+                       HasSubstr("not an engram knowledge base")));
+  std::ifstream after_in(path, std::ios::binary);
+  const std::string after((std::istreambuf_iterator<char>(after_in)),
+                          std::istreambuf_iterator<char>());
+  EXPECT_EQ(after, before);
+  EXPECT_EQ(*ReadSchemaVersion(path), 0);
 }
 
 TEST(SqliteStoreTest, ViewsRoundTripWithProvenance) {
