@@ -43,6 +43,49 @@ bool IsLoopback(const std::string& host) {
   return false;
 }
 
+Status ApplyLearnerFlags(const Flags& flags, ServiceOptions* options) {
+  ASSIGN_OR_RETURN(const long long bins,
+                   flags.GetInt("bins", options->good.bins));
+  if (bins < 1 || bins > perception::kMaxGoodBins) {
+    return InvalidArgumentError("--bins: 1.." +
+                                std::to_string(perception::kMaxGoodBins));
+  }
+  options->good.bins = static_cast<int>(bins);
+  if (auto mode = flags.Get("count-mode")) {
+    StatusOr<models::CountMode> m = models::ParseCountMode(*mode);
+    if (!m.ok()) return m.status().WithContext("--count-mode");
+    options->category.count_mode = *m;
+  }
+  ASSIGN_OR_RETURN(
+      options->category.scaled_mass,
+      flags.GetDouble("scaled-mass", options->category.scaled_mass));
+  if (Status valid = models::ValidateParams(options->category); !valid.ok()) {
+    return valid.WithContext("--scaled-mass");
+  }
+  // The affordance memory's default rule is relative to the spread of what
+  // was taught; a fixed --unknown-threshold switches to the absolute rule.
+  models::AffordanceParams& aff = options->affordance;
+  if (flags.Has("unknown-threshold") && flags.Has("relative-threshold")) {
+    return InvalidArgumentError(
+        "--unknown-threshold and --relative-threshold: give one of them");
+  }
+  if (flags.Has("unknown-threshold")) {
+    aff.unknown_rule = models::UnknownRule::kAbsolute;
+  }
+  ASSIGN_OR_RETURN(aff.unknown_threshold,
+                   flags.GetDouble("unknown-threshold", aff.unknown_threshold));
+  if (!(aff.unknown_threshold > 0)) {
+    return InvalidArgumentError("--unknown-threshold: must be positive");
+  }
+  ASSIGN_OR_RETURN(
+      aff.relative_threshold,
+      flags.GetDouble("relative-threshold", aff.relative_threshold));
+  if (!(aff.relative_threshold > 0)) {
+    return InvalidArgumentError("--relative-threshold: must be positive");
+  }
+  return OkStatus();
+}
+
 StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
   ASSIGN_OR_RETURN(
       Flags flags,
@@ -117,45 +160,7 @@ StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
     if (!s.ok()) return s.status().WithContext("--synchronous");
     c.synchronous = *s;
   }
-  ASSIGN_OR_RETURN(const long long bins,
-                   flags.GetInt("bins", c.service.good.bins));
-  if (bins < 1 || bins > perception::kMaxGoodBins) {
-    return InvalidArgumentError("--bins: 1.." +
-                                std::to_string(perception::kMaxGoodBins));
-  }
-  c.service.good.bins = static_cast<int>(bins);
-  if (auto mode = flags.Get("count-mode")) {
-    StatusOr<models::CountMode> m = models::ParseCountMode(*mode);
-    if (!m.ok()) return m.status().WithContext("--count-mode");
-    c.service.category.count_mode = *m;
-  }
-  ASSIGN_OR_RETURN(
-      c.service.category.scaled_mass,
-      flags.GetDouble("scaled-mass", c.service.category.scaled_mass));
-  if (Status valid = models::ValidateParams(c.service.category); !valid.ok()) {
-    return valid.WithContext("--scaled-mass");
-  }
-  // The affordance memory's default rule is relative to the spread of what
-  // was taught; a fixed --unknown-threshold switches to the absolute rule.
-  models::AffordanceParams& aff = c.service.affordance;
-  if (flags.Has("unknown-threshold") && flags.Has("relative-threshold")) {
-    return InvalidArgumentError(
-        "--unknown-threshold and --relative-threshold: give one of them");
-  }
-  if (flags.Has("unknown-threshold")) {
-    aff.unknown_rule = models::UnknownRule::kAbsolute;
-  }
-  ASSIGN_OR_RETURN(aff.unknown_threshold,
-                   flags.GetDouble("unknown-threshold", aff.unknown_threshold));
-  if (!(aff.unknown_threshold > 0)) {
-    return InvalidArgumentError("--unknown-threshold: must be positive");
-  }
-  ASSIGN_OR_RETURN(
-      aff.relative_threshold,
-      flags.GetDouble("relative-threshold", aff.relative_threshold));
-  if (!(aff.relative_threshold > 0)) {
-    return InvalidArgumentError("--relative-threshold: must be positive");
-  }
+  RETURN_IF_ERROR(ApplyLearnerFlags(flags, &c.service));
   return c;
 }
 

@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "common/flags.h"
 #include "common/status.h"
 #include "server/knowledge_service.h"
 #include "server/scene_service.h"
@@ -65,6 +66,13 @@ std::string ServerUsage();
 /// flag for unknown flags, malformed values, or --no-auth on an address that
 /// is not loopback.
 StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args);
+
+/// The flags that set the descriptor and learner parameters (--bins,
+/// --count-mode, --scaled-mass, --unknown-threshold, --relative-threshold,
+/// as above), applied to `options`: engramd's and those of the engram CLI
+/// on a local knowledge base, so that both mean the same by them.
+/// InvalidArgument naming the flag for a malformed or out-of-range value.
+Status ApplyLearnerFlags(const Flags& flags, ServiceOptions* options);
 
 /// Whether `host` is a loopback address: 127.0.0.0/8, ::1 or "localhost".
 bool IsLoopback(const std::string& host);

@@ -16,7 +16,7 @@ file(GLOB ENGRAM_COMMAND_SOURCES CONFIGURE_DEPENDS
 # The commands of remote mode (remote_command.cc), by family.
 file(GLOB ENGRAM_REMOTE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/remote/*.cc)
-add_executable(engram engram_main.cc knowledge_file.cc ${ENGRAM_COMMAND_SOURCES}
+add_executable(engram engram_main.cc local_knowledge.cc ${ENGRAM_COMMAND_SOURCES}
                ${ENGRAM_REMOTE_SOURCES})
 engram_target_options(engram)
 target_link_libraries(engram PRIVATE engram_perception engram_synthetic

@@ -1,37 +1,43 @@
-// The learners on files: `engram teach`, `correct`, `ask`, `forget`,
-// `teach-affordance`, `teach-grasp`, `grasp` and `knowledge`, against a local
-// knowledge file (JSON, replaced atomically on every change), so that a
-// person can try the category model, the affordance memory and the grasp
-// memory before the server exists. The server keeps the same knowledge in
-// SQLite instead.
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cmath>
+// The learners on a local knowledge base: `engram teach`, `correct`, `ask`,
+// `forget`, `teach-affordance`, `teach-grasp`, `grasp` and `knowledge`
+// with `--knowledge k.db`, so that a person can try the category model,
+// the affordance memory and the grasp memory without running a server.
+// The knowledge base is engramd's SQLite database and the use cases are the
+// server's (tools/local_knowledge.h); what a command prints is what
+// `engram --server URL --json` prints for it, and `engram knowledge export`
+// and `import` write and read the server's bundle.
+//
+// The flags that set the learners (--bins, --count-mode, --scaled-mass,
+// --unknown-threshold, --relative-threshold) mean what they mean to engramd
+// (server::ApplyLearnerFlags): GOOD's bins count when the knowledge base is
+// created, the others on every run, as engramd's do on every start.
 #include <cstdio>
-#include <cstring>
 #include <fstream>
-#include <iostream>
-#include <nlohmann/json.hpp>
+#include <memory>
+#include <optional>
+#include <set>
 #include <sstream>
+#include <string>
+#include <vector>
 
+#include "api/json_fields.h"
+#include "api/messages.h"
 #include "common/flags.h"
-#include "models/affordance_memory.h"
-#include "models/category_model.h"
 #include "models/grasp_memory.h"
-#include "perception/cloud_io.h"
-#include "perception/good.h"
 #include "perception/pose.h"
+#include "server/config.h"
 #include "tools/commands.h"
-#include "tools/knowledge_file.h"
+#include "tools/local_knowledge.h"
+#include "tools/remote/remote_common.h"
 
 namespace engram::tools {
 namespace {
 
-using nlohmann::json;
+using api::Json;
+using remote::PrintJson;
 
-// Prints a failure and returns the exit code for it.
+// Prints a failure and returns the exit code for it: 2 for what the
+// arguments got wrong (InvalidArgument), 1 for anything else.
 int Fail(const char* command, const Status& status) {
   std::fprintf(stderr, "engram %s: %s\n", command, status.ToString().c_str());
   return status.code() == StatusCode::kInvalidArgument ? kExitUsage
@@ -43,14 +49,22 @@ int Usage(const char* command, const std::string& why, const char* usage) {
   return kExitUsage;
 }
 
-// Parses flags; returns an exit code when the command should stop (usage
-// error or --help).
+// A command's flags and the options of the knowledge base it opens.
+struct Invocation {
+  std::optional<Flags> flags;
+  server::ServiceOptions options;
+  std::string path;
+};
+
+// Parses `args` (with --knowledge, --frame and the learner flags besides
+// `value_flags`); returns an exit code when the command should stop (a
+// usage error, or --help).
 std::optional<int> ParseOrExit(const char* command, const char* usage,
                                const std::vector<std::string>& args,
                                std::set<std::string> value_flags,
-                               std::optional<Flags>& flags) {
-  value_flags.insert(
-      {"knowledge", "count-mode", "scaled-mass", "unknown-threshold", "bins"});
+                               Invocation& run) {
+  value_flags.insert({"knowledge", "frame", "bins", "count-mode", "scaled-mass",
+                      "unknown-threshold", "relative-threshold"});
   auto parsed = Flags::Parse(args, value_flags, {"help"});
   if (!parsed.ok()) return Usage(command, parsed.status().message(), usage);
   if (parsed->Has("help")) {
@@ -60,509 +74,435 @@ std::optional<int> ParseOrExit(const char* command, const char* usage,
   if (!parsed->Has("knowledge")) {
     return Usage(command, "--knowledge FILE is required", usage);
   }
-  flags = std::move(*parsed);
+  const Status learners = server::ApplyLearnerFlags(*parsed, &run.options);
+  if (!learners.ok()) return Usage(command, learners.message(), usage);
+  run.path = *parsed->Get("knowledge");
+  run.flags = std::move(*parsed);
   return std::nullopt;
 }
 
-StatusOr<Eigen::Vector3d> TableNormal(const Flags& flags) {
-  if (!flags.Has("table-normal")) return Eigen::Vector3d(0.0, 0.0, 1.0);
-  ASSIGN_OR_RETURN(std::vector<double> v, flags.GetDoubles("table-normal", 3));
-  Eigen::Vector3d n(v[0], v[1], v[2]);
-  if (n.norm() < 1e-9) {
-    return InvalidArgumentError("--table-normal must not be zero");
+// The shape of every command over FILE...: each file's cloud loaded as the
+// remote mode loads it, `call` run on it, and the answers printed as
+// `engram --server URL --json` prints them: [{"file", "response"}, ...].
+// Stops at the first failure, after printing the answers so far.
+template <typename Call>
+int ForEachFile(const char* command, const Flags& flags, const Call& call) {
+  Json all = Json::array();
+  for (const std::string& file : flags.positional()) {
+    StatusOr<api::WireCloud> cloud =
+        remote::LoadCloud(file, flags.GetOr("frame", "world"));
+    // The reader's errors name the file already; the use case's do not.
+    StatusOr<Json> answer =
+        cloud.ok() ? call(*cloud) : StatusOr<Json>(cloud.status());
+    if (!answer.ok()) {
+      if (!all.empty()) PrintJson(all);
+      return Fail(command, cloud.ok() ? answer.status().WithContext(file)
+                                      : answer.status());
+    }
+    all.push_back({{"file", file}, {"response", *std::move(answer)}});
   }
-  return n;
+  PrintJson(all);
+  return kExitOk;
 }
 
-StatusOr<perception::PointCloud> ReadCloud(const std::string& path) {
-  ASSIGN_OR_RETURN(perception::CloudReadResult read,
-                   perception::ReadPointCloudFile(path));
-  return std::move(read.cloud);
+StatusOr<std::unique_ptr<LocalKnowledge>> OpenKnowledge(const Invocation& run,
+                                                        bool must_exist) {
+  return LocalKnowledge::Open(run.path, must_exist, run.options);
 }
 
 constexpr const char* kTeachUsage =
-    "usage: engram teach --knowledge K.json --category NAME FILE...\n"
+    "usage: engram teach --knowledge K.db --category NAME FILE... [--frame F]\n"
+    "       [--bins N]   (GOOD of a new knowledge base)\n"
     "       [--count-mode point_counts|scaled_mass|normalized]\n"
-    "       [--scaled-mass M] [--bins N]   (settings of a new file)\n"
-    "Adds every view in FILE... (.pcd, .ply, .txt) to category NAME,\n"
-    "creating it if new. `engram correct` is the same update.\n";
+    "       [--scaled-mass M]\n"
+    "teach-category: every view in FILE... (.pcd, .ply, .txt) is a NAME\n"
+    "(created if new). `engram correct` is the same, marked as corrections.\n";
 
-int TeachOrCorrect(const char* command, const std::vector<std::string>& args) {
-  std::optional<Flags> flags;
-  if (auto exit =
-          ParseOrExit(command, kTeachUsage, args, {"category"}, flags)) {
+int TeachOrCorrect(const char* command, const std::vector<std::string>& args,
+                   bool correction) {
+  Invocation run;
+  if (auto exit = ParseOrExit(command, kTeachUsage, args, {"category"}, run)) {
     return *exit;
   }
-  const std::string category = flags->GetOr("category", "");
+  const std::string category = run.flags->GetOr("category", "");
   if (category.empty()) {
     return Usage(command, "--category NAME is required", kTeachUsage);
   }
-  if (flags->positional().empty()) {
+  if (run.flags->positional().empty()) {
     return Usage(command, "give at least one FILE", kTeachUsage);
   }
-  const std::string path = *flags->Get("knowledge");
-  auto file = LoadKnowledge(path, false, *flags);
-  if (!file.ok()) return Fail(command, file.status());
-  Knowledge& k = file->knowledge;
-  json taught = json::array();
-  for (const std::string& view : flags->positional()) {
-    auto cloud = ReadCloud(view);
-    if (!cloud.ok()) return Fail(command, cloud.status());
-    auto good = perception::ComputeGood(*cloud, k.good);
-    if (!good.ok()) return Fail(command, good.status().WithContext(view));
-    const Status s =
-        k.categories.Teach(category, good->histogram, good->points_used);
-    if (!s.ok()) return Fail(command, s.WithContext(view));
-    taught.push_back(view);
-  }
-  const Status saved = SaveKnowledge(path, *file);
-  if (!saved.ok()) return Fail(command, saved);
-  json out = {{"category", category},
-              {"views_added", taught.size()},
-              {"category_views", k.categories.ViewCount(category)},
-              {"categories", k.categories.Categories().size()},
-              {"total_views", k.categories.TotalViews()}};
-  std::cout << out.dump(2) << "\n";
-  return kExitOk;
+  auto k = OpenKnowledge(run, /*must_exist=*/false);
+  if (!k.ok()) return Fail(command, k.status());
+  return ForEachFile(command, *run.flags, [&](const api::WireCloud& cloud) {
+    api::TeachViewRequest r;
+    r.cloud = cloud;
+    r.correction = correction;
+    return (*k)->TeachView(category, r);
+  });
 }
 
 }  // namespace
 
 int RunTeach(const std::vector<std::string>& args) {
-  return TeachOrCorrect("teach", args);
+  return TeachOrCorrect("teach", args, false);
 }
 
 int RunCorrect(const std::vector<std::string>& args) {
-  return TeachOrCorrect("correct", args);
+  return TeachOrCorrect("correct", args, true);
 }
 
 namespace {
 
 constexpr const char* kAskUsage =
-    "usage: engram ask --knowledge K.json FILE... [--table-normal x,y,z]\n"
-    "                  [--top N]\n"
-    "Prints, per view, the category with its posterior (and the N best\n"
-    "categories), and the affordance recognised from the table-frame GOOD\n"
-    "(table normal default 0,0,1).\n";
+    "usage: engram ask --knowledge K.db FILE... [--table-normal x,y,z]\n"
+    "                  [--top N] [--frame F]\n"
+    "ask-category: per view, the category with its posterior (and the N\n"
+    "best), and the affordance recognised from the table-frame GOOD (table\n"
+    "normal default 0,0,1).\n";
 
 }  // namespace
 
 int RunAsk(const std::vector<std::string>& args) {
-  std::optional<Flags> flags;
+  Invocation run;
   if (auto exit =
-          ParseOrExit("ask", kAskUsage, args, {"table-normal", "top"}, flags)) {
+          ParseOrExit("ask", kAskUsage, args, {"table-normal", "top"}, run)) {
     return *exit;
   }
-  if (flags->positional().empty()) {
+  const Flags& flags = *run.flags;
+  if (flags.positional().empty()) {
     return Usage("ask", "give at least one FILE", kAskUsage);
   }
-  auto top = flags->GetInt("top", 5);
-  if (!top.ok() || *top < 1) {
-    return Usage("ask", "--top must be a positive integer", kAskUsage);
+  auto top = flags.GetInt("top", 5);
+  if (!top.ok() || *top < 1 || *top > 100) {
+    return Usage("ask", "--top must be an integer in 1..100", kAskUsage);
   }
-  auto normal = TableNormal(*flags);
+  auto normal = remote::TableNormal(flags);
   if (!normal.ok()) return Usage("ask", normal.status().message(), kAskUsage);
-  auto file = LoadKnowledge(*flags->Get("knowledge"), true, *flags);
-  if (!file.ok()) return Fail("ask", file.status());
-  const Knowledge& k = file->knowledge;
-  json answers = json::array();
-  for (const std::string& view : flags->positional()) {
-    auto cloud = ReadCloud(view);
-    if (!cloud.ok()) return Fail("ask", cloud.status());
-    json answer = {{"file", view}};
-    if (k.categories.TotalViews() > 0) {
-      auto good = perception::ComputeGood(*cloud, k.good);
-      if (!good.ok()) return Fail("ask", good.status().WithContext(view));
-      auto result = k.categories.Classify(good->histogram, good->points_used);
-      if (!result.ok()) return Fail("ask", result.status().WithContext(view));
-      answer["category"] = result->category;
-      answer["posterior"] = result->scores.front().posterior;
-      json scores = json::array();
-      for (size_t i = 0;
-           i < result->scores.size() && i < static_cast<size_t>(*top); ++i) {
-        scores.push_back(
-            {{"category", result->scores[i].category},
-             {"posterior", result->scores[i].posterior},
-             {"log_likelihood", result->scores[i].log_likelihood}});
-      }
-      answer["scores"] = scores;
-    } else {
-      answer["category"] = nullptr;
-      answer["category_reason"] = "no category has been taught";
-    }
-    if (k.affordances.size() > 0) {
-      auto table = perception::ComputeTableGood(*cloud, *normal, k.good);
-      if (!table.ok()) return Fail("ask", table.status().WithContext(view));
-      auto affordance = k.affordances.Recognize(table->histogram);
-      if (!affordance.ok()) {
-        return Fail("ask", affordance.status().WithContext(view));
-      }
-      answer["affordance"] = affordance->affordance;
-      answer["affordance_distance"] = affordance->distance;
-      answer["nearest_instance"] = affordance->nearest_instance;
-    } else {
-      answer["affordance"] = models::kUnknownAffordance;
-      answer["affordance_reason"] = "no affordance has been taught";
-    }
-    answers.push_back(answer);
-  }
-  std::cout << (answers.size() == 1 ? answers[0] : answers).dump(2) << "\n";
-  return kExitOk;
+  auto k = OpenKnowledge(run, /*must_exist=*/true);
+  if (!k.ok()) return Fail("ask", k.status());
+  return ForEachFile("ask", flags, [&](const api::WireCloud& cloud) {
+    auto r = remote::ViewRequest<api::RecognizeRequest>(cloud, *normal);
+    r.top = static_cast<int>(*top);
+    return (*k)->Recognize(r);
+  });
 }
 
 namespace {
 
 constexpr const char* kForgetUsage =
-    "usage: engram forget --knowledge K.json (--category NAME |\n"
-    "       --affordance NAME | --instance ID | --template ID)\n"
-    "Removes a category (with its views), every instance of an affordance,\n"
-    "one affordance instance, or one grasp template.\n";
+    "usage: engram forget --knowledge K.db --category NAME\n"
+    "Deletes a category and its views.\n";
 
 }  // namespace
 
 int RunForget(const std::vector<std::string>& args) {
-  std::optional<Flags> flags;
-  if (auto exit = ParseOrExit(
-          "forget", kForgetUsage, args,
-          {"category", "affordance", "instance", "template"}, flags)) {
+  Invocation run;
+  if (auto exit =
+          ParseOrExit("forget", kForgetUsage, args, {"category"}, run)) {
     return *exit;
   }
-  const int chosen = flags->Has("category") + flags->Has("affordance") +
-                     flags->Has("instance") + flags->Has("template");
-  if (chosen != 1 || !flags->positional().empty()) {
-    return Usage("forget",
-                 "give exactly one of --category, --affordance, "
-                 "--instance, --template",
-                 kForgetUsage);
+  if (!run.flags->Has("category") || !run.flags->positional().empty()) {
+    return Usage("forget", "give --category NAME", kForgetUsage);
   }
-  const std::string path = *flags->Get("knowledge");
-  auto file = LoadKnowledge(path, true, *flags);
-  if (!file.ok()) return Fail("forget", file.status());
-  Knowledge& k = file->knowledge;
-  json out;
-  if (auto name = flags->Get("category")) {
-    const Status s = k.categories.Forget(*name);
-    if (!s.ok()) return Fail("forget", s);
-    out = {{"forgot_category", *name}};
-  } else if (auto affordance = flags->Get("affordance")) {
-    const size_t removed = k.affordances.ForgetAffordance(*affordance);
-    json kept = json::array();
-    for (const json& i : file->affordance_instances) {
-      if (i.at("affordance") != *affordance) kept.push_back(i);
-    }
-    file->affordance_instances = kept;
-    out = {{"forgot_affordance", *affordance}, {"instances_removed", removed}};
-  } else if (flags->Has("instance")) {
-    auto id = flags->GetInt("instance", 0);
-    if (!id.ok()) return Usage("forget", id.status().message(), kForgetUsage);
-    const Status s = k.affordances.ForgetInstance(*id);
-    if (!s.ok()) return Fail("forget", s);
-    json kept = json::array();
-    for (const json& i : file->affordance_instances) {
-      if (i.at("id").get<int64_t>() != *id) kept.push_back(i);
-    }
-    file->affordance_instances = kept;
-    out = {{"forgot_instance", *id}};
-  } else {
-    auto id = flags->GetInt("template", 0);
-    if (!id.ok()) return Usage("forget", id.status().message(), kForgetUsage);
-    const Status s = k.grasps.Remove(*id);
-    if (!s.ok()) return Fail("forget", s);
-    out = {{"forgot_template", *id}};
-  }
-  const Status saved = SaveKnowledge(path, *file);
-  if (!saved.ok()) return Fail("forget", saved);
-  std::cout << out.dump(2) << "\n";
+  auto k = OpenKnowledge(run, /*must_exist=*/true);
+  if (!k.ok()) return Fail("forget", k.status());
+  StatusOr<Json> answer = (*k)->DeleteCategory(*run.flags->Get("category"));
+  if (!answer.ok()) return Fail("forget", answer.status());
+  PrintJson(*answer);
   return kExitOk;
 }
 
 namespace {
 
 constexpr const char* kTeachAffordanceUsage =
-    "usage: engram teach-affordance --knowledge K.json --affordance NAME\n"
-    "       FILE... [--table-normal x,y,z]\n"
-    "Stores every view (its table-frame GOOD: the pose on the table counts)\n"
-    "as an instance of affordance NAME; prints the instance ids.\n";
+    "usage: engram teach-affordance --knowledge K.db --affordance NAME\n"
+    "       FILE... [--table-normal x,y,z] [--frame F]\n"
+    "       [--unknown-threshold X | --relative-threshold X]\n"
+    "teach-affordance: each object, in the pose it has on the table (its\n"
+    "table-frame GOOD), affords NAME; prints the instance ids.\n";
 
 }  // namespace
 
 int RunTeachAffordance(const std::vector<std::string>& args) {
-  std::optional<Flags> flags;
+  Invocation run;
   if (auto exit = ParseOrExit("teach-affordance", kTeachAffordanceUsage, args,
-                              {"affordance", "table-normal"}, flags)) {
+                              {"affordance", "table-normal"}, run)) {
     return *exit;
   }
-  const std::string affordance = flags->GetOr("affordance", "");
-  if (affordance.empty() || flags->positional().empty()) {
+  const Flags& flags = *run.flags;
+  const std::string affordance = flags.GetOr("affordance", "");
+  if (affordance.empty() || flags.positional().empty()) {
     return Usage("teach-affordance", "give --affordance NAME and FILE...",
                  kTeachAffordanceUsage);
   }
-  auto normal = TableNormal(*flags);
+  auto normal = remote::TableNormal(flags);
   if (!normal.ok()) {
     return Usage("teach-affordance", normal.status().message(),
                  kTeachAffordanceUsage);
   }
-  const std::string path = *flags->Get("knowledge");
-  auto file = LoadKnowledge(path, false, *flags);
-  if (!file.ok()) return Fail("teach-affordance", file.status());
-  Knowledge& k = file->knowledge;
-  json ids = json::array();
-  for (const std::string& view : flags->positional()) {
-    auto cloud = ReadCloud(view);
-    if (!cloud.ok()) return Fail("teach-affordance", cloud.status());
-    auto table = perception::ComputeTableGood(*cloud, *normal, k.good);
-    if (!table.ok()) {
-      return Fail("teach-affordance", table.status().WithContext(view));
-    }
-    const int64_t id = k.next_instance;
-    const Status s = k.affordances.Teach(id, affordance, table->histogram);
-    if (!s.ok()) return Fail("teach-affordance", s.WithContext(view));
-    ++k.next_instance;
-    file->affordance_instances.push_back({{"id", id},
-                                          {"affordance", affordance},
-                                          {"descriptor", table->histogram}});
-    ids.push_back(id);
-  }
-  const Status saved = SaveKnowledge(path, *file);
-  if (!saved.ok()) return Fail("teach-affordance", saved);
-  json out = {{"affordance", affordance},
-              {"instance_ids", ids},
-              {"instances", k.affordances.size()}};
-  std::cout << out.dump(2) << "\n";
-  return kExitOk;
+  auto k = OpenKnowledge(run, /*must_exist=*/false);
+  if (!k.ok()) return Fail("teach-affordance", k.status());
+  return ForEachFile(
+      "teach-affordance", flags, [&](const api::WireCloud& cloud) {
+        return (*k)->TeachAffordance(
+            affordance,
+            remote::ViewRequest<api::TeachAffordanceRequest>(cloud, *normal));
+      });
 }
 
 namespace {
 
 constexpr const char* kTeachGraspUsage =
-    "usage: engram teach-grasp --knowledge K.json --affordance NAME\n"
-    "       --pose x,y,z,qx,qy,qz,qw FILE [--table-normal x,y,z]\n"
-    "Stores a grasp template: --pose is the end-effector pose X_WG in the\n"
-    "cloud's frame (metres; quaternion in ROS order x, y, z, w; the\n"
-    "approach axis is the gripper's +z).\n";
+    "usage: engram teach-grasp --knowledge K.db --affordance NAME\n"
+    "       --pose x,y,z,qx,qy,qz,qw FILE [--table-normal x,y,z] [--frame F]\n"
+    "teach-grasp: stores a grasp template. --pose is the end-effector pose\n"
+    "X_WG in the cloud's frame (metres; quaternion in ROS order x, y, z, w;\n"
+    "the approach axis is the gripper's +z).\n";
 
 }  // namespace
 
 int RunTeachGrasp(const std::vector<std::string>& args) {
-  std::optional<Flags> flags;
+  Invocation run;
   if (auto exit = ParseOrExit("teach-grasp", kTeachGraspUsage, args,
-                              {"affordance", "pose", "table-normal"}, flags)) {
+                              {"affordance", "pose", "table-normal"}, run)) {
     return *exit;
   }
-  const std::string affordance = flags->GetOr("affordance", "");
-  if (affordance.empty() || flags->positional().size() != 1) {
+  const Flags& flags = *run.flags;
+  const std::string affordance = flags.GetOr("affordance", "");
+  if (affordance.empty() || flags.positional().size() != 1) {
     return Usage("teach-grasp", "give --affordance NAME and exactly one FILE",
                  kTeachGraspUsage);
   }
-  auto numbers = flags->GetDoubles("pose", 7);
+  if (!flags.Has("pose")) {
+    return Usage("teach-grasp", "--pose x,y,z,qx,qy,qz,qw is required",
+                 kTeachGraspUsage);
+  }
+  auto numbers = flags.GetDoubles("pose", 7);
   if (!numbers.ok()) {
     return Usage("teach-grasp", numbers.status().message(), kTeachGraspUsage);
   }
-  auto pose = perception::PoseFromArray(*numbers);
-  if (!pose.ok()) {
+  if (auto pose = perception::PoseFromArray(*numbers); !pose.ok()) {
     return Usage("teach-grasp", "--pose: " + pose.status().message(),
                  kTeachGraspUsage);
   }
-  auto normal = TableNormal(*flags);
+  auto normal = remote::TableNormal(flags);
   if (!normal.ok()) {
     return Usage("teach-grasp", normal.status().message(), kTeachGraspUsage);
   }
-  const std::string path = *flags->Get("knowledge");
-  auto file = LoadKnowledge(path, false, *flags);
-  if (!file.ok()) return Fail("teach-grasp", file.status());
-  Knowledge& k = file->knowledge;
-  const std::string& view = flags->positional()[0];
-  auto cloud = ReadCloud(view);
-  if (!cloud.ok()) return Fail("teach-grasp", cloud.status());
-  models::GraspParams params;
-  params.good = k.good;
-  auto t =
-      models::MakeGraspTemplate(*cloud, *normal, *pose, affordance, params);
-  if (!t.ok()) {
-    // A pose that misses the object is the teacher's to fix, not a crash.
-    std::fprintf(stderr, "engram teach-grasp: %s\n",
-                 t.status().WithContext(view).ToString().c_str());
-    return kExitFailure;
-  }
-  const int64_t id = k.next_template;
-  const Status added = k.grasps.Add(id, *t);
-  if (!added.ok()) return Fail("teach-grasp", added);
-  ++k.next_template;
-  const Status saved = SaveKnowledge(path, *file);
-  if (!saved.ok()) return Fail("teach-grasp", saved);
-  json out = {
-      {"template_id", id},         {"affordance", affordance},
-      {"radius", t->radius},       {"key_point_T", VectorJson(t->key_point_T)},
-      {"X_TG", PoseJson(t->X_TG)}, {"templates", k.grasps.size()}};
-  std::cout << out.dump(2) << "\n";
-  return kExitOk;
+  auto k = OpenKnowledge(run, /*must_exist=*/false);
+  if (!k.ok()) return Fail("teach-grasp", k.status());
+  const std::vector<double>& v = *numbers;
+  return ForEachFile("teach-grasp", flags, [&](const api::WireCloud& cloud) {
+    auto r = remote::ViewRequest<api::TeachGraspRequest>(cloud, *normal);
+    r.affordance = affordance;
+    r.pose.position = {v[0], v[1], v[2]};
+    r.pose.orientation = {v[3], v[4], v[5], v[6]};
+    return (*k)->TeachGrasp(r);
+  });
 }
 
 namespace {
 
 constexpr const char* kGraspUsage =
-    "usage: engram grasp --knowledge K.json FILE [--table-normal x,y,z]\n"
+    "usage: engram grasp --knowledge K.db FILE [--table-normal x,y,z]\n"
     "       [--affordance NAME] [--selection by_affordance|all_templates|\n"
     "       most_similar_view] [--base x,y,z --reach R]\n"
-    "       [--box-min x,y,z --box-max x,y,z] [--alternatives N]\n"
-    "Recognises the object's affordance (unless --affordance is given) and\n"
-    "plans a grasp from the templates: the end-effector pose X_WG in the\n"
-    "cloud's frame, with ranked alternatives. found=false with a reason\n"
-    "(exit 0) when the affordance is Unknown or nothing fits.\n";
+    "       [--box-min x,y,z --box-max x,y,z] [--alternatives N] [--frame F]\n"
+    "grasp: recognises the object's affordance (unless --affordance is\n"
+    "given) and plans a grasp from the templates: the end-effector pose X_WG\n"
+    "in the cloud's frame, with ranked alternatives. found=false with a\n"
+    "reason (exit 0) when the affordance is Unknown or nothing fits.\n";
 
 }  // namespace
 
 int RunGrasp(const std::vector<std::string>& args) {
-  std::optional<Flags> flags;
+  Invocation run;
   if (auto exit =
           ParseOrExit("grasp", kGraspUsage, args,
                       {"table-normal", "affordance", "selection", "base",
                        "reach", "box-min", "box-max", "alternatives"},
-                      flags)) {
+                      run)) {
     return *exit;
   }
-  if (flags->positional().size() != 1) {
+  const Flags& flags = *run.flags;
+  if (flags.positional().size() != 1) {
     return Usage("grasp", "give exactly one FILE", kGraspUsage);
   }
-  auto normal = TableNormal(*flags);
-  if (!normal.ok())
-    return Usage("grasp", normal.status().message(), kGraspUsage);
-  models::GraspParams params;
-  if (auto selection = flags->Get("selection")) {
+  if (auto selection = flags.Get("selection")) {
     auto parsed = models::ParseGraspSelection(*selection);
     if (!parsed.ok()) {
       return Usage("grasp", parsed.status().message(), kGraspUsage);
     }
-    params.selection = *parsed;
+    run.options.grasp.selection = *parsed;
   }
-  auto alternatives = flags->GetInt("alternatives", params.max_alternatives);
+  auto alternatives =
+      flags.GetInt("alternatives", run.options.grasp.max_alternatives);
   if (!alternatives.ok() || *alternatives < 0 || *alternatives > 100) {
     return Usage("grasp", "--alternatives must be an integer in 0..100",
                  kGraspUsage);
   }
-  params.max_alternatives = static_cast<int>(*alternatives);
-  std::optional<models::Workspace> workspace;
-  if (flags->Has("base") || flags->Has("reach")) {
-    auto base = flags->GetDoubles("base", 3);
-    auto reach = flags->GetDouble("reach", -1.0);
-    if (!base.ok() || !reach.ok() || *reach < 0.0) {
-      return Usage("grasp", "--base x,y,z and --reach R go together",
-                   kGraspUsage);
-    }
-    workspace.emplace();
-    workspace->base_position =
-        Eigen::Vector3d((*base)[0], (*base)[1], (*base)[2]);
-    workspace->max_reach = *reach;
+  run.options.grasp.max_alternatives = static_cast<int>(*alternatives);
+  auto normal = remote::TableNormal(flags);
+  auto base = remote::OptionalVec(flags, "base");
+  auto box_min = remote::OptionalVec(flags, "box-min");
+  auto box_max = remote::OptionalVec(flags, "box-max");
+  for (const Status& s :
+       {normal.status(), base.status(), box_min.status(), box_max.status()}) {
+    if (!s.ok()) return Usage("grasp", s.message(), kGraspUsage);
   }
-  if (flags->Has("box-min") || flags->Has("box-max")) {
-    auto lo = flags->GetDoubles("box-min", 3);
-    auto hi = flags->GetDoubles("box-max", 3);
-    if (!lo.ok() || !hi.ok()) {
-      return Usage("grasp", "--box-min and --box-max go together (x,y,z each)",
-                   kGraspUsage);
-    }
-    if (!workspace) workspace.emplace();
-    workspace->box_min = Eigen::Vector3d((*lo)[0], (*lo)[1], (*lo)[2]);
-    workspace->box_max = Eigen::Vector3d((*hi)[0], (*hi)[1], (*hi)[2]);
+  if (base->has_value() != flags.Has("reach")) {
+    return Usage("grasp", "--base x,y,z and --reach R go together",
+                 kGraspUsage);
   }
-  if (workspace) {
-    const Status valid = models::ValidateWorkspace(*workspace);
-    if (!valid.ok()) return Usage("grasp", valid.message(), kGraspUsage);
+  if (box_min->has_value() != box_max->has_value()) {
+    return Usage("grasp", "--box-min and --box-max go together (x,y,z each)",
+                 kGraspUsage);
   }
-  auto file = LoadKnowledge(*flags->Get("knowledge"), true, *flags);
-  if (!file.ok()) return Fail("grasp", file.status());
-  const Knowledge& k = file->knowledge;
-  params.good = k.good;
-  const std::string& view = flags->positional()[0];
-  auto cloud = ReadCloud(view);
-  if (!cloud.ok()) return Fail("grasp", cloud.status());
-
-  json out = {{"file", view}};
-  std::string affordance;
-  if (auto given = flags->Get("affordance")) {
-    affordance = *given;
-    out["affordance_source"] = "request";
-  } else if (k.affordances.size() == 0) {
-    affordance = models::kUnknownAffordance;
-    out["affordance_source"] = "no affordance has been taught";
-  } else {
-    auto table = perception::ComputeTableGood(*cloud, *normal, k.good);
-    if (!table.ok()) return Fail("grasp", table.status().WithContext(view));
-    auto recognized = k.affordances.Recognize(table->histogram);
-    if (!recognized.ok()) return Fail("grasp", recognized.status());
-    affordance = recognized->affordance;
-    out["affordance_source"] = "recognized";
-    out["affordance_distance"] = recognized->distance;
+  auto reach = flags.GetDouble("reach", 0.0);
+  if (!reach.ok() || (flags.Has("reach") && !(*reach > 0))) {
+    return Usage("grasp", "--reach must be a positive number of metres",
+                 kGraspUsage);
   }
-  out["affordance"] = affordance;
-  out["selection"] = std::string(models::GraspSelectionName(params.selection));
-  auto plan = k.grasps.Plan(*cloud, *normal, affordance, workspace, params);
-  if (!plan.ok()) return Fail("grasp", plan.status().WithContext(view));
-  out["found"] = plan->found;
-  if (!plan->found) {
-    out["reason"] = plan->reason;
-  } else {
-    auto candidate = [](const models::GraspCandidate& c) {
-      json j = PoseJson(c.X_WG);
-      j["key_point"] = VectorJson(c.key_point_W);
-      j["template_id"] = c.template_id;
-      j["score"] = c.score;
-      return j;
-    };
-    out["templates_affordance"] = plan->affordance;
-    out["best"] = candidate(plan->best);
-    json alts = json::array();
-    for (const auto& c : plan->alternatives) alts.push_back(candidate(c));
-    out["alternatives"] = alts;
+  std::optional<api::WireWorkspace> workspace;
+  if (base->has_value() || box_min->has_value()) {
+    api::WireWorkspace w;
+    w.base = *base;
+    w.max_reach = *reach;
+    w.box_min = *box_min;
+    w.box_max = *box_max;
+    workspace = w;
   }
-  out["templates_used"] = plan->templates_used;
-  out["candidates_scored"] = plan->candidates_scored;
-  out["unreachable"] = plan->unreachable;
-  std::cout << out.dump(2) << "\n";
-  return kExitOk;
+  auto k = OpenKnowledge(run, /*must_exist=*/true);
+  if (!k.ok()) return Fail("grasp", k.status());
+  const std::optional<std::string> affordance = flags.Get("affordance");
+  return ForEachFile("grasp", flags, [&](const api::WireCloud& cloud) {
+    auto r = remote::ViewRequest<api::PlanGraspRequest>(cloud, *normal);
+    r.affordance = affordance;
+    r.workspace = workspace;
+    return (*k)->PlanGrasp(r);
+  });
 }
 
 namespace {
 
 constexpr const char* kKnowledgeUsage =
-    "usage: engram knowledge --knowledge K.json\n"
-    "Lists what a knowledge file holds: categories with their views,\n"
-    "affordances with their instances, grasp templates.\n";
+    "usage: engram knowledge --knowledge K.db\n"
+    "       engram knowledge --knowledge K.db export [--out FILE]\n"
+    "       engram knowledge --knowledge K.db import FILE\n"
+    "Lists what a knowledge base holds: its GOOD and learner settings,\n"
+    "categories with their views, affordances with their instances, grasp\n"
+    "templates. `export` writes the whole knowledge base as engramd's bundle\n"
+    "(GET /v1/export: raw views, affordance instances, grasp templates) to\n"
+    "FILE or stdout; `import` adds such a bundle, from engramd or from\n"
+    "`export`, all or nothing (POST /v1/import), creating K.db if new.\n";
+
+int List(const LocalKnowledge& k) {
+  const server::KnowledgeService& s = k.service();
+  Json categories = Json::array();
+  for (const server::CategoryCount& c : s.ListCategories().categories) {
+    categories.push_back({{"name", c.name}, {"views", c.views}});
+  }
+  const server::AffordanceCounts counts = s.ListAffordances();
+  Json affordances = Json::array();
+  for (const server::AffordanceCount& a : counts.affordances) {
+    affordances.push_back({{"name", a.name}, {"instances", a.instances}});
+  }
+  StatusOr<std::vector<storage::GraspRecord>> grasps = s.ListGrasps();
+  if (!grasps.ok()) return Fail("knowledge", grasps.status());
+  Json templates = Json::array();
+  for (const storage::GraspRecord& g : *grasps) {
+    templates.push_back({{"id", g.id}, {"affordance", g.affordance}});
+  }
+  const server::ServiceOptions& o = s.options();
+  PrintJson({{"good",
+              {{"bins", o.good.bins},
+               {"sign_rule", std::string(SignRuleName(o.good.sign_rule))}}},
+             {"count_mode",
+              std::string(models::CountModeName(o.category.count_mode))},
+             {"unknown_threshold", counts.unknown_threshold},
+             {"categories", categories},
+             {"affordances", affordances},
+             {"grasp_templates", templates}});
+  return kExitOk;
+}
+
+// The bundle goes out as engramd writes GET /v1/export's body.
+int Export(const LocalKnowledge& k, const Flags& flags) {
+  StatusOr<Json> bundle = k.Export();
+  if (!bundle.ok()) return Fail("knowledge export", bundle.status());
+  const std::string text =
+      bundle->dump(-1, ' ', false, Json::error_handler_t::replace);
+  if (!flags.Has("out")) {
+    std::printf("%s\n", text.c_str());
+    return kExitOk;
+  }
+  const std::string out = *flags.Get("out");
+  {
+    std::ofstream file(out, std::ios::binary | std::ios::trunc);
+    file << text;
+    file.close();
+    if (!file) {
+      return Fail("knowledge export", UnavailableError(out + ": cannot write"));
+    }
+  }
+  const auto count = [&](const char* key) {
+    const Json* v = api::Find(*bundle, key);
+    return v != nullptr && v->is_array() ? v->size() : size_t{0};
+  };
+  PrintJson({{"file", out},
+             {"views", count("views")},
+             {"affordance_instances", count("affordance_instances")},
+             {"grasp_templates", count("grasp_templates")}});
+  return kExitOk;
+}
+
+// A bundle that cannot be read or is refused is a bad input file (exit 1).
+int Import(LocalKnowledge& k, const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    std::fprintf(stderr, "engram knowledge import: %s: cannot read\n",
+                 path.c_str());
+    return kExitFailure;
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  StatusOr<Json> bundle = api::ParseJson(text.str());
+  StatusOr<Json> answer =
+      bundle.ok() ? k.Import(*bundle) : StatusOr<Json>(bundle.status());
+  if (!answer.ok()) {
+    std::fprintf(stderr, "engram knowledge import: %s\n",
+                 answer.status().WithContext(path).ToString().c_str());
+    return kExitFailure;
+  }
+  PrintJson(*answer);
+  return kExitOk;
+}
 
 }  // namespace
 
 int RunKnowledge(const std::vector<std::string>& args) {
-  std::optional<Flags> flags;
-  if (auto exit = ParseOrExit("knowledge", kKnowledgeUsage, args, {}, flags)) {
+  Invocation run;
+  if (auto exit =
+          ParseOrExit("knowledge", kKnowledgeUsage, args, {"out"}, run)) {
     return *exit;
   }
-  auto file = LoadKnowledge(*flags->Get("knowledge"), true, *flags);
-  if (!file.ok()) return Fail("knowledge", file.status());
-  const Knowledge& k = file->knowledge;
-  json categories = json::array();
-  for (const std::string& c : k.categories.Categories()) {
-    categories.push_back({{"name", c}, {"views", k.categories.ViewCount(c)}});
+  const std::vector<std::string>& words = run.flags->positional();
+  const std::string action = words.empty() ? "" : words[0];
+  const bool listing = words.empty();
+  const bool exporting = action == "export" && words.size() == 1;
+  const bool importing = action == "import" && words.size() == 2;
+  if (!listing && !exporting && !importing) {
+    return Usage("knowledge", "give nothing, `export` or `import FILE`",
+                 kKnowledgeUsage);
   }
-  json affordances = json::array();
-  for (const auto& [name, count] : k.affordances.Affordances()) {
-    affordances.push_back({{"name", name}, {"instances", count}});
+  if (run.flags->Has("out") && !exporting) {
+    return Usage("knowledge", "--out goes with `export`", kKnowledgeUsage);
   }
-  json templates = json::array();
-  for (const auto& [id, t] : k.grasps.List()) {
-    templates.push_back({{"id", id}, {"affordance", t.affordance}});
-  }
-  json out = {
-      {"good",
-       {{"bins", k.good.bins},
-        {"sign_rule", std::string(SignRuleName(k.good.sign_rule))}}},
-      {"count_mode",
-       std::string(models::CountModeName(k.categories.params().count_mode))},
-      {"unknown_threshold", k.affordances.params().unknown_threshold},
-      {"categories", categories},
-      {"affordances", affordances},
-      {"grasp_templates", templates}};
-  std::cout << out.dump(2) << "\n";
-  return kExitOk;
+  auto k = OpenKnowledge(run, /*must_exist=*/!importing);
+  if (!k.ok()) return Fail("knowledge", k.status());
+  if (exporting) return Export(**k, *run.flags);
+  if (importing) return Import(**k, words[1]);
+  return List(**k);
 }
 
 }  // namespace engram::tools

@@ -1,6 +1,6 @@
 // The remote mode of `engram`: `engram --server URL [--token T] [--json]
 // COMMAND ...` runs COMMAND against a live engramd through the C++ client
-// instead of on a local knowledge file. This file parses the global flags
+// instead of on a local knowledge base. This file parses the global flags
 // and dispatches; the commands live in tools/remote/ by family (categories,
 // affordances and grasps, scenes, server-wide), on the shared machinery of
 // tools/remote/remote_common.h. Point clouds are read from PCD, PLY or

@@ -1,4 +1,6 @@
-// Runs the real `engram` binary on a local knowledge file, as a user would.
+// Runs the real `engram` binary on a local knowledge base (a SQLite file),
+// as a user would. The commands print what `engram --server URL --json`
+// prints: per FILE, {"file", "response"} with the server's answer.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -18,6 +20,18 @@ using engram::testing::Engram;
 
 nlohmann::json Json(const CliRun& run) {
   return nlohmann::json::parse(run.out);
+}
+
+// The server's answer for the `i`th FILE of a command.
+nlohmann::json Answer(const CliRun& run, size_t i = 0) {
+  return Json(run).at(i).at("response");
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 // x,y,z,qx,qy,qz,qw of a gripper at `p` approaching along `approach` (+z of
@@ -66,7 +80,7 @@ class KnowledgeCliTest : public ::testing::Test {
     char tmpl[] = "/tmp/engram_knowledge_XXXXXX";
     ASSERT_NE(mkdtemp(tmpl), nullptr);
     dir_ = tmpl;
-    k_ = "--knowledge " + dir_ + "/k.json ";
+    k_ = "--knowledge " + dir_ + "/k.db ";
   }
   void TearDown() override {
     ASSERT_EQ(std::system(("rm -rf '" + dir_ + "'").c_str()), 0);
@@ -84,7 +98,10 @@ TEST_F(KnowledgeCliTest, TeachAskCorrectAndForgetCategories) {
   CliRun taught = Engram("teach " + k_ + "--category mug " + Path("mug1") +
                          " " + Path("mug2"));
   ASSERT_EQ(taught.exit_code, 0) << taught.out;
-  EXPECT_EQ(Json(taught)["category_views"], 2);
+  ASSERT_EQ(Json(taught).size(), 2u);
+  EXPECT_EQ(Json(taught)[1]["file"], Path("mug2"));
+  EXPECT_EQ(Answer(taught, 0)["created_category"], true);
+  EXPECT_EQ(Answer(taught, 1)["category_views"], 2);
   ASSERT_EQ(Engram("teach " + k_ + "--category box " + Path("box1")).exit_code,
             0);
 
@@ -92,25 +109,30 @@ TEST_F(KnowledgeCliTest, TeachAskCorrectAndForgetCategories) {
   ASSERT_EQ(asked.exit_code, 0);
   const auto answers = Json(asked);
   ASSERT_EQ(answers.size(), 2u);
-  EXPECT_EQ(answers[0]["category"], "mug");
-  EXPECT_EQ(answers[1]["category"], "box");
+  EXPECT_EQ(answers[0]["response"]["category"], "mug");
+  EXPECT_EQ(answers[1]["response"]["category"], "box");
   for (const auto& a : answers) {
     double sum = 0.0;
-    for (const auto& s : a["scores"]) sum += s["posterior"].get<double>();
+    for (const auto& s : a["response"]["scores"]) {
+      sum += s["posterior"].get<double>();
+    }
     EXPECT_NEAR(sum, 1.0, 1e-12);
   }
-  // Answers come from the file: asking again is bit-identical.
+  // Answers come from the knowledge base: asking again is bit-identical.
   EXPECT_EQ(Engram("ask " + k_ + Path("mug3") + " " + Path("box2")).out,
             asked.out);
 
   // The can is not a box: correct it, and it becomes its own category's.
   CliRun corrected = Engram("correct " + k_ + "--category can " + Path("can1"));
   ASSERT_EQ(corrected.exit_code, 0);
-  EXPECT_EQ(Json(corrected)["categories"], 3);
-  EXPECT_EQ(Json(Engram("ask " + k_ + Path("can1")))["category"], "can");
+  EXPECT_EQ(Answer(corrected)["correction"], true);
+  EXPECT_EQ(Answer(corrected)["created_category"], true);
+  EXPECT_EQ(Answer(Engram("ask " + k_ + Path("can1")))["category"], "can");
 
   CliRun forgot = Engram("forget " + k_ + "--category can");
   ASSERT_EQ(forgot.exit_code, 0);
+  EXPECT_EQ(Json(forgot)["deleted"], "can");
+  EXPECT_EQ(Json(forgot)["views_removed"], 1);
   EXPECT_EQ(Engram("forget " + k_ + "--category can").exit_code, 1);
   const auto listed = Json(Engram("knowledge " + k_));
   EXPECT_EQ(listed["categories"].size(), 2u);
@@ -130,39 +152,39 @@ TEST_F(KnowledgeCliTest, AffordancesAndGraspsEndToEnd) {
       Engram("teach-grasp " + k_ + "--affordance side_grasp --pose " +
              PoseFlag(p, -towards_eye) + " " + Path("mug1"));
   ASSERT_EQ(taught.exit_code, 0) << taught.out;
-  EXPECT_EQ(Json(taught)["template_id"], 1);
+  EXPECT_EQ(Answer(taught)["template_id"], 1);
 
   CliRun asked = Engram("ask " + k_ + Path("mug2"));
   ASSERT_EQ(asked.exit_code, 0);
-  EXPECT_EQ(Json(asked)["affordance"], "side_grasp");
+  EXPECT_EQ(Answer(asked)["affordance"]["name"], "side_grasp");
 
   CliRun planned = Engram("grasp " + k_ + Path("mug2"));
   ASSERT_EQ(planned.exit_code, 0);
-  const auto plan = Json(planned);
+  const auto plan = Answer(planned);
   ASSERT_TRUE(plan["found"].get<bool>()) << planned.out;
-  EXPECT_EQ(plan["affordance"], "side_grasp");
-  const auto& best = plan["best"];
+  EXPECT_EQ(plan["affordance"]["name"], "side_grasp");
+  const auto& best = plan["grasp"]["pose"];
   const Eigen::Vector3d got(best["position"][0], best["position"][1],
                             best["position"][2]);
   EXPECT_LT((got - p).norm(), 0.01);
-  ASSERT_EQ(best["orientation_xyzw"].size(), 4u);
+  ASSERT_EQ(best["orientation"].size(), 4u);
 
   // Out of reach: a plain answer, exit 0.
-  const auto far =
-      Json(Engram("grasp " + k_ + Path("mug2") + " --base 5,5,5 --reach 0.5"));
+  const auto far = Answer(
+      Engram("grasp " + k_ + Path("mug2") + " --base 5,5,5 --reach 0.5"));
   EXPECT_FALSE(far["found"].get<bool>());
   EXPECT_NE(far["reason"].get<std::string>().find("reachable"),
             std::string::npos);
   // A box is far from every taught affordance instance: Unknown, no grasp.
-  const auto box = Json(Engram("grasp " + k_ + Path("box1")));
-  EXPECT_EQ(box["affordance"], "Unknown");
+  const auto box = Answer(Engram("grasp " + k_ + Path("box1")));
+  EXPECT_EQ(box["affordance"]["name"], "Unknown");
   EXPECT_FALSE(box["found"].get<bool>());
 
-  ASSERT_EQ(Engram("forget " + k_ + "--template 1").exit_code, 0);
-  const auto none = Json(Engram("grasp " + k_ + Path("mug2")));
-  EXPECT_FALSE(none["found"].get<bool>());
-  EXPECT_EQ(Engram("forget " + k_ + "--affordance side_grasp").exit_code, 0);
-  EXPECT_EQ(Json(Engram("knowledge " + k_))["affordances"].size(), 0u);
+  const auto listed = Json(Engram("knowledge " + k_));
+  ASSERT_EQ(listed["affordances"].size(), 1u);
+  EXPECT_EQ(listed["affordances"][0]["instances"], 1);
+  ASSERT_EQ(listed["grasp_templates"].size(), 1u);
+  EXPECT_EQ(listed["grasp_templates"][0]["affordance"], "side_grasp");
 }
 
 TEST_F(KnowledgeCliTest, ExitCodesSeparateUsageFromFailure) {
@@ -190,15 +212,27 @@ TEST_F(KnowledgeCliTest, ExitCodesSeparateUsageFromFailure) {
                    "--affordance a --pose 1,1,1,0,0,0,1 " + Path("mug1"))
                 .exit_code,
             1);
+  EXPECT_EQ(Engram("forget " + k_).exit_code, 2);
   EXPECT_EQ(Engram("forget " + k_ + "--category a --template 2").exit_code, 2);
   EXPECT_EQ(
+      Engram("teach " + k_ + "--category 'a b' " + Path("mug1")).exit_code, 2);
+  EXPECT_EQ(
+      Engram("teach-affordance " + k_ + "--affordance Unknown " + Path("mug1"))
+          .exit_code,
+      2);
+  EXPECT_EQ(Engram("knowledge " + k_ + "export extra").exit_code, 2);
+  EXPECT_EQ(
       Engram("grasp " + k_ + Path("mug1") + " --selection best").exit_code, 2);
-  // A damaged knowledge file is a failure, not a crash.
-  std::ofstream(dir_ + "/k.json") << "{\"format\": \"engram-knowledge\"";
+  // A file that is not an engram knowledge base is a failure, not a crash,
+  // and is left as it was, whichever command names it.
+  const std::string text =
+      R"({"format": "engram-knowledge", "version": 1, "good": 3})";
+  std::ofstream(dir_ + "/k.db") << text;
   EXPECT_EQ(Engram("ask " + k_ + Path("mug1")).exit_code, 1);
-  std::ofstream(dir_ + "/k.json")
-      << R"({"format": "engram-knowledge", "version": 1, "good": 3})";
-  EXPECT_EQ(Engram("ask " + k_ + Path("mug1")).exit_code, 1);
+  EXPECT_EQ(Engram("teach " + k_ + "--category mug " + Path("mug1")).exit_code,
+            1);
+  EXPECT_EQ(Engram("knowledge " + k_).exit_code, 1);
+  EXPECT_EQ(Slurp(dir_ + "/k.db"), text);
   EXPECT_EQ(Engram("teach --help").exit_code, 0);
 }
 
