@@ -1,16 +1,22 @@
 include(GoogleTest)
 
+# Where the tests find the source and build trees (tests/testing/paths.h): in
+# one library, so no test object's compile line names the checkout's folder
+# and a clone elsewhere reuses the compiler cache.
+add_library(engram_test_paths STATIC testing/paths.cc)
+engram_target_options(engram_test_paths PCH none)
+target_compile_definitions(engram_test_paths PRIVATE
+    ENGRAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ENGRAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
 # One test binary per folder of the tree: tests/<folder>/CMakeLists.txt calls
 # engram_test().
 function(engram_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   engram_target_options(${name} PCH std eigen json gtest)
-  target_compile_definitions(${name} PRIVATE
-      ENGRAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      ENGRAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   # Eigen and nlohmann-json for the precompiled header every suite shares.
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock
+  target_link_libraries(${name} PRIVATE ${T_LIBS} engram_test_paths GTest::gtest GTest::gmock
                         GTest::gtest_main Eigen3::Eigen
                         nlohmann_json::nlohmann_json)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60

@@ -11,6 +11,7 @@
 #include <regex>
 #include <set>
 
+#include "tests/testing/paths.h"
 #include "tests/testing/status_matchers.h"
 
 namespace engram::api {
@@ -113,7 +114,7 @@ TEST(RoutesTest, PathsAreBuiltFromTheTableWithEncodedParameters) {
 // docs/openapi.yaml's "paths:": each "  /path:" line, then its "    get:"
 // (post, delete, ...) lines.
 std::set<std::string> DocumentedRoutes() {
-  std::ifstream in(std::string(ENGRAM_SOURCE_DIR) + "/docs/openapi.yaml");
+  std::ifstream in(::engram::testing::SourceDir() + "/docs/openapi.yaml");
   std::set<std::string> out;
   std::string line;
   std::string path;

@@ -8,6 +8,7 @@
 #include "clients/cpp/engram_client.h"
 #include "perception/cloud_io.h"
 #include "tests/server/engramd_testing.h"
+#include "tests/testing/paths.h"
 #include "tests/testing/status_matchers.h"
 
 namespace engram::testing {
@@ -107,9 +108,9 @@ TEST(CurlWalkthroughTest, TheReadmeStepsRunAgainstALiveServer) {
   ASSERT_OK(server);
   const std::string command =
       "ENGRAM_URL=http://127.0.0.1:" + std::to_string((*server)->port()) +
-      " ENGRAM_TOKEN=" + kTeacherToken + " ENGRAM=" + ENGRAM_BINARY_DIR +
-      "/tools/engram bash " + ENGRAM_SOURCE_DIR +
-      "/clients/curl/walkthrough.sh 2>&1";
+      " ENGRAM_TOKEN=" + kTeacherToken +
+      " ENGRAM=" + ::engram::testing::BinaryDir() + "/tools/engram bash " +
+      ::engram::testing::SourceDir() + "/clients/curl/walkthrough.sh 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   std::string output;

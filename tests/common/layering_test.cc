@@ -52,6 +52,7 @@
 #include <utility>
 #include <vector>
 
+#include "tests/testing/paths.h"
 #include "tests/testing/status_matchers.h"
 #include "tests/testing/temp_dir.h"
 
@@ -143,7 +144,7 @@ class GeneratedTree {
 
 TEST(LayeringTest, TheTreeKeepsItsLayers) {
   const StatusOr<LayeringReport> report =
-      CheckLayering(ENGRAM_SOURCE_DIR, EngramLayers());
+      CheckLayering(::engram::testing::SourceDir(), EngramLayers());
   ASSERT_OK(report);
   EXPECT_THAT(Messages(*report), IsEmpty());
   // Enough files per folder that the check cannot pass on an empty scan.
@@ -280,7 +281,7 @@ TEST(LayeringTest, AMissingRootOrAnUnknownLibraryIsAnError) {
               StatusIs(StatusCode::kNotFound));
   LayerTable table = EngramLayers();
   table.layers[0].libraries = {"Boost"};
-  EXPECT_THAT(CheckLayering(ENGRAM_SOURCE_DIR, table),
+  EXPECT_THAT(CheckLayering(::engram::testing::SourceDir(), table),
               StatusIs(StatusCode::kInvalidArgument));
 }
 

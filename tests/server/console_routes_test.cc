@@ -19,6 +19,7 @@
 #include "clients/cpp/engram_client.h"
 #include "server/config.h"
 #include "tests/server/engramd_testing.h"
+#include "tests/testing/paths.h"
 #include "tests/testing/status_matchers.h"
 
 namespace engram::testing {
@@ -257,7 +258,7 @@ TEST_F(ConsoleRoutesTest, DisplaySceneIsNeverCompressed) {
 TEST(ConsoleConfigTest, WebRootDefaultsToThisBuildsConsole) {
   StatusOr<server::ServerConfig> c = server::ParseServerFlags({});
   ASSERT_OK(c.status());
-  EXPECT_EQ(c->web_root, std::string(ENGRAM_BINARY_DIR) + "/web/dist");
+  EXPECT_EQ(c->web_root, ::engram::testing::BinaryDir() + "/web/dist");
   c = server::ParseServerFlags({"--web-root", "/srv/console"});
   ASSERT_OK(c.status());
   EXPECT_EQ(c->web_root, "/srv/console");

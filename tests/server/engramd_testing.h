@@ -26,6 +26,7 @@
 #include "perception/point_cloud.h"
 #include "perception/pose.h"
 #include "tests/testing/gripper_pose.h"
+#include "tests/testing/paths.h"
 #include "tests/testing/temp_dir.h"
 #include "tools/synthetic_shapes.h"
 
@@ -49,7 +50,7 @@ inline std::string WriteTokensFile(const TempDir& dir) {
 }
 
 inline std::string EngramdPath() {
-  return std::string(ENGRAM_BINARY_DIR) + "/server/engramd";
+  return ::engram::testing::BinaryDir() + "/server/engramd";
 }
 
 /// A child engramd on 127.0.0.1 with an OS-chosen port. The destructor

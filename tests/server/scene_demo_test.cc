@@ -9,6 +9,7 @@
 #include <string>
 
 #include "tests/server/engramd_testing.h"
+#include "tests/testing/paths.h"
 #include "tests/testing/status_matchers.h"
 
 namespace engram::testing {
@@ -27,7 +28,7 @@ std::pair<int, std::string> RunCommand(const std::string& command) {
 }
 
 TEST(SceneDemoTest, NewCategoriesTaughtOnlineByTrackIdAreRecognisedLater) {
-  const std::string engram = std::string(ENGRAM_BINARY_DIR) + "/tools/engram";
+  const std::string engram = ::engram::testing::BinaryDir() + "/tools/engram";
   ASSERT_EQ(access(engram.c_str(), X_OK), 0)
       << engram << " is missing: build the engram target";
   TempDir dir;

@@ -1,6 +1,6 @@
 // Runs the real `engram` binary of this build as a user would, for the CLI
 // tests: the command's stdout and exit code (stderr is discarded).
-// ENGRAM_BINARY_DIR is defined for every test target by engram_test().
+// BinaryDir() (tests/testing/paths.h) is where the build put the binaries.
 // Thread-compatible: each call forks its own process.
 #ifndef ENGRAM_TESTS_TESTING_ENGRAM_CLI_H_
 #define ENGRAM_TESTS_TESTING_ENGRAM_CLI_H_
@@ -10,6 +10,8 @@
 #include <array>
 #include <cstdio>
 #include <string>
+
+#include "tests/testing/paths.h"
 
 namespace engram::testing {
 
@@ -37,7 +39,7 @@ inline CliRun RunCommand(const std::string& command) {
 
 /// `engram ARGS` from this build's tools/ folder, stderr discarded.
 inline CliRun Engram(const std::string& args) {
-  return RunCommand(std::string(ENGRAM_BINARY_DIR) + "/tools/engram " + args +
+  return RunCommand(::engram::testing::BinaryDir() + "/tools/engram " + args +
                     " 2>/dev/null");
 }
 

@@ -17,6 +17,7 @@
 
 #include "tests/server/engramd_testing.h"
 #include "tests/testing/engram_cli.h"
+#include "tests/testing/paths.h"
 #include "tests/testing/status_matchers.h"
 
 namespace engram::testing {
@@ -60,7 +61,7 @@ class RemoteCliFixture : public ::testing::Test {
     static int counter = 0;
     const std::string err_path =
         cli_dir_->File("stderr." + std::to_string(++counter));
-    const CliRun run = RunCommand(env + " " + std::string(ENGRAM_BINARY_DIR) +
+    const CliRun run = RunCommand(env + " " + ::engram::testing::BinaryDir() +
                                   "/tools/engram " + args + " 2>" + err_path);
     std::ifstream in(err_path, std::ios::binary);
     std::stringstream err;

@@ -11,12 +11,14 @@
 #include <optional>
 #include <string>
 
+#include "tests/testing/paths.h"
+
 namespace engram::testing {
 
 /// ENGRAM_SHARED_DATA if set, else ../shared/data beside the source tree.
 inline std::string SharedDataRoot() {
   if (const char* env = std::getenv("ENGRAM_SHARED_DATA")) return env;
-  return std::string(ENGRAM_SOURCE_DIR) + "/../shared/data";
+  return ::engram::testing::SourceDir() + "/../shared/data";
 }
 
 /// The full path of `relative` under the shared data, if it exists.

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "tests/testing/engram_cli.h"
+#include "tests/testing/paths.h"
 #include "tests/testing/temp_dir.h"
 
 namespace engram::tools {
@@ -52,12 +53,12 @@ TEST_F(SegmentEvalCliTest, RefusesAFolderWithoutScenesAndUnknownParameters) {
   EXPECT_EQ(Engram("segment-eval " + dir_).exit_code, 1);
   EXPECT_EQ(Engram("segment-eval " + dir_ + "/missing").exit_code, 1);
   const testing::CliRun bad = testing::RunCommand(
-      std::string(ENGRAM_BINARY_DIR) + "/tools/engram segment-eval " + dir_ +
+      ::engram::testing::BinaryDir() + "/tools/engram segment-eval " + dir_ +
       " --param min_part_width=-1 2>&1");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.out.find("min_part_width"), std::string::npos) << bad.out;
   const testing::CliRun unknown = testing::RunCommand(
-      std::string(ENGRAM_BINARY_DIR) + "/tools/engram segment-eval " + dir_ +
+      ::engram::testing::BinaryDir() + "/tools/engram segment-eval " + dir_ +
       " --param no_such_thing=1 2>&1");
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.out.find("no_such_thing"), std::string::npos);
