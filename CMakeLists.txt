@@ -11,6 +11,9 @@ endif()
 
 option(ENGRAM_BUILD_TESTS "Build the tests" ON)
 option(ENGRAM_BUILD_BENCH "Build engram_bench" ON)
+# Warnings are errors in the tested build (scripts/test.sh); a user's build
+# (scripts/run.sh) with another compiler version only reports them.
+option(ENGRAM_WERROR "Treat warnings in engram's own code as errors" ON)
 set(ENGRAM_SANITIZE "" CACHE STRING
     "Sanitizers for every target, for example address,undefined")
 
@@ -44,10 +47,18 @@ add_library(engram_pcl INTERFACE)
 target_include_directories(engram_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
 target_link_libraries(engram_pcl INTERFACE ${PCL_LIBRARIES})
 
-# The sanitizer build (scripts/test.sh): -O1 with line tables is what ASan
-# and UBSan need for exact reports with file:line, and compiles in half the
-# time of RelWithDebInfo's -O2 -g (docs/testing.md, "Build time").
-set(CMAKE_CXX_FLAGS_SANITIZE "-O1 -g1 -DNDEBUG" CACHE STRING
+# The sanitizer build (scripts/test.sh, docs/testing.md "Build time"): line
+# tables are all ASan and UBSan need for reports with file:line, and full
+# debug information of the Eigen and PCL templates was most of the compile
+# time. Clang (what scripts/test.sh uses) compiles -O2 with sanitizers as
+# fast as -O1 and its tests run faster; GCC's sanitizer build is cheaper at
+# -O1.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  set(ENGRAM_SANITIZE_FLAGS "-O2 -gline-tables-only -DNDEBUG")
+else()
+  set(ENGRAM_SANITIZE_FLAGS "-O1 -g1 -DNDEBUG")
+endif()
+set(CMAKE_CXX_FLAGS_SANITIZE "${ENGRAM_SANITIZE_FLAGS}" CACHE STRING
     "Flags of the Sanitize build type")
 set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "" CACHE STRING "")
 set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "" CACHE STRING "")
@@ -81,8 +92,16 @@ function(engram_target_options target)
     target_precompile_headers(${target} PRIVATE ${headers})
   endif()
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
-                                           -Wconversion -Werror)
-  if(ENGRAM_SANITIZE)
+                                           -Wconversion)
+  if(ENGRAM_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    # The same warnings under both compilers: clang's -Wconversion also
+    # warns on signedness, which GCC's leaves to -Wsign-conversion.
+    target_compile_options(${target} PRIVATE -Wno-sign-conversion)
+  endif()
+  if(ENGRAM_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     # With sanitizers GCC 12 reports maybe-uninitialized inside PCL's
     # templates (spin_image.hpp) at our instantiation points: false
     # positives from the instrumentation, not our code.

@@ -8,6 +8,7 @@
 #include <set>
 
 #if defined(__x86_64__) || defined(__i386__)
+#include <cpuid.h>
 #include <immintrin.h>
 #define ENGRAM_HAVE_X86 1
 #endif
@@ -55,8 +56,13 @@ float HalfToFloat(uint16_t h) {
 bool CpuHasAvx2FmaF16c() {
   static const bool has = [] {
     __builtin_cpu_init();
+    // F16C by CPUID leaf 1 (ECX bit 29): clang's __builtin_cpu_supports
+    // does not know the name.
+    unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+    const bool f16c =
+        __get_cpuid(1, &eax, &ebx, &ecx, &edx) != 0 && (ecx & bit_F16C) != 0;
     return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
-           __builtin_cpu_supports("f16c");
+           f16c;
   }();
   return has;
 }

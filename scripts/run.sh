@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
-scripts/build.sh build Release
+scripts/build.sh build Release -DENGRAM_WERROR=OFF
 mkdir -p var
 if [[ ! -f var/tokens.txt ]]; then
   umask 077

@@ -47,7 +47,6 @@ TEST(RealScenesTest, MosdF1AtLeastPointNineAtIou05) {
     ASSERT_TRUE(cloud->has_labels()) << path;
     ASSERT_TRUE(cloud->is_organized()) << path;
     StatusOr<SceneDetection> d = DetectObjects(*cloud);
-    SegmentationScore score;
     std::vector<std::vector<int>> segments;
     if (d.ok()) {
       for (DetectedObject& o : d->objects) {
