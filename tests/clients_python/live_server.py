@@ -25,10 +25,14 @@ class LiveServerTest(unittest.TestCase):
     def setUpClass(cls):
         cls.server = Engramd().start()
         cls.url = cls.server.url
-        cls.admin = Client(cls.url, ADMIN)
-        cls.teacher = Client(cls.url, TEACHER)
-        cls.robot = Client(cls.url, ROBOT)
-        cls.reader = Client(cls.url, READER)
+        # The suite also runs against the sanitizer build on a shared
+        # 2-core machine, where one grasp plan has taken more than the
+        # client's default 30 s: a generous deadline, so a slow answer is
+        # not taken for a lost one.
+        cls.admin = Client(cls.url, ADMIN, timeout=600)
+        cls.teacher = Client(cls.url, TEACHER, timeout=600)
+        cls.robot = Client(cls.url, ROBOT, timeout=600)
+        cls.reader = Client(cls.url, READER, timeout=600)
 
     @classmethod
     def tearDownClass(cls):

@@ -104,9 +104,12 @@ class ExamplesTest(unittest.TestCase):
 
     def check_clear_table(self, command, robot, seed):
         engram = binary("ENGRAM", "tools/engram")
+        # A generous deadline per answer: the suite also runs against the
+        # sanitizer build on a shared 2-core machine, where one grasp plan
+        # has taken more than the examples' default 30 s.
         run = self.run_example(command + [
             "--engram", engram, "--robot", robot, "--objects", "3", "--seed",
-            str(seed)], TEACHER)
+            str(seed), "--timeout", "600"], TEACHER)
         self.assertEqual(run.returncode, 0, run.stdout + run.stderr)
         placed = int(re.search(r"the generator placed (\d+);",
                                run.stdout).group(1))

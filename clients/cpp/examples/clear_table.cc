@@ -326,7 +326,7 @@ int main(int argc, char** argv) {
   if (objects < 1 || objects > 6 || !cl->positional.empty()) {
     std::fprintf(stderr,
                  "usage: %s [--robot R] [--objects 1..6] [--seed S] "
-                 "[--engram PATH] [--url URL] [--token T]\n",
+                 "[--engram PATH] [--url URL] [--token T] [--timeout S]\n",
                  kExample);
     return 2;
   }

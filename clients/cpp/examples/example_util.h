@@ -1,5 +1,6 @@
 // Small helpers shared by the C++ client examples: the command line
-// (--url, --token, with $ENGRAM_URL and $ENGRAM_TOKEN as defaults), reading
+// (--url, --token, with $ENGRAM_URL and $ENGRAM_TOKEN as defaults, and
+// --timeout in seconds for each request), reading
 // a PCD file as a cloud the server parses, and listing PCD files. They use
 // only the client library and the standard library, as a robot's own node
 // would. Not thread-safe (examples are single-threaded).
@@ -35,9 +36,10 @@ struct CommandLine {
   }
 };
 
-/// Parses `--url URL --token T --NAME VALUE ... POSITIONAL...`. Returns
-/// InvalidArgument for a URL that is not http://HOST[:PORT] or an option
-/// without a value. Clouds go as PCD files (the server parses them).
+/// Parses `--url URL --token T --timeout S --NAME VALUE ... POSITIONAL...`.
+/// Returns InvalidArgument for a URL that is not http://HOST[:PORT], a
+/// timeout that is not a positive number of seconds, or an option without a
+/// value. Clouds go as PCD files (the server parses them).
 inline StatusOr<CommandLine> ParseCommandLine(int argc, char** argv) {
   CommandLine c;
   const char* url_env = std::getenv("ENGRAM_URL");
@@ -57,6 +59,16 @@ inline StatusOr<CommandLine> ParseCommandLine(int argc, char** argv) {
       url = v;
     } else if (a == "--token") {
       c.client.token = v;
+    } else if (a == "--timeout") {
+      char* end = nullptr;
+      const double seconds = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(seconds > 0) ||
+          seconds > 86400) {
+        return InvalidArgumentError("--timeout: '" + v +
+                                    "' is not a number of seconds in (0, "
+                                    "86400]");
+      }
+      c.client.timeout_ms = static_cast<int>(seconds * 1000);
     } else {
       c.options.emplace_back(a.substr(2), v);
     }

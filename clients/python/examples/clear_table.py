@@ -201,15 +201,19 @@ def main(argv: List[str]) -> int:
     parser.add_argument("--url", default=os.environ.get(
         "ENGRAM_URL", "http://127.0.0.1:8080"))
     parser.add_argument("--token", default=os.environ.get("ENGRAM_TOKEN"))
+    parser.add_argument("--timeout", type=float, default=30.0,
+                        help="seconds to wait for each answer")
     args = parser.parse_args(argv)
     if not 1 <= args.objects <= 6:
         parser.error("--objects must be 1..6")
+    if not args.timeout > 0:
+        parser.error("--timeout must be positive")
     if shutil.which(args.engram) is None:
         parser.error(f"--engram: {args.engram} is not an executable")
     workdir = tempfile.mkdtemp(prefix="engram_clear_table_")
     try:
         world = GeneratedWorld(args.engram, args.seed, args.objects, workdir)
-        with Client(args.url, args.token) as engram:
+        with Client(args.url, args.token, timeout=args.timeout) as engram:
             return clear_table(engram, world, args.robot, 2 * args.objects)
     except EngramError as e:
         print(f"clear_table: {e}", file=sys.stderr)
