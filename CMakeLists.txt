@@ -53,13 +53,17 @@ target_link_libraries(engram_pcl INTERFACE ${PCL_LIBRARIES})
 # time. Clang (what scripts/test.sh uses) compiles -O2 with sanitizers as
 # fast as -O1 and its tests run faster; GCC's sanitizer build is cheaper at
 # -O1.
+# project() has already made the cache entry, empty: it is filled here
+# unless the user gave flags.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   set(ENGRAM_SANITIZE_FLAGS "-O2 -gline-tables-only -DNDEBUG")
 else()
   set(ENGRAM_SANITIZE_FLAGS "-O1 -g1 -DNDEBUG")
 endif()
-set(CMAKE_CXX_FLAGS_SANITIZE "${ENGRAM_SANITIZE_FLAGS}" CACHE STRING
-    "Flags of the Sanitize build type")
+if(NOT CMAKE_CXX_FLAGS_SANITIZE)
+  set(CMAKE_CXX_FLAGS_SANITIZE "${ENGRAM_SANITIZE_FLAGS}" CACHE STRING
+      "Flags of the Sanitize build type" FORCE)
+endif()
 set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "" CACHE STRING "")
 set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "" CACHE STRING "")
 

@@ -1,31 +1,29 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs every test: the Release build,
-# then the core suites again under AddressSanitizer and UBSan, then the
-# format check. ENGRAM_SANITIZE_TESTS=0 skips the sanitizer pass.
+# Installs what is missing, builds, and runs every test once, in one tree
+# built with AddressSanitizer and UBSan compiled in (build-test/, clang at
+# -O2 with line tables; docs/testing.md "Build time"), then the format check.
+# ENGRAM_SANITIZE_TESTS=0 runs the same tests on the plain Release tree
+# (build/, the one scripts/run.sh starts) instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 scripts/install_deps.sh
 
-echo "== build (Release)"
-scripts/build.sh build Release
-echo "== tests (Release)"
-(cd build && ctest --output-on-failure -j 2 --timeout 900)
-
-# The sanitizer pass covers every C++ test binary (labels = binary names),
-# with the engramd and engram they start built the same way. The Python and
-# browser tests drive the Release build only. ENGRAM_SANITIZE_SUITES
-# overrides the list.
-SANITIZE_SUITES=${ENGRAM_SANITIZE_SUITES:-"common_tests perception_tests models_tests storage_tests api_tests server_tests clients_tests tools_tests models_cli_tests grasp_bench_tests"}
 if [[ "${ENGRAM_SANITIZE_TESTS:-1}" != 0 ]]; then
-  echo "== build (address,undefined sanitizers): $SANITIZE_SUITES"
-  scripts/build.sh build-asan Sanitize -DENGRAM_SANITIZE=address,undefined \
-    -DENGRAM_BUILD_BENCH=OFF -- engramd engram $SANITIZE_SUITES
+  echo "== build (Release flags, address and undefined sanitizers, clang)"
+  CXX=clang++ scripts/build.sh build-test Sanitize \
+    -DENGRAM_SANITIZE=address,undefined
   echo "== tests (sanitizers)"
-  labels="^($(echo $SANITIZE_SUITES | tr ' ' '|'))\$"
-  (cd build-asan && ASAN_OPTIONS=detect_leaks=0 \
+  # Every sanitizer report fails the test that made it; leak checking is
+  # off.
+  (cd build-test && ASAN_OPTIONS=detect_leaks=0 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --output-on-failure -j 2 --timeout 1800 -L "$labels")
+    ctest --output-on-failure -j 2 --timeout 1800)
+else
+  echo "== build (Release)"
+  scripts/build.sh build Release
+  echo "== tests (Release)"
+  (cd build && ctest --output-on-failure -j 2 --timeout 900)
 fi
 
 echo "== format check"

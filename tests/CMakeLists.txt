@@ -15,6 +15,12 @@ function(engram_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   engram_target_options(${name} PCH std eigen json gtest)
+  if(ENGRAM_SANITIZE)
+    # A test file's own code is thin (what it tests is in the libraries, at
+    # the build's optimisation): unoptimised, it compiles in half the time
+    # and the sanitizers check it the same.
+    target_compile_options(${name} PRIVATE -O0)
+  endif()
   # Eigen and nlohmann-json for the precompiled header every suite shares.
   target_link_libraries(${name} PRIVATE ${T_LIBS} engram_test_paths GTest::gtest GTest::gmock
                         GTest::gtest_main Eigen3::Eigen
