@@ -50,9 +50,8 @@ target_link_libraries(engram_pcl INTERFACE ${PCL_LIBRARIES})
 # The sanitizer build (scripts/test.sh, docs/testing.md "Build time"): line
 # tables are all ASan and UBSan need for reports with file:line, and full
 # debug information of the Eigen and PCL templates was most of the compile
-# time. Clang (what scripts/test.sh uses) compiles -O2 with sanitizers as
-# fast as -O1 and its tests run faster; GCC's sanitizer build is cheaper at
-# -O1.
+# time. GCC (what scripts/test.sh uses) is cheapest at -O1; clang compiles
+# -O2 with sanitizers as fast as -O1.
 # project() has already made the cache entry, empty: it is filled here
 # unless the user gave flags.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs every test once, in one tree
-# built with AddressSanitizer and UBSan compiled in (build-test/, clang at
-# -O2 with line tables; docs/testing.md "Build time"), then the format check.
+# built with AddressSanitizer and UBSan compiled in (build-test/, libraries
+# at -O1 with line tables, test files at -O0; docs/testing.md "Build time"),
+# then the format check.
 # ENGRAM_SANITIZE_TESTS=0 runs the same tests on the plain Release tree
 # (build/, the one scripts/run.sh starts) instead.
 set -euo pipefail
@@ -10,8 +11,8 @@ cd "$(dirname "$0")/.."
 scripts/install_deps.sh
 
 if [[ "${ENGRAM_SANITIZE_TESTS:-1}" != 0 ]]; then
-  echo "== build (Release flags, address and undefined sanitizers, clang)"
-  CXX=clang++ scripts/build.sh build-test Sanitize \
+  echo "== build (address and undefined sanitizers)"
+  scripts/build.sh build-test Sanitize \
     -DENGRAM_SANITIZE=address,undefined
   echo "== tests (sanitizers)"
   # Every sanitizer report fails the test that made it; leak checking is
