@@ -21,6 +21,13 @@
 
 namespace engram::server {
 
+/// The inputs a use case's error can be about. Such an error's message
+/// starts with the input's name and ": " ("cloud: no point fell inside the
+/// GOOD grid"); the wire layer (wire::NameInput) puts the field of the
+/// request that carried the input in its place ("/cloud: ...").
+inline constexpr char kCloudInput[] = "cloud";
+inline constexpr char kPoseInput[] = "pose";
+
 /// The affordance memory's answer for a view: a taught affordance, or
 /// models::kUnknownAffordance (known false). `distance` and
 /// `nearest_instance` are absent when no instance has been taught, or when

@@ -20,9 +20,9 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
       [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(wire::RecognizeInput in,
                          wire::DecodeRecognize(req, knowledge->limits()));
-        ASSIGN_OR_RETURN(Recognition out,
-                         knowledge->Recognize(in.view.cloud, in.view.frame,
-                                              in.view.table_normal, in.top));
+        ASSIGN_OR_RETURN(Recognition out, wire::NameInput(knowledge->Recognize(
+                                              in.view.cloud, in.view.frame,
+                                              in.view.table_normal, in.top)));
         return JsonReply(SuccessStatus(RouteId::kRecognize),
                          api::ToJson(wire::ToWire(out)));
       });
@@ -37,10 +37,10 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
                   const Principal& who) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(wire::TeachViewInput in,
                          wire::DecodeTeachView(req, knowledge->limits()));
-        ASSIGN_OR_RETURN(
-            TeachViewResult out,
-            knowledge->TeachView(in.category, in.view.cloud, in.view.frame,
-                                 in.correction, who.name));
+        ASSIGN_OR_RETURN(TeachViewResult out,
+                         wire::NameInput(knowledge->TeachView(
+                             in.category, in.view.cloud, in.view.frame,
+                             in.correction, who.name)));
         return JsonReply(SuccessStatus(RouteId::kTeachView),
                          api::ToJson(wire::ToWire(out)));
       });
@@ -78,9 +78,9 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
         ASSIGN_OR_RETURN(wire::TeachAffordanceInput in,
                          wire::DecodeTeachAffordance(req, knowledge->limits()));
         ASSIGN_OR_RETURN(AffordanceTeachResult out,
-                         knowledge->TeachAffordance(
+                         wire::NameInput(knowledge->TeachAffordance(
                              in.affordance, in.view.cloud, in.view.frame,
-                             in.view.table_normal, who.name));
+                             in.view.table_normal, who.name)));
         return JsonReply(SuccessStatus(RouteId::kTeachAffordance),
                          api::ToJson(wire::ToWire(out)));
       });
@@ -94,9 +94,9 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
         ASSIGN_OR_RETURN(wire::PlanGraspInput in,
                          wire::DecodePlanGrasp(req, knowledge->limits()));
         ASSIGN_OR_RETURN(GraspPlanResult out,
-                         knowledge->PlanGrasp(in.view.cloud, in.view.frame,
-                                              in.view.table_normal,
-                                              in.affordance, in.workspace));
+                         wire::NameInput(knowledge->PlanGrasp(
+                             in.view.cloud, in.view.frame, in.view.table_normal,
+                             in.affordance, in.workspace)));
         return JsonReply(SuccessStatus(RouteId::kPlanGrasp),
                          api::ToJson(wire::ToWire(out)));
       });
@@ -105,10 +105,10 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
                   const Principal& who) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(wire::TeachGraspInput in,
                          wire::DecodeTeachGrasp(req, knowledge->limits()));
-        ASSIGN_OR_RETURN(
-            GraspTeachResult out,
-            knowledge->TeachGrasp(in.affordance, in.view.cloud, in.view.frame,
-                                  in.view.table_normal, in.X_WG, who.name));
+        ASSIGN_OR_RETURN(GraspTeachResult out,
+                         wire::NameInput(knowledge->TeachGrasp(
+                             in.affordance, in.view.cloud, in.view.frame,
+                             in.view.table_normal, in.X_WG, who.name)));
         return JsonReply(SuccessStatus(RouteId::kTeachGrasp),
                          api::ToJson(wire::ToWire(out)));
       });

@@ -32,7 +32,7 @@ AffordanceResult ToResult(const models::AffordanceAnswer& a) {
   return r;
 }
 
-// `value`, or its error prefixed by `context` ("/cloud: ...").
+// `value`, or its error prefixed by the input it is about ("cloud: ...").
 template <typename T>
 StatusOr<T> Named(StatusOr<T> value, std::string_view context) {
   if (!value.ok()) return value.status().WithContext(context);
@@ -184,7 +184,7 @@ StatusOr<TeachViewResult> KnowledgeService::TeachView(
     const std::string& frame, bool correction, const std::string& actor) {
   CheckName(category, "TeachView");
   ASSIGN_OR_RETURN(perception::GoodDescriptor d,
-                   Named(ObjectGood(cloud, options_.good), "/cloud"));
+                   Named(ObjectGood(cloud, options_.good), kCloudInput));
   storage::NewView view;
   view.category = category;
   view.cloud = cloud;
@@ -218,11 +218,11 @@ StatusOr<Recognition> KnowledgeService::Recognize(
     const perception::PointCloud& cloud, const std::string& frame,
     const Eigen::Vector3d& table_normal, int top) const {
   ASSIGN_OR_RETURN(perception::GoodDescriptor d,
-                   Named(ObjectGood(cloud, options_.good), "/cloud"));
+                   Named(ObjectGood(cloud, options_.good), kCloudInput));
   ASSIGN_OR_RETURN(
       perception::GoodDescriptor t,
       Named(perception::ComputeTableGood(cloud, table_normal, options_.good),
-            "/cloud"));
+            kCloudInput));
   Recognition r;
   r.frame = frame;
   r.box_center = d.box_center;
@@ -335,7 +335,7 @@ StatusOr<AffordanceTeachResult> KnowledgeService::TeachAffordance(
   ASSIGN_OR_RETURN(
       perception::GoodDescriptor t,
       Named(perception::ComputeTableGood(cloud, table_normal, options_.good),
-            "/cloud"));
+            kCloudInput));
   storage::NewAffordanceInstance instance;
   instance.affordance = affordance;
   instance.cloud = cloud;
@@ -383,11 +383,11 @@ StatusOr<GraspTeachResult> KnowledgeService::TeachGrasp(
   ASSIGN_OR_RETURN(
       models::GraspTemplate t,
       Named(MakeTemplate(cloud, table_normal, X_WG, affordance, options_.grasp),
-            "/pose"));
+            kPoseInput));
   ASSIGN_OR_RETURN(perception::GoodDescriptor frame_good,
                    Named(perception::ComputeTableGood(cloud, table_normal,
                                                       options_.grasp.good),
-                         "/cloud"));
+                         kCloudInput));
   Eigen::Isometry3d X_TW = Eigen::Isometry3d::Identity();
   X_TW.matrix() = frame_good.transform;
   const Eigen::Vector3d key_point_W =
@@ -428,7 +428,7 @@ StatusOr<GraspPlanResult> KnowledgeService::PlanGrasp(
   ASSIGN_OR_RETURN(
       perception::GoodDescriptor t,
       Named(perception::ComputeTableGood(cloud, table_normal, options_.good),
-            "/cloud"));
+            kCloudInput));
   GraspPlanResult r;
   r.frame = frame;
   std::shared_lock<std::shared_mutex> lock(mu_);
@@ -442,7 +442,7 @@ StatusOr<GraspPlanResult> KnowledgeService::PlanGrasp(
   }
   StatusOr<models::GraspPlan> plan = grasps_.Plan(
       cloud, table_normal, r.affordance.name, workspace, options_.grasp);
-  if (!plan.ok()) return plan.status().WithContext("/cloud");
+  if (!plan.ok()) return plan.status().WithContext(kCloudInput);
   r.found = plan->found;
   r.reason = plan->reason;
   if (!r.found && r.reason.empty()) r.reason = "no grasp found";

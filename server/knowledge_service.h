@@ -20,9 +20,10 @@
 //
 // It takes and answers domain values (server/knowledge_results.h) and knows
 // nothing of JSON or HTTP: the wire layer (server/wire.h) decodes requests
-// and encodes answers. Where a use case rejects its cloud or pose it says
-// so as the request's field ("/cloud: ...", "/pose: ..."), the one place a
-// field's name comes from here.
+// and encodes answers. Where a use case rejects its cloud or pose, the
+// error names the input ("cloud: ...", "pose: ...", kCloudInput and
+// kPoseInput in server/knowledge_results.h) and the wire layer turns the
+// name into the request's field.
 //
 // Thread-safe: readers (Recognize, PlanGrasp, lists) share a lock and never
 // wait for each other; writers are serialised and hold the exclusive lock
@@ -97,7 +98,7 @@ class KnowledgeService {
       storage::KnowledgeStore* store, const ServiceOptions& options);
 
   /// teach-category / correct-category: adds the view to `category`
-  /// (creating it). InvalidArgument "/cloud: ..." for a cloud GOOD rejects;
+  /// (creating it). InvalidArgument "cloud: ..." for a cloud GOOD rejects;
   /// the store's error when the commit fails (nothing changes then).
   StatusOr<TeachViewResult> TeachView(const std::string& category,
                                       const perception::PointCloud& cloud,
@@ -129,7 +130,7 @@ class KnowledgeService {
   /// @pre limit > 0.
   StatusOr<AuditPage> Audit(std::optional<int64_t> before, size_t limit) const;
 
-  /// teach-affordance. InvalidArgument "/cloud: ..." for a cloud
+  /// teach-affordance. InvalidArgument "cloud: ..." for a cloud
   /// table-frame GOOD rejects. @pre affordance is not
   /// models::kUnknownAffordance.
   StatusOr<AffordanceTeachResult> TeachAffordance(
@@ -139,9 +140,9 @@ class KnowledgeService {
   AffordanceCounts ListAffordances() const;
 
   /// teach-grasp: stores the template of the end-effector pose X_WG (in the
-  /// cloud's frame). "/pose: ..." errors for a pose models::MakeGraspTemplate
+  /// cloud's frame). "pose: ..." errors for a pose models::MakeGraspTemplate
   /// refuses (FailedPrecondition when it does not point at the object),
-  /// InvalidArgument "/cloud: ..." for a cloud table-frame GOOD rejects.
+  /// InvalidArgument "cloud: ..." for a cloud table-frame GOOD rejects.
   StatusOr<GraspTeachResult> TeachGrasp(const std::string& affordance,
                                         const perception::PointCloud& cloud,
                                         const std::string& frame,
@@ -153,7 +154,7 @@ class KnowledgeService {
 
   /// grasp: recognises the affordance (unless given) and plans with its
   /// templates. No template, an Unknown affordance or nothing reachable is
-  /// found = false with a reason; InvalidArgument "/cloud: ..." for a
+  /// found = false with a reason; InvalidArgument "cloud: ..." for a
   /// cloud the descriptors reject.
   StatusOr<GraspPlanResult> PlanGrasp(
       const perception::PointCloud& cloud, const std::string& frame,

@@ -2,6 +2,7 @@
 // scene is a robot's act, reading the world model anyone's, teaching by
 // TrackID follows the teach endpoints, planning is a robot's.
 #include "server/routes.h"
+#include "server/wire.h"
 #include "server/wire_knowledge.h"
 #include "server/wire_scene.h"
 
@@ -20,7 +21,7 @@ Handler TrackAction(RouteId id, StatusOr<Input> (*decode)(const HttpRequest&),
   return [id, decode, act](const HttpRequest& req,
                            const Principal& who) -> StatusOr<Reply> {
     ASSIGN_OR_RETURN(Input in, decode(req));
-    ASSIGN_OR_RETURN(auto out, act(in, who));
+    ASSIGN_OR_RETURN(auto out, wire::NameInput(act(in, who)));
     return JsonReply(SuccessStatus(id), api::ToJson(wire::ToWire(out)));
   };
 }
@@ -37,7 +38,8 @@ void AddSceneHandlers(const RouteContext& c, HandlerMap* handlers) {
                        const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(wire::DecodedScene in, wire::DecodeScene(req, limits));
         ASSIGN_OR_RETURN(SceneResult out,
-                         scenes->PostScene(req.param(0), std::move(in.input)));
+                         wire::NameInput(scenes->PostScene(
+                             req.param(0), std::move(in.input))));
         return JsonReply(SuccessStatus(RouteId::kPostScene),
                          api::ToJson(wire::ToWire(out, in)));
       });

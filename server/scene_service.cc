@@ -58,7 +58,7 @@ StatusOr<SceneResult> SceneService::PostScene(const std::string& robot,
   StatusOr<perception::SceneDetection> detection =
       perception::DetectObjects(*scene, params);
   if (!detection.ok() && detection.status().code() != StatusCode::kNotFound) {
-    return detection.status().WithContext("/cloud");
+    return detection.status().WithContext(kCloudInput);
   }
   if (detection.ok()) {
     const perception::DetectionTimings& dt = detection->timings;

@@ -62,9 +62,9 @@ class SceneService {
   /// POST /v1/robots/{robot}/scenes: detects, tracks, recognises. A scene
   /// where detection finds no table is answered with no table and no
   /// objects (the robot's tracks count a missed frame); InvalidArgument
-  /// "/cloud: ..." when detection rejects the cloud. The answer's timings
-  /// cover detection, descriptors and recognition; its decode time is the
-  /// caller's to fill.
+  /// "cloud: ..." (kCloudInput) when detection rejects the cloud. The answer's
+  /// timings cover detection, descriptors and recognition; its decode time is
+  /// the caller's to fill.
   StatusOr<SceneResult> PostScene(const std::string& robot, SceneInput input);
 
   /// The robot's world model. NotFound when the robot has sent no scene.

@@ -3,6 +3,7 @@
 #include <cctype>
 
 #include "server/cloud_decode.h"
+#include "server/knowledge_results.h"
 
 namespace engram::server::wire {
 namespace {
@@ -57,6 +58,18 @@ StatusOr<api::Json> JsonBody(const HttpRequest& request) {
                                 "'");
   }
   return api::ParseJson(request.body);
+}
+
+Status NameInput(const Status& status) {
+  for (std::string_view input : {kCloudInput, kPoseInput}) {
+    const std::string_view message = status.message();
+    if (message.size() > input.size() + 1 &&
+        message.compare(0, input.size(), input) == 0 &&
+        message.compare(input.size(), 2, ": ") == 0) {
+      return Status(status.code(), "/" + std::string(message));
+    }
+  }
+  return status;
 }
 
 StatusOr<std::string> NameParam(const HttpRequest& request) {

@@ -8,8 +8,9 @@
 // JSON or HTTP. Every name a request carries is validated once, here or in
 // the api/ decoders; the use cases take valid names as a precondition. The
 // errors of decoding are attached here or in api/, in one order per
-// request: path parameters, content type, body, cloud (a use case still
-// names "/cloud" or "/pose" when a descriptor rejects what it was given).
+// request: path parameters, content type, body, cloud; when a use case
+// rejects the cloud or pose it was given, NameInput puts the request's field
+// in place of the input's name.
 // This file decodes the knowledge requests; server/wire_knowledge.h
 // encodes their answers, server/knowledge_bundle.h is the bundle's codec,
 // server/wire_scene.h the scene routes' wire layer and server/wire_admin.h
@@ -39,6 +40,16 @@ namespace engram::server::wire {
 StatusOr<api::Json> JsonBody(const HttpRequest& request);
 /// Whether the Content-Type is application/json (parameters allowed).
 bool HasJsonContentType(std::string_view content_type);
+
+/// A use case's error about one of its inputs ("cloud: ...", "pose: ...";
+/// server/knowledge_results.h) as the field of the request that carried it
+/// ("/cloud: ...", "/pose: ..."); any other status unchanged.
+Status NameInput(const Status& status);
+template <typename T>
+StatusOr<T> NameInput(StatusOr<T> value) {
+  if (!value.ok()) return NameInput(value.status());
+  return value;
+}
 
 /// The {name} path parameter (the first); InvalidArgument "/name: ..." for a
 /// name api::ValidateName refuses.

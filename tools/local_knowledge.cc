@@ -75,10 +75,10 @@ StatusOr<api::Json> LocalKnowledge::TeachView(
           Request(api::ToJson(request, ClientEncoding(request.cloud)),
                   {category}, &text),
           service_->limits()));
-  ASSIGN_OR_RETURN(
-      server::TeachViewResult out,
-      service_->TeachView(in.category, in.view.cloud, in.view.frame,
-                          in.correction, kLocalActor));
+  ASSIGN_OR_RETURN(server::TeachViewResult out,
+                   server::wire::NameInput(service_->TeachView(
+                       in.category, in.view.cloud, in.view.frame, in.correction,
+                       kLocalActor)));
   return api::ToJson(server::wire::ToWire(out));
 }
 
@@ -91,9 +91,10 @@ StatusOr<api::Json> LocalKnowledge::Recognize(
           Request(api::ToJson(request, ClientEncoding(request.cloud)), {},
                   &text),
           service_->limits()));
-  ASSIGN_OR_RETURN(server::Recognition out,
-                   service_->Recognize(in.view.cloud, in.view.frame,
-                                       in.view.table_normal, in.top));
+  ASSIGN_OR_RETURN(
+      server::Recognition out,
+      server::wire::NameInput(service_->Recognize(
+          in.view.cloud, in.view.frame, in.view.table_normal, in.top)));
   return api::ToJson(server::wire::ToWire(out));
 }
 
@@ -106,10 +107,10 @@ StatusOr<api::Json> LocalKnowledge::TeachAffordance(
           Request(api::ToJson(request, ClientEncoding(request.cloud)),
                   {affordance}, &text),
           service_->limits()));
-  ASSIGN_OR_RETURN(
-      server::AffordanceTeachResult out,
-      service_->TeachAffordance(in.affordance, in.view.cloud, in.view.frame,
-                                in.view.table_normal, kLocalActor));
+  ASSIGN_OR_RETURN(server::AffordanceTeachResult out,
+                   server::wire::NameInput(service_->TeachAffordance(
+                       in.affordance, in.view.cloud, in.view.frame,
+                       in.view.table_normal, kLocalActor)));
   return api::ToJson(server::wire::ToWire(out));
 }
 
@@ -122,10 +123,10 @@ StatusOr<api::Json> LocalKnowledge::TeachGrasp(
           Request(api::ToJson(request, ClientEncoding(request.cloud)), {},
                   &text),
           service_->limits()));
-  ASSIGN_OR_RETURN(
-      server::GraspTeachResult out,
-      service_->TeachGrasp(in.affordance, in.view.cloud, in.view.frame,
-                           in.view.table_normal, in.X_WG, kLocalActor));
+  ASSIGN_OR_RETURN(server::GraspTeachResult out,
+                   server::wire::NameInput(service_->TeachGrasp(
+                       in.affordance, in.view.cloud, in.view.frame,
+                       in.view.table_normal, in.X_WG, kLocalActor)));
   return api::ToJson(server::wire::ToWire(out));
 }
 
@@ -138,10 +139,10 @@ StatusOr<api::Json> LocalKnowledge::PlanGrasp(
           Request(api::ToJson(request, ClientEncoding(request.cloud)), {},
                   &text),
           service_->limits()));
-  ASSIGN_OR_RETURN(
-      server::GraspPlanResult out,
-      service_->PlanGrasp(in.view.cloud, in.view.frame, in.view.table_normal,
-                          in.affordance, in.workspace));
+  ASSIGN_OR_RETURN(server::GraspPlanResult out,
+                   server::wire::NameInput(service_->PlanGrasp(
+                       in.view.cloud, in.view.frame, in.view.table_normal,
+                       in.affordance, in.workspace)));
   return api::ToJson(server::wire::ToWire(out));
 }
 

@@ -12,6 +12,8 @@
 #include <cmath>
 
 #include "common/names.h"
+#include "server/knowledge_results.h"
+#include "server/wire.h"
 #include "tests/testing/status_matchers.h"
 
 namespace engram::server::wire {
@@ -45,6 +47,25 @@ api::SceneRequest Organized() {
   r.cloud.width = 16;
   r.cloud.height = 12;
   return r;
+}
+
+// A use case names the input it rejects; the wire layer answers with the
+// request's field, whatever the status code, and leaves other errors alone.
+TEST(WireTest, NameInputPutsTheFieldInPlaceOfTheInput) {
+  EXPECT_EQ(NameInput(InvalidArgumentError("no point fell inside the grid")
+                          .WithContext(kCloudInput)),
+            InvalidArgumentError("/cloud: no point fell inside the grid"));
+  EXPECT_EQ(NameInput(FailedPreconditionError("does not point at the object")
+                          .WithContext(kPoseInput)),
+            FailedPreconditionError("/pose: does not point at the object"));
+  EXPECT_EQ(NameInput(NotFoundError("no table")), NotFoundError("no table"));
+  EXPECT_EQ(NameInput(InvalidArgumentError("clouds: 3")),
+            InvalidArgumentError("clouds: 3"));
+  EXPECT_EQ(NameInput(InvalidArgumentError("cloud")),
+            InvalidArgumentError("cloud"));
+  StatusOr<int> ok = NameInput(StatusOr<int>(7));
+  ASSERT_TRUE(ok.ok());
+  EXPECT_EQ(*ok, 7);
 }
 
 TEST(WireSceneTest, BadRobotAndBadBodiesNameTheField) {
