@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include "api/messages.h"
+#include "common/check.h"
+#include "common/names.h"
 
 namespace engram::server {
 
@@ -159,7 +161,7 @@ StatusOr<Principal> TokenRegistry::Authenticate(std::string_view secret) const {
 
 Status TokenRegistry::Put(const std::string& name, Role role,
                           const std::string& secret, const std::string& actor) {
-  RETURN_IF_ERROR(api::ValidateName(name, "/name"));
+  KS_CHECK(IsValidName(name)) << "TokenRegistry::Put: name '" << name << "'";
   storage::TokenRecord record;
   record.name = name;
   record.role = std::string(RoleName(role));

@@ -80,11 +80,13 @@ class TokenRegistry {
   /// The principal of a bearer secret; Unauthenticated if unknown.
   StatusOr<Principal> Authenticate(std::string_view secret) const;
 
-  /// Stores (or replaces, by name) a token with the given secret.
+  /// Stores (or replaces, by name) a token with the given secret. @pre
+  /// `name` is valid (common/names.h): the wire layer and the tokens file
+  /// parser check it.
   Status Put(const std::string& name, Role role, const std::string& secret,
              const std::string& actor);
   /// Creates a token with a fresh secret and returns the secret (the only
-  /// time it is ever shown).
+  /// time it is ever shown). @pre `name` is valid, as for Put.
   StatusOr<std::string> Issue(const std::string& name, Role role,
                               const std::string& actor);
   /// NotFound if there is no such token.
