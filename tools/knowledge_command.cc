@@ -363,15 +363,8 @@ int RunGrasp(const std::vector<std::string>& args) {
     return Usage("grasp", "--reach must be a positive number of metres",
                  kGraspUsage);
   }
-  std::optional<api::WireWorkspace> workspace;
-  if (base->has_value() || box_min->has_value()) {
-    api::WireWorkspace w;
-    w.base = *base;
-    w.max_reach = *reach;
-    w.box_min = *box_min;
-    w.box_max = *box_max;
-    workspace = w;
-  }
+  const std::optional<api::WireWorkspace> workspace =
+      remote::GraspWorkspace(*base, *reach, *box_min, *box_max);
   auto k = OpenKnowledge(run, /*must_exist=*/true);
   if (!k.ok()) return Fail("grasp", k.status());
   const std::optional<std::string> affordance = flags.Get("affordance");
@@ -437,13 +430,8 @@ int Export(const LocalKnowledge& k, const Flags& flags) {
     return kExitOk;
   }
   const std::string out = *flags.Get("out");
-  {
-    std::ofstream file(out, std::ios::binary | std::ios::trunc);
-    file << text;
-    file.close();
-    if (!file) {
-      return Fail("knowledge export", UnavailableError(out + ": cannot write"));
-    }
+  if (!remote::WriteTextFile(out, text)) {
+    return Fail("knowledge export", UnavailableError(out + ": cannot write"));
   }
   const auto count = [&](const char* key) {
     const Json* v = api::Find(*bundle, key);

@@ -83,14 +83,9 @@ int Export(Context& ctx, const Args& args) {
     return kExitOk;
   }
   const std::string out = *flags.Get("out");
-  {
-    std::ofstream file(out, std::ios::binary | std::ios::trunc);
-    file << text;
-    file.close();
-    if (!file) {
-      return Report(
-          ctx, {kExitFailure, InternalError(out + ": cannot write"), 0}, "");
-    }
+  if (!WriteTextFile(out, text)) {
+    return Report(ctx, {kExitFailure, InternalError(out + ": cannot write"), 0},
+                  "");
   }
   if (ctx.options.json) {
     PrintJson({{"file", out},

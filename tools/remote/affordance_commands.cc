@@ -164,15 +164,8 @@ int Grasp(Context& ctx, const Args& args) {
     return UsageError(ctx, "--reach must be a positive number of metres",
                       kGraspUsage);
   }
-  std::optional<api::WireWorkspace> workspace;
-  if (base->has_value() || box_min->has_value()) {
-    api::WireWorkspace w;
-    w.base = *base;
-    w.max_reach = *reach;
-    w.box_min = *box_min;
-    w.box_max = *box_max;
-    workspace = w;
-  }
+  const std::optional<api::WireWorkspace> workspace =
+      GraspWorkspace(*base, *reach, *box_min, *box_max);
   std::optional<std::string> affordance = flags.Get("affordance");
   return ForEachFile(
       ctx, flags.positional(), flags.GetOr("frame", "world"),

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 
 #include "perception/cloud_io.h"
 
@@ -136,5 +137,25 @@ StatusOr<std::optional<api::Vec3>> TableNormal(const Flags& flags) {
 }
 
 void PrintJson(const Json& j) { std::printf("%s\n", j.dump(2).c_str()); }
+
+std::optional<api::WireWorkspace> GraspWorkspace(
+    const std::optional<api::Vec3>& base, double reach,
+    const std::optional<api::Vec3>& box_min,
+    const std::optional<api::Vec3>& box_max) {
+  if (!base.has_value() && !box_min.has_value()) return std::nullopt;
+  api::WireWorkspace w;
+  w.base = base;
+  w.max_reach = reach;
+  w.box_min = box_min;
+  w.box_max = box_max;
+  return w;
+}
+
+bool WriteTextFile(const std::string& path, const std::string& text) {
+  std::ofstream file(path, std::ios::binary | std::ios::trunc);
+  file << text;
+  file.close();
+  return static_cast<bool>(file);
+}
 
 }  // namespace engram::tools::remote

@@ -152,6 +152,17 @@ StatusOr<std::optional<api::Vec3>> OptionalVec(const Flags& flags,
 /// --table-normal, which must not be zero.
 StatusOr<std::optional<api::Vec3>> TableNormal(const Flags& flags);
 
+/// The grasp workspace of --base/--reach and --box-min/--box-max, already
+/// parsed and checked by the caller (which words its own usage errors);
+/// nullopt when neither --base nor --box-min was given.
+std::optional<api::WireWorkspace> GraspWorkspace(
+    const std::optional<api::Vec3>& base, double reach,
+    const std::optional<api::Vec3>& box_min,
+    const std::optional<api::Vec3>& box_max);
+
+/// Writes `text` to `path`, replacing it; false when it cannot be written.
+bool WriteTextFile(const std::string& path, const std::string& text);
+
 /// `j` to stdout, indented by 2, with a newline.
 void PrintJson(const api::Json& j);
 
