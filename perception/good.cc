@@ -108,6 +108,17 @@ double HistogramVariance(const double* m, int size) {
   return var;
 }
 
+// The rotation from the cloud's frame to the local frame whose axes, in the
+// cloud's frame, are x, y and z: they are its rows.
+Eigen::Matrix3d AxesAsRows(const Eigen::Vector3d& x, const Eigen::Vector3d& y,
+                           const Eigen::Vector3d& z) {
+  Eigen::Matrix3d R;
+  R.row(0) = x.transpose();
+  R.row(1) = y.transpose();
+  R.row(2) = z.transpose();
+  return R;
+}
+
 // What the sign rules and the grid need of the points in the unsigned PCA
 // frame, gathered in one pass. The points themselves are not kept: the
 // binning pass recomputes R (p - origin), which is cheaper than the memory
@@ -287,10 +298,7 @@ StatusOr<GoodDescriptor> ComputeGood(const PointCloud& cloud,
   const Eigen::Vector3d y = solver.eigenvectors().col(1);
   const Eigen::Vector3d z = x.cross(y);
 
-  Eigen::Matrix3d R;
-  R.row(0) = x.transpose();
-  R.row(1) = y.transpose();
-  R.row(2) = z.transpose();
+  const Eigen::Matrix3d R = AxesAsRows(x, y, z);
   const LocalPoints local =
       ToLocal(cloud, R, m.centroid, params.sign_threshold);
   int s_x = 1, s_y = 1, s_z = 1;
@@ -347,10 +355,7 @@ StatusOr<GoodDescriptor> ComputeTableGood(const PointCloud& cloud,
   }
   const Eigen::Vector3d x = (basis * solver.eigenvectors().col(1)).normalized();
   const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d R;
-  R.row(0) = x.transpose();
-  R.row(1) = y.transpose();
-  R.row(2) = z.transpose();
+  const Eigen::Matrix3d R = AxesAsRows(x, y, z);
   const LocalPoints local =
       ToLocal(cloud, R, m.centroid, params.sign_threshold);
   // Flipping X flips Y = Z x X with it; Z is the table normal, never flipped.

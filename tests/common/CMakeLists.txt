@@ -1,4 +1,5 @@
 engram_test(common_tests
-  SOURCES status_test.cc flags_test.cc random_test.cc layering_test.cc
+  SOURCES status_test.cc flags_test.cc random_test.cc hash_test.cc
+          layering_test.cc
           ../testing/layering.cc
   LIBS engram_common)

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "common/hash.h"
 #include "perception/cloud_io.h"
 #include "tools/datagen/ray_caster.h"
 #include "tools/datagen/ycb.h"
@@ -21,22 +22,6 @@ using nlohmann::json;
 constexpr double kPi = 3.14159265358979323846;
 constexpr uint32_t kObjectMesh = 1;
 constexpr int kAttempts = 20;
-
-uint64_t SplitMix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
-uint64_t Fnv1a(const std::string& s) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
 
 json MatrixJson(const Eigen::Isometry3d& X) {
   json m = json::array();
@@ -159,7 +144,7 @@ StatusOr<std::vector<std::string>> ResolveCategories(
 }  // namespace
 
 Rng InstanceRng(uint64_t seed, const std::string& category, int instance) {
-  return Rng(SplitMix64(SplitMix64(seed) ^ Fnv1a(category) ^
+  return Rng(SplitMix64(SplitMix64(seed) ^ Fnv1a64(category) ^
                         SplitMix64(static_cast<uint64_t>(instance))));
 }
 

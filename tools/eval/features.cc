@@ -9,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "common/hash.h"
 #include "perception/baselines.h"
 #include "perception/cloud_io.h"
 
@@ -16,15 +17,6 @@ namespace engram::eval {
 namespace {
 
 namespace fs = std::filesystem;
-
-uint64_t Fnv1a(const std::string& s) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
 
 // The key of one file's entry in the cache: a hash of its bytes and its
 // size, so a copy of a dataset shares the cache and an edited file is
@@ -36,7 +28,7 @@ std::string FileKey(const std::string& path) {
   bytes << in.rdbuf();
   const std::string data = bytes.str();
   std::ostringstream key;
-  key << "fnv1a64 " << Fnv1a(data) << " size " << data.size();
+  key << "fnv1a64 " << Fnv1a64(data) << " size " << data.size();
   return key.str();
 }
 
@@ -46,7 +38,7 @@ fs::path CachePath(const std::string& dir, const DescriptorSpec& spec,
                    const std::string& key) {
   char hex[17];
   std::snprintf(hex, sizeof(hex), "%016llx",
-                static_cast<unsigned long long>(Fnv1a(key)));
+                static_cast<unsigned long long>(Fnv1a64(key)));
   return fs::path(dir) / spec.Label() / (std::string(hex) + ".bin");
 }
 
