@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/grasp_bench/bench_testing.h"
 #include "tests/server/engramd_testing.h"
 #include "tests/testing/status_matchers.h"
 
@@ -16,47 +17,44 @@ using ::engram::testing::StatusIs;
 using ::engram::testing::TempDir;
 using ::testing::HasSubstr;
 
-std::vector<BenchObject> Can() {
-  for (const BenchObject& o : GeneratedObjects()) {
-    if (o.number == 7) return {o};
-  }
-  return {};
-}
-
 BenchmarkParams OneRound() {
   BenchmarkParams p;
   p.round_one_taught = {7};
   p.rounds = 1;
   p.trials_per_object = 2;
   p.methods = {GraspMethod::kEngram};
-  // Brisk motion and 4 mm voxels keep the test short (protocol_test.cc).
-  GraspMotion& m = p.motion;
-  m.approach_time = 0.4;
-  m.close_time = 0.4;
-  m.lift_time = 0.5;
-  m.carry_time = 0.6;
-  m.hold_time = 0.3;
-  p.demonstration.motion = m;
-  p.view_voxel = 0.004;
+  MakeBrisk(p);
   return p;
 }
 
-TEST(HttpBackendTest, ProtocolOverHttpMatchesInProcess) {
-  TempDir dir;
-  auto server =
-      EngramdProcess::Start(dir.File("k.db"), dir.path(), {"--no-auth"});
-  ASSERT_OK(server);
-  HttpBackendOptions options;
-  options.port = (*server)->port();
-  auto http = MakeHttpBackend(options);
+// A real engramd without authentication, and the benchmark's HTTP backend
+// talking to it.
+class HttpBackendTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto server =
+        EngramdProcess::Start(dir_.File("k.db"), dir_.path(), {"--no-auth"});
+    ASSERT_OK(server);
+    server_ = std::move(*server);
+    HttpBackendOptions options;
+    options.port = server_->port();
+    http_ = MakeHttpBackend(options);
+  }
+
+  TempDir dir_;
+  std::unique_ptr<EngramdProcess> server_;
+  std::unique_ptr<EngramBackend> http_;
+};
+
+TEST_F(HttpBackendTest, ProtocolOverHttpMatchesInProcess) {
   // The wire carries no viewpoint, so the server orients normals away from
   // the view's centroid; the in-process side (and the demonstrations'
   // acceptance test) must do the same for the answers to match.
   BenchmarkParams p = OneRound();
   p.grasp.viewpoint.reset();
   auto local = MakeInProcessBackend(p.grasp, p.affordance);
-  auto over_http = RunGraspBenchmark(Can(), p, *http);
-  auto in_process = RunGraspBenchmark(Can(), p, *local);
+  auto over_http = RunGraspBenchmark(ObjectsNumbered({7}), p, *http_);
+  auto in_process = RunGraspBenchmark(ObjectsNumbered({7}), p, *local);
   ASSERT_OK(over_http);
   ASSERT_OK(in_process);
   ASSERT_EQ(over_http->teaching.size(), 2u);
@@ -73,22 +71,15 @@ TEST(HttpBackendTest, ProtocolOverHttpMatchesInProcess) {
   }
 }
 
-TEST(HttpBackendTest, BaselinesAreUnimplementedOverHttp) {
-  TempDir dir;
-  auto server =
-      EngramdProcess::Start(dir.File("k.db"), dir.path(), {"--no-auth"});
-  ASSERT_OK(server);
-  HttpBackendOptions options;
-  options.port = (*server)->port();
-  auto http = MakeHttpBackend(options);
+TEST_F(HttpBackendTest, BaselinesAreUnimplementedOverHttp) {
   perception::PointCloud view;
   view.points = {{0, 0, 0}, {0.01, 0, 0}, {0, 0.01, 0.01}};
-  EXPECT_THAT(http->Grasp(view, Vector3d::UnitZ(), GraspMethod::kShafii2016,
-                          models::Workspace{}),
+  EXPECT_THAT(http_->Grasp(view, Vector3d::UnitZ(), GraspMethod::kShafii2016,
+                           models::Workspace{}),
               StatusIs(StatusCode::kUnimplemented, HasSubstr("in process")));
 }
 
-TEST(HttpBackendTest, NoServerIsUnavailable) {
+TEST_F(HttpBackendTest, NoServerIsUnavailable) {
   HttpBackendOptions options;
   options.port = 1;  // nothing listens on port 1
   options.timeout_ms = 2000;

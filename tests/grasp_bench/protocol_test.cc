@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/grasp_bench/bench_testing.h"
 #include "tests/testing/status_matchers.h"
 #include "tools/grasp_bench/report.h"
 
@@ -18,16 +19,6 @@ using ::engram::testing::StatusIs;
 using perception::Pose;
 using ::testing::HasSubstr;
 
-std::vector<BenchObject> Objects(const std::vector<int>& numbers) {
-  std::vector<BenchObject> out;
-  for (const BenchObject& o : GeneratedObjects()) {
-    for (int n : numbers) {
-      if (o.number == n) out.push_back(o);
-    }
-  }
-  return out;
-}
-
 // A small protocol: the can taught in round 1, the water bottle added in
 // round 2, both tried twice by every method, with a brisker motion (2.2
 // simulated seconds a grasp instead of 5.1) and 4 mm voxels of the view to
@@ -37,20 +28,13 @@ BenchmarkParams SmallProtocol() {
   p.round_one_taught = {7};
   p.round_two_taught = {11};
   p.trials_per_object = 2;
-  GraspMotion& m = p.motion;
-  m.approach_time = 0.4;
-  m.close_time = 0.4;
-  m.lift_time = 0.5;
-  m.carry_time = 0.6;
-  m.hold_time = 0.3;
-  p.demonstration.motion = m;
-  p.view_voxel = 0.004;
+  MakeBrisk(p);
   return p;
 }
 
 StatusOr<BenchmarkResult> RunSmall(const BenchmarkParams& p) {
   auto backend = MakeInProcessBackend(p.grasp, p.affordance);
-  return RunGraspBenchmark(Objects({7, 11}), p, *backend);
+  return RunGraspBenchmark(ObjectsNumbered({7, 11}), p, *backend);
 }
 
 // One run shared by the tests that only read it.
@@ -152,15 +136,23 @@ TEST(ProtocolTest, TrialScenesCycleThroughStablePoses) {
   }
 }
 
+// Places the simulator's object at the world origin and renders one view of
+// it from CameraPosition(), looking at its middle.
+Vector3d CameraPosition() { return {-0.5, -0.1, 0.55}; }
+
+StatusOr<perception::PointCloud> PlaceAndView(GraspSimulator& sim) {
+  RETURN_IF_ERROR(sim.PlaceObject(Pose{}).status());
+  Rng rng(1);
+  return sim.RenderView(datagen::DepthCameraParams{},
+                        datagen::LookAt(CameraPosition(), {0.0, 0.0, 0.04}),
+                        rng);
+}
+
 TEST(ProtocolTest, UntaughtBackendSaysUnknownAndNoTemplate) {
   auto backend = MakeInProcessBackend();
-  auto sim = GraspSimulator::Create(Objects({7})[0]);
+  auto sim = GraspSimulator::Create(ObjectsNumbered({7})[0]);
   ASSERT_OK(sim);
-  ASSERT_OK((*sim)->PlaceObject(Pose{}).status());
-  Rng rng(1);
-  auto view = (*sim)->RenderView(
-      datagen::DepthCameraParams{},
-      datagen::LookAt({-0.5, -0.1, 0.55}, {0.0, 0.0, 0.04}), rng);
+  auto view = PlaceAndView(**sim);
   ASSERT_OK(view);
   models::Workspace workspace;
   auto engram =
@@ -181,15 +173,11 @@ TEST(ProtocolTest, TaughtGraspTransfersToTheSameScene) {
   // The view is in the world frame here, so the normals' viewpoint is the
   // camera's position in it.
   models::GraspParams grasp_params;
-  grasp_params.viewpoint = Vector3d(-0.5, -0.1, 0.55);
+  grasp_params.viewpoint = CameraPosition();
   auto backend = MakeInProcessBackend(grasp_params);
-  auto sim = GraspSimulator::Create(Objects({7})[0]);
+  auto sim = GraspSimulator::Create(ObjectsNumbered({7})[0]);
   ASSERT_OK(sim);
-  ASSERT_OK((*sim)->PlaceObject(Pose{}).status());
-  Rng rng(1);
-  auto view = (*sim)->RenderView(
-      datagen::DepthCameraParams{},
-      datagen::LookAt({-0.5, -0.1, 0.55}, {0.0, 0.0, 0.04}), rng);
+  auto view = PlaceAndView(**sim);
   ASSERT_OK(view);
   const Pose grasp =
       GripperPose({0.0, 0.0, 0.06}, Vector3d::UnitX(), Vector3d::UnitY());
@@ -212,18 +200,18 @@ TEST(ProtocolTest, BadParamsAndObjectsAreInvalidArgument) {
   BenchmarkParams p = SmallProtocol();
   p.trials_per_object = 0;
   EXPECT_THAT(
-      RunGraspBenchmark(Objects({7, 11}), p, *backend),
+      RunGraspBenchmark(ObjectsNumbered({7, 11}), p, *backend),
       StatusIs(StatusCode::kInvalidArgument, HasSubstr("trials_per_object")));
   p = SmallProtocol();
   EXPECT_THAT(
-      RunGraspBenchmark(Objects({7}), p, *backend),
+      RunGraspBenchmark(ObjectsNumbered({7}), p, *backend),
       StatusIs(StatusCode::kInvalidArgument, HasSubstr("taught object 11")));
-  std::vector<BenchObject> twice = Objects({7, 11});
+  std::vector<BenchObject> twice = ObjectsNumbered({7, 11});
   twice.push_back(twice[0]);
   EXPECT_THAT(RunGraspBenchmark(twice, p, *backend),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("twice")));
   p.methods.clear();
-  EXPECT_THAT(RunGraspBenchmark(Objects({7, 11}), p, *backend),
+  EXPECT_THAT(RunGraspBenchmark(ObjectsNumbered({7, 11}), p, *backend),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("methods")));
   EXPECT_THAT(ParseGraspMethod("best"),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("'best'")));

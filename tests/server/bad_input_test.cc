@@ -267,10 +267,7 @@ TEST(BadInputTest, EveryCaseGetsItsErrorAndChangesNothing) {
                             {"--tokens", tokens, "--max-body-bytes", "262144",
                              "--max-points", "5000"});
   ASSERT_OK(server);
-  client::ClientOptions o;
-  o.port = (*server)->port();
-  o.token = kTeacherToken;
-  client::Client teacher(o);
+  client::Client teacher = ClientOn((*server)->port(), kTeacherToken);
   // Some knowledge first, so that "unchanged" means something.
   api::TeachViewRequest t;
   t.cloud = ToWire(SyntheticView("box", 1, 400));

@@ -29,13 +29,6 @@ using api::Json;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-client::Client MakeClient(int port, const std::string& token) {
-  client::ClientOptions o;
-  o.port = port;
-  o.token = token;
-  return client::Client(o);
-}
-
 Json BodyOf(const client::RawResponse& r) { return Json::parse(r.body); }
 
 class ConsoleRoutesTest : public ::testing::Test {
@@ -56,14 +49,14 @@ class ConsoleRoutesTest : public ::testing::Test {
 
   client::RawResponse Get(const std::string& path,
                           const std::string& token = kReaderToken) {
-    client::Client c = MakeClient(server_->port(), token);
+    client::Client c = ClientOn(server_->port(), token);
     StatusOr<client::RawResponse> r = c.Send("GET", path, "", "", token);
     KS_CHECK(r.ok()) << r.status().ToString();
     return *r;
   }
 
   void Teach(const std::string& category, uint64_t seed) {
-    client::Client teacher = MakeClient(server_->port(), kTeacherToken);
+    client::Client teacher = ClientOn(server_->port(), kTeacherToken);
     api::TeachViewRequest r;
     r.cloud = ToWire(SyntheticView("mug", seed, 900));
     ASSERT_OK(teacher.TeachView(category, r).status());
@@ -272,7 +265,7 @@ TEST(ConsoleRoutesMissingTest, WithoutABuiltConsoleTheRootSaysHowToBuildIt) {
       EngramdProcess::Start(dir.File("engram.db"), dir.path(),
                             {"--no-auth", "--web-root", dir.File("nothing")});
   ASSERT_OK(server.status());
-  client::Client c = MakeClient((*server)->port(), "");
+  client::Client c = ClientOn((*server)->port(), "");
   StatusOr<client::RawResponse> r = c.Send("GET", "/", "", "", "");
   ASSERT_OK(r.status());
   EXPECT_EQ(r->status, 404);

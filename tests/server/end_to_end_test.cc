@@ -14,13 +14,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-client::Client MakeClient(int port, const std::string& token) {
-  client::ClientOptions o;
-  o.port = port;
-  o.token = token;
-  return client::Client(o);
-}
-
 const std::vector<std::string> kKinds = {"box", "can", "mug"};
 
 // Everything the robot asks, recorded as JSON text so that two runs compare
@@ -55,8 +48,8 @@ TEST(EndToEndTest, TeachAskCorrectGraspAndRestartGivesIdenticalAnswers) {
   StatusOr<std::unique_ptr<EngramdProcess>> server =
       EngramdProcess::Start(db, dir.path(), {"--tokens", tokens});
   ASSERT_OK(server);
-  client::Client teacher = MakeClient((*server)->port(), kTeacherToken);
-  client::Client robot = MakeClient((*server)->port(), kRobotToken);
+  client::Client teacher = ClientOn((*server)->port(), kTeacherToken);
+  client::Client robot = ClientOn((*server)->port(), kRobotToken);
 
   ASSERT_OK(teacher.Health());
   // Before any teaching the answer says so plainly.
@@ -120,17 +113,7 @@ TEST(EndToEndTest, TeachAskCorrectGraspAndRestartGivesIdenticalAnswers) {
   EXPECT_EQ((*can)["view_list"][3]["taught_by"], "tom");
 
   // teach-affordance and teach-grasp on the asymmetric object.
-  api::TeachAffordanceRequest aff;
-  aff.cloud = ToWire(GraspObject());
-  ASSERT_OK(teacher.TeachAffordance("side_grasp", aff));
-  api::TeachGraspRequest grasp;
-  grasp.cloud = ToWire(GraspObject());
-  grasp.affordance = "side_grasp";
-  const perception::Pose X_WG = SideGrasp();
-  grasp.pose.position = {X_WG.position.x(), X_WG.position.y(),
-                         X_WG.position.z()};
-  grasp.pose.orientation = perception::QuaternionXyzw(X_WG.orientation);
-  StatusOr<api::TeachGraspResponse> taught = teacher.TeachGrasp(grasp);
+  StatusOr<api::TeachGraspResponse> taught = TeachSideGrasp(teacher);
   ASSERT_OK(taught);
   EXPECT_NEAR(taught->key_point[0], 0.08, 0.005);
   EXPECT_NEAR(taught->key_point[1], -0.01, 0.005);
@@ -148,7 +131,7 @@ TEST(EndToEndTest, TeachAskCorrectGraspAndRestartGivesIdenticalAnswers) {
   ASSERT_TRUE(planned->found) << planned->reason;
   EXPECT_EQ(planned->affordance.name, "side_grasp");
   EXPECT_EQ(planned->grasp->template_id, taught->template_id);
-  const Eigen::Vector3d expected = R * X_WG.position + t;
+  const Eigen::Vector3d expected = R * SideGrasp().position + t;
   const api::Vec3& got = planned->grasp->pose.position;
   EXPECT_LT((Eigen::Vector3d(got[0], got[1], got[2]) - expected).norm(), 0.02);
   // A workspace that excludes the object gives a plain reason, not an error.
@@ -192,7 +175,7 @@ TEST(EndToEndTest, TeachAskCorrectGraspAndRestartGivesIdenticalAnswers) {
   StatusOr<std::unique_ptr<EngramdProcess>> again =
       EngramdProcess::Start(db, dir.path(), {"--tokens", tokens});
   ASSERT_OK(again);
-  client::Client robot2 = MakeClient((*again)->port(), kRobotToken);
+  client::Client robot2 = ClientOn((*again)->port(), kRobotToken);
   const std::vector<std::string> after = AskEverything(robot2);
   EXPECT_EQ(before, after);
   StatusOr<api::CategoryList> list2 = robot2.ListCategories();
@@ -209,8 +192,8 @@ TEST(EndToEndTest, ExportImportMovesKnowledgeToAnotherServer) {
   StatusOr<std::unique_ptr<EngramdProcess>> b =
       EngramdProcess::Start(dir.File("b.db"), dir.path(), {"--tokens", tokens});
   ASSERT_OK(b);
-  client::Client ta = MakeClient((*a)->port(), kTeacherToken);
-  client::Client tb = MakeClient((*b)->port(), kTeacherToken);
+  client::Client ta = ClientOn((*a)->port(), kTeacherToken);
+  client::Client tb = ClientOn((*b)->port(), kTeacherToken);
   for (const std::string& kind : kKinds) {
     for (uint64_t seed = 1; seed <= 2; ++seed) {
       api::TeachViewRequest teach;
@@ -219,17 +202,7 @@ TEST(EndToEndTest, ExportImportMovesKnowledgeToAnotherServer) {
       ASSERT_OK(ta.TeachView(kind, teach));
     }
   }
-  api::TeachAffordanceRequest aff;
-  aff.cloud = ToWire(GraspObject());
-  ASSERT_OK(ta.TeachAffordance("side_grasp", aff));
-  api::TeachGraspRequest grasp;
-  grasp.cloud = ToWire(GraspObject());
-  grasp.affordance = "side_grasp";
-  const perception::Pose X_WG = SideGrasp();
-  grasp.pose.position = {X_WG.position.x(), X_WG.position.y(),
-                         X_WG.position.z()};
-  grasp.pose.orientation = perception::QuaternionXyzw(X_WG.orientation);
-  ASSERT_OK(ta.TeachGrasp(grasp));
+  ASSERT_OK(TeachSideGrasp(ta));
 
   StatusOr<api::Json> bundle = ta.Export();
   ASSERT_OK(bundle);
@@ -258,9 +231,9 @@ TEST(EndToEndTest, ExportImportMovesKnowledgeToAnotherServer) {
   EXPECT_EQ((*mug)["view_list"][0]["taught_by"], "tom");
 
   // A robot may not import, a reader may not plan.
-  client::Client rb = MakeClient((*b)->port(), kRobotToken);
+  client::Client rb = ClientOn((*b)->port(), kRobotToken);
   EXPECT_THAT(rb.Import(*bundle), StatusIs(StatusCode::kPermissionDenied));
-  client::Client reader = MakeClient((*b)->port(), kReaderToken);
+  client::Client reader = ClientOn((*b)->port(), kReaderToken);
   api::PlanGraspRequest plan;
   plan.cloud = ToWire(GraspObject());
   EXPECT_THAT(reader.PlanGrasp(plan), StatusIs(StatusCode::kPermissionDenied));

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "api/cloud.h"
+#include "clients/cpp/engram_client.h"
 #include "common/random.h"
 #include "common/status.h"
 #include "perception/point_cloud.h"
@@ -201,6 +202,34 @@ inline perception::PointCloud GraspObject(uint64_t seed = 21,
 inline perception::Pose SideGrasp() {
   return Gripper(Eigen::Vector3d(0.12, -0.01, 0.065), -Eigen::Vector3d::UnitX(),
                  Eigen::Vector3d::UnitZ());
+}
+
+/// The C++ client of the engramd on 127.0.0.1:`port`, sending `token`.
+inline client::Client ClientOn(
+    int port, const std::string& token,
+    int timeout_ms = client::ClientOptions{}.timeout_ms) {
+  client::ClientOptions o;
+  o.port = port;
+  o.token = token;
+  o.timeout_ms = timeout_ms;
+  return client::Client(o);
+}
+
+/// Teaches the affordance "side_grasp" on GraspObject() and then the grasp
+/// SideGrasp() for it, through `teacher`; returns the grasp's answer.
+inline StatusOr<api::TeachGraspResponse> TeachSideGrasp(
+    client::Client& teacher) {
+  api::TeachAffordanceRequest aff;
+  aff.cloud = ToWire(GraspObject());
+  RETURN_IF_ERROR(teacher.TeachAffordance("side_grasp", aff).status());
+  api::TeachGraspRequest grasp;
+  grasp.cloud = ToWire(GraspObject());
+  grasp.affordance = "side_grasp";
+  const perception::Pose X_WG = SideGrasp();
+  grasp.pose.position = {X_WG.position.x(), X_WG.position.y(),
+                         X_WG.position.z()};
+  grasp.pose.orientation = perception::QuaternionXyzw(X_WG.orientation);
+  return teacher.TeachGrasp(grasp);
 }
 
 }  // namespace engram::testing

@@ -23,14 +23,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-client::Client MakeClient(int port, const std::string& token) {
-  client::ClientOptions o;
-  o.port = port;
-  o.token = token;
-  o.timeout_ms = 60000;
-  return client::Client(o);
-}
-
 const std::vector<SceneFrame>& Frames() {
   static const std::vector<SceneFrame>* frames = [] {
     SceneSequenceParams params;
@@ -104,9 +96,9 @@ TEST(SceneEndToEndTest, PostTrackTeachAskGraspOverHttp) {
   StatusOr<std::unique_ptr<EngramdProcess>> server = StartEngramd(dir);
   ASSERT_OK(server);
   const int port = (*server)->port();
-  client::Client robot = MakeClient(port, kRobotToken);
-  client::Client teacher = MakeClient(port, kTeacherToken);
-  client::Client reader = MakeClient(port, kReaderToken);
+  client::Client robot = ClientOn(port, kRobotToken, 60000);
+  client::Client teacher = ClientOn(port, kTeacherToken, 60000);
+  client::Client reader = ClientOn(port, kReaderToken, 60000);
   const std::vector<SceneFrame>& frames = Frames();
   const std::string first = Body(frames[0], false);
 
@@ -312,8 +304,8 @@ TEST(SceneEndToEndTest, OneRobotsSummaryByName) {
   StatusOr<std::unique_ptr<EngramdProcess>> server = StartEngramd(dir);
   ASSERT_OK(server);
   const int port = (*server)->port();
-  client::Client robot = MakeClient(port, kRobotToken);
-  client::Client reader = MakeClient(port, kReaderToken);
+  client::Client robot = ClientOn(port, kRobotToken, 60000);
+  client::Client reader = ClientOn(port, kReaderToken, 60000);
   const std::vector<SceneFrame>& frames = Frames();
 
   StatusOr<client::RawResponse> r = reader.Send("GET", "/v1/robots/r7");
