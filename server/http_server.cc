@@ -1,13 +1,16 @@
 #include "server/http_server.h"
 
+#include <atomic>
 #include <chrono>
 #include <exception>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "api/errors.h"
 #include "api/routes.h"
 #include "common/check.h"
+#include "server/config.h"
 #include "server/http_request.h"
 #include "server/routes.h"
 
@@ -59,6 +62,21 @@ HttpRequest ToHttpRequest(const httplib::Request& req) {
   out.content_type = req.get_header_value("Content-Type");
   out.body = req.body;
   return out;
+}
+
+// The host of a Host header: "localhost:8080" -> "localhost",
+// "[::1]:8080" -> "::1", "127.0.0.1" -> "127.0.0.1".
+std::string HostName(const std::string& header) {
+  if (!header.empty() && header.front() == '[') {
+    const size_t close = header.find(']');
+    return close == std::string::npos ? header : header.substr(1, close - 1);
+  }
+  const size_t colon = header.find(':');
+  if (colon != std::string::npos &&
+      header.find(':', colon + 1) == std::string::npos) {
+    return header.substr(0, colon);
+  }
+  return header;
 }
 
 }  // namespace
@@ -175,13 +193,26 @@ class HttpServer::Impl {
   }
 
   Status Serve() {
-    if (!server_.listen_after_bind()) {
-      return UnavailableError("the listening socket failed");
+    serving_ = true;
+    // httplib's stop() does nothing until its accept loop runs, so a Stop()
+    // that came first is honoured here instead of being lost.
+    if (stop_requested_) {
+      serving_ = false;
+      return OkStatus();
     }
+    const bool listened = server_.listen_after_bind();
+    serving_ = false;
+    if (!listened) return UnavailableError("the listening socket failed");
     return OkStatus();
   }
 
-  void Stop() { server_.stop(); }
+  void Stop() {
+    stop_requested_ = true;
+    // Serve() passed its check before the flag was set: wait until the
+    // accept loop runs (or Serve returned), then stop it.
+    while (serving_ && !server_.is_running()) std::this_thread::yield();
+    server_.stop();
+  }
 
  private:
   // One row of the route table on httplib's matcher: the row's path
@@ -218,6 +249,18 @@ class HttpServer::Impl {
                                    Permission permission) const {
     Principal who;
     if (options_.no_auth) {
+      // Without tokens the loopback address is the only guard, and a web
+      // page on this machine can reach it under a name of its own (DNS
+      // rebinding): its requests carry that name as Host.
+      if (req.has_header("Host")) {
+        const std::string host = HostName(req.get_header_value("Host"));
+        if (!IsLoopback(host)) {
+          return PermissionDeniedError(
+              "Host: '" + host +
+              "' is not a loopback name; without tokens engramd answers only "
+              "requests addressed to localhost, 127.0.0.1 or ::1");
+        }
+      }
       who = {kNoAuthPrincipal, Role::kAdmin};
     } else {
       const std::string header = req.get_header_value("Authorization");
@@ -325,6 +368,9 @@ class HttpServer::Impl {
   Metrics metrics_;
   httplib::Server server_;
   int port_ = 0;
+  // Serve() and Stop() run on different threads (http_server.h).
+  std::atomic<bool> serving_{false};
+  std::atomic<bool> stop_requested_{false};
 };
 
 HttpServer::HttpServer(KnowledgeService* service, SceneService* scenes,

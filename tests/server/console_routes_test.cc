@@ -199,30 +199,14 @@ TEST_F(ConsoleRoutesTest, ServesTheConsoleFilesWithTheirContentTypes) {
   EXPECT_EQ(Get("/secret.txt", "").status, 404);
 }
 
-// The raw answer to a GET sent over a plain socket with the given
-// Accept-Encoding (the C++ client offers none).
+// The head (status line and headers) of the answer to a GET sent over a
+// plain socket with the given Accept-Encoding (the C++ client offers none).
 std::string RawGet(int port, const std::string& path,
                    const std::string& accept_encoding) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  KS_CHECK(fd >= 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  KS_CHECK(connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0);
-  const std::string request = "GET " + path +
-                              " HTTP/1.1\r\nHost: localhost\r\n"
-                              "Accept-Encoding: " +
-                              accept_encoding + "\r\nConnection: close\r\n\r\n";
-  KS_CHECK(write(fd, request.data(), request.size()) ==
-           static_cast<ssize_t>(request.size()));
-  std::string answer;
-  char buf[4096];
-  ssize_t n;
-  while ((n = read(fd, buf, sizeof buf)) > 0) {
-    answer.append(buf, static_cast<size_t>(n));
-  }
-  close(fd);
+  const std::string answer = RawExchange(
+      port, "GET " + path +
+                " HTTP/1.1\r\nHost: localhost\r\nAccept-Encoding: " +
+                accept_encoding + "\r\nConnection: close\r\n\r\n");
   return answer.substr(0, answer.find("\r\n\r\n"));
 }
 

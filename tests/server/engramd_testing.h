@@ -4,8 +4,11 @@
 #ifndef ENGRAM_TESTS_SERVER_ENGRAMD_TESTING_H_
 #define ENGRAM_TESTS_SERVER_ENGRAMD_TESTING_H_
 
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -22,6 +25,7 @@
 
 #include "api/cloud.h"
 #include "clients/cpp/engram_client.h"
+#include "common/check.h"
 #include "common/random.h"
 #include "common/status.h"
 #include "perception/point_cloud.h"
@@ -202,6 +206,30 @@ inline perception::PointCloud GraspObject(uint64_t seed = 21,
 inline perception::Pose SideGrasp() {
   return Gripper(Eigen::Vector3d(0.12, -0.01, 0.065), -Eigen::Vector3d::UnitX(),
                  Eigen::Vector3d::UnitZ());
+}
+
+/// Sends `request`, the bytes of a whole HTTP request, to 127.0.0.1:`port`
+/// over a plain socket and returns all the server answers until it closes
+/// the connection (so the request should say "Connection: close"). For what
+/// the C++ client cannot send: another Host, odd headers, broken framing.
+inline std::string RawExchange(int port, const std::string& request) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  KS_CHECK(fd >= 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  KS_CHECK(connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0);
+  KS_CHECK(write(fd, request.data(), request.size()) ==
+           static_cast<ssize_t>(request.size()));
+  std::string answer;
+  char buf[4096];
+  ssize_t n;
+  while ((n = read(fd, buf, sizeof buf)) > 0) {
+    answer.append(buf, static_cast<size_t>(n));
+  }
+  close(fd);
+  return answer;
 }
 
 /// The C++ client of the engramd on 127.0.0.1:`port`, sending `token`.

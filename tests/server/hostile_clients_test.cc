@@ -1,0 +1,67 @@
+// engramd against clients that are broken or hostile, over real sockets:
+// each test is named after what such a client did, and checks that the
+// server refused it, changed nothing and stayed up.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "api/messages.h"
+#include "tests/server/engramd_testing.h"
+#include "tests/testing/status_matchers.h"
+
+namespace engram::testing {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+using ::testing::StartsWith;
+
+std::string Request(const std::string& method, const std::string& path,
+                    const std::string& host, const std::string& body = "") {
+  std::string r = method + " " + path + " HTTP/1.1\r\nHost: " + host +
+                  "\r\nConnection: close\r\n";
+  if (!body.empty()) {
+    r += "Content-Type: application/json\r\nContent-Length: " +
+         std::to_string(body.size()) + "\r\n";
+  }
+  return r + "\r\n" + body;
+}
+
+// Without tokens a web page on the same machine could reach the admin API
+// through a name of its own that resolves to 127.0.0.1 (DNS rebinding): its
+// requests say that name in Host.
+TEST(HostileClientsTest, NoAuthRefusesARequestAddressedToAnotherHost) {
+  TempDir dir;
+  auto server =
+      EngramdProcess::Start(dir.File("k.db"), dir.path(), {"--no-auth"});
+  ASSERT_OK(server);
+  const int port = (*server)->port();
+  const std::string p = std::to_string(port);
+  for (const std::string& host : std::vector<std::string>{
+           "localhost", "localhost:" + p, "127.0.0.1:" + p, "[::1]:" + p}) {
+    EXPECT_THAT(RawExchange(port, Request("GET", "/v1/categories", host)),
+                StartsWith("HTTP/1.1 200"))
+        << host;
+  }
+  api::TeachViewRequest teach;
+  teach.cloud = ToWire(SyntheticView("box", 1, 300));
+  const std::string body =
+      api::ToJson(teach, api::CloudEncoding::kXyz32).dump();
+  for (const std::string& host : std::vector<std::string>{
+           "attacker.example:" + p, "attacker.example", "127.0.0.1.nip.io"}) {
+    const std::string answer = RawExchange(
+        port, Request("POST", "/v1/categories/box/views", host, body));
+    EXPECT_THAT(answer, StartsWith("HTTP/1.1 403")) << host;
+    EXPECT_THAT(answer, HasSubstr("is not a loopback name")) << host;
+  }
+  // Nothing was taught, and the server still answers its own name.
+  const std::string list =
+      RawExchange(port, Request("GET", "/v1/categories", "localhost:" + p));
+  EXPECT_THAT(list, StartsWith("HTTP/1.1 200"));
+  EXPECT_THAT(list, Not(HasSubstr("\"box\"")));
+}
+
+}  // namespace
+}  // namespace engram::testing
