@@ -195,6 +195,14 @@ Status CheckBodyFits(const PcdHeaderSummary& h, std::string_view bytes) {
           std::to_string(expected) + " bytes) but the compressed body holds " +
           std::to_string(uncompressed) + " bytes");
     }
+    // LZF's longest back-reference, 3 bytes, stands for 264: no body
+    // decompresses to more than 88 times its size.
+    if (uncompressed > uint64_t{compressed} * 88) {
+      return InvalidArgumentError(
+          "PCD: a compressed body of " + std::to_string(compressed) +
+          " bytes cannot hold " + std::to_string(uncompressed) +
+          " bytes (LZF expands at most 88 times)");
+    }
     if (body - 8 < compressed) {
       return InvalidArgumentError("PCD truncated: compressed body needs " +
                                   std::to_string(compressed) + " bytes, has " +
@@ -534,6 +542,13 @@ StatusOr<CloudReadResult> ParsePcd(std::string_view bytes,
     return ResourceExhaustedError("PCD has " + std::to_string(header.points) +
                                   " points, the limit is " +
                                   std::to_string(options.max_points));
+  }
+  if (header.point_step != 0 &&
+      header.points > options.max_decoded_bytes / header.point_step) {
+    return ResourceExhaustedError(
+        "PCD declares " + std::to_string(header.points) + " points of " +
+        std::to_string(header.point_step) + " bytes, more than the limit of " +
+        std::to_string(options.max_decoded_bytes) + " bytes");
   }
   RETURN_IF_ERROR(CheckBodyFits(header, bytes));
   if (!options.use_pcl_reader) {

@@ -28,6 +28,11 @@ struct CloudReadOptions {
   bool keep_non_finite = false;
   /// Refuse clouds with more points than this (ResourceExhausted).
   size_t max_points = 10'000'000;
+  /// PCD only: refuse a file whose header declares a body (points x bytes a
+  /// point, once decompressed) larger than this (ResourceExhausted), before
+  /// anything is allocated for it. A binary_compressed body can declare far
+  /// more than its size: LZF expands up to 88 times, and a header may lie.
+  size_t max_decoded_bytes = size_t{1} << 30;
   /// PCD only: read the body with PCL's reader even for the common binary
   /// layouts that engram reads itself (for comparisons and tests; the
   /// results are the same, PCL's reader is slower).

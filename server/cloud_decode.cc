@@ -10,6 +10,8 @@ StatusOr<perception::PointCloud> ParseWirePcd(const std::string& pcd,
   perception::CloudReadOptions options;
   options.keep_non_finite = true;
   options.max_points = limits.max_points;
+  options.max_decoded_bytes =
+      limits.max_points * limits.max_pcd_bytes_per_point;
   StatusOr<perception::CloudReadResult> parsed =
       perception::ParsePcd(pcd, options);
   if (!parsed.ok()) {

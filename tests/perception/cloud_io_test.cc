@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "common/random.h"
+#include "tests/testing/hostile_pcd.h"
 #include "tests/testing/status_matchers.h"
 
 namespace engram::perception {
@@ -212,6 +213,30 @@ TEST_F(CloudIoTest, PointLimitIsResourceExhausted) {
   const std::string bytes = *EncodePcd(SampleCloud(50, false, false));
   EXPECT_THAT(ParsePcd(bytes, small),
               StatusIs(StatusCode::kResourceExhausted, HasSubstr("limit")));
+}
+
+// A 3 KB binary_compressed file declaring 200 fields for 500,000 points
+// asked the decoder for 400 MB; with 1,000 fields, 2 GB.
+TEST_F(CloudIoTest, SmallCompressedPcdDeclaringHugeBodyIsRefusedUnread) {
+  const std::string lying =
+      ::engram::testing::CompressedPcdDeclaring(200, 500'000, 800);
+  ASSERT_LT(lying.size(), 3500u);
+  EXPECT_THAT(ParsePcd(lying),
+              StatusIs(StatusCode::kInvalidArgument,
+                       HasSubstr("cannot hold 400000000 bytes")));
+  const std::string huge =
+      ::engram::testing::CompressedPcdDeclaring(1000, 500'000, 800);
+  EXPECT_THAT(ParsePcd(huge),
+              StatusIs(StatusCode::kResourceExhausted,
+                       HasSubstr("500000 points of 4000 bytes")));
+  // Within the expansion LZF allows, the declared size still has a limit.
+  CloudReadOptions bounded;
+  bounded.max_decoded_bytes = 32 << 20;
+  const std::string within =
+      ::engram::testing::CompressedPcdDeclaring(200, 50'000, 500'000);
+  EXPECT_THAT(ParsePcd(within, bounded),
+              StatusIs(StatusCode::kResourceExhausted,
+                       HasSubstr("more than the limit of 33554432 bytes")));
 }
 
 TEST(RgbTest, PackRoundTrips) {

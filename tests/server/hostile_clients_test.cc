@@ -4,11 +4,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <string>
 #include <vector>
 
+#include "api/base64.h"
 #include "api/messages.h"
 #include "tests/server/engramd_testing.h"
+#include "tests/testing/hostile_pcd.h"
 #include "tests/testing/status_matchers.h"
 
 namespace engram::testing {
@@ -61,6 +64,48 @@ TEST(HostileClientsTest, NoAuthRefusesARequestAddressedToAnotherHost) {
       RawExchange(port, Request("GET", "/v1/categories", "localhost:" + p));
   EXPECT_THAT(list, StartsWith("HTTP/1.1 200"));
   EXPECT_THAT(list, Not(HasSubstr("\"box\"")));
+}
+
+// The peak resident memory of process `pid` (VmHWM), in bytes.
+size_t PeakMemory(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmHWM:") {
+      size_t kb = 0;
+      status >> kb;
+      return kb * 1024;
+    }
+  }
+  return 0;
+}
+
+// 3 KB of binary_compressed PCD whose header declares 200 float fields for
+// 500,000 points made engramd zero-fill 400 MB before it answered 400 (with
+// 1,000 fields, 2 GB).
+TEST(HostileClientsTest, SmallPcdDeclaringAHugeBodyAllocatesNothing) {
+  TempDir dir;
+  auto server = EngramdProcess::Start(dir.File("k.db"), dir.path(),
+                                      {"--tokens", WriteTokensFile(dir)});
+  ASSERT_OK(server);
+  client::Client robot = ClientOn((*server)->port(), kRobotToken);
+  ASSERT_OK(robot.Health());
+  const size_t before = PeakMemory((*server)->pid());
+  ASSERT_GT(before, 0u);
+  for (const int fields : {200, 1000}) {
+    const std::string pcd = CompressedPcdDeclaring(fields, 500'000, 800);
+    const std::string body =
+        "{\"cloud\": {\"encoding\": \"pcd\", \"data\": \"" +
+        api::Base64Encode(pcd) + "\"}}";
+    StatusOr<client::RawResponse> r = robot.Send("POST", "/v1/recognize", body);
+    ASSERT_OK(r);
+    EXPECT_GE(r->status, 400) << r->body;
+    EXPECT_LT(r->status, 500) << r->body;
+    EXPECT_THAT(r->body, HasSubstr("/cloud/data: PCD")) << fields;
+  }
+  const size_t growth = PeakMemory((*server)->pid()) - before;
+  EXPECT_LT(growth, size_t{8} << 20) << "peak memory grew by " << growth;
+  EXPECT_OK(robot.Health());
 }
 
 }  // namespace
