@@ -166,6 +166,7 @@ Status TokenRegistry::Put(const std::string& name, Role role,
   record.name = name;
   record.role = std::string(RoleName(role));
   record.token_sha256 = Sha256Hex(secret);
+  std::lock_guard<std::mutex> change(change_mu_);
   RETURN_IF_ERROR(store_->PutToken(record, actor));
   return Reload();
 }
@@ -179,8 +180,37 @@ StatusOr<std::string> TokenRegistry::Issue(const std::string& name, Role role,
 
 Status TokenRegistry::Remove(const std::string& name,
                              const std::string& actor) {
+  std::lock_guard<std::mutex> change(change_mu_);
   RETURN_IF_ERROR(store_->DeleteToken(name, actor));
   return Reload();
+}
+
+StatusOr<TokenRegistry::FileResult> TokenRegistry::AddFromFile(
+    const std::vector<TokenFileEntry>& entries, const std::string& actor) {
+  FileResult result;
+  for (const TokenFileEntry& e : entries) {
+    const std::string hash = Sha256Hex(e.secret);
+    bool stored = false;
+    {
+      std::shared_lock<std::shared_mutex> lock(mu_);
+      for (const storage::TokenRecord& t : records_) {
+        stored = stored || t.name == e.name || t.token_sha256 == hash;
+      }
+    }
+    if (stored) {
+      result.kept.push_back(e.name);
+      continue;
+    }
+    const Status put = Put(e.name, e.role, e.secret, actor);
+    if (put.code() == StatusCode::kFailedPrecondition) {
+      result.revoked.push_back(e.name);
+    } else if (!put.ok()) {
+      return put;
+    } else {
+      result.added.push_back(e.name);
+    }
+  }
+  return result;
 }
 
 std::vector<TokenRegistry::Listed> TokenRegistry::List() const {

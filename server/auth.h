@@ -14,13 +14,14 @@
 // Secrets come from the kernel's CSPRNG (getrandom), not from engram's
 // seeded Rng: they must be unpredictable, not reproducible.
 //
-// TokenRegistry is thread-safe: lookups take a shared lock, changes an
-// exclusive one after the database has committed them.
+// TokenRegistry is thread-safe: lookups take a shared lock, changes are
+// serialised and take an exclusive one after the database has committed them.
 #ifndef ENGRAM_SERVER_AUTH_H_
 #define ENGRAM_SERVER_AUTH_H_
 
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <shared_mutex>
 #include <string>
@@ -89,8 +90,27 @@ class TokenRegistry {
   /// time it is ever shown). @pre `name` is valid, as for Put.
   StatusOr<std::string> Issue(const std::string& name, Role role,
                               const std::string& actor);
-  /// NotFound if there is no such token.
+  /// Deletes the token; its secret is revoked for good (storage/). NotFound
+  /// if there is no such token.
   Status Remove(const std::string& name, const std::string& actor);
+
+  /// What AddFromFile did with each entry, by name.
+  struct FileResult {
+    /// The database had never seen the token: stored.
+    std::vector<std::string> added;
+    /// Already stored under that name or with that secret: the stored token
+    /// stays as it is, whatever the file says.
+    std::vector<std::string> kept;
+    /// The secret was revoked (deleted or replaced through the API): not
+    /// stored again.
+    std::vector<std::string> revoked;
+  };
+  /// Applies a tokens file, read at every start: the database is the source
+  /// of truth, so the file only adds tokens the database has never seen, and
+  /// a token deleted through the API stays deleted. Rotating a secret is
+  /// DELETE and POST /v1/tokens, not an edit of the file.
+  StatusOr<FileResult> AddFromFile(const std::vector<TokenFileEntry>& entries,
+                                   const std::string& actor);
 
   struct Listed {
     std::string name;
@@ -106,6 +126,10 @@ class TokenRegistry {
   Status Reload();
 
   storage::KnowledgeStore* store_;
+  // Held across a change and the reload after it, so that snapshots are
+  // installed in the order the changes committed (a reload of an older
+  // snapshot would bring a deleted token back).
+  std::mutex change_mu_;
   mutable std::shared_mutex mu_;
   std::map<std::string, Principal> by_hash_;
   std::vector<storage::TokenRecord> records_;

@@ -93,9 +93,17 @@ int Run(const std::vector<std::string>& args) {
     if (!text.ok()) return fail("tokens_file", text.status());
     StatusOr<std::vector<TokenFileEntry>> entries = ParseTokensFile(*text);
     if (!entries.ok()) return fail("tokens_file", entries.status());
-    for (const TokenFileEntry& e : *entries) {
-      Status s = (*tokens)->Put(e.name, e.role, e.secret, "tokens-file");
-      if (!s.ok()) return fail("tokens_file", s);
+    StatusOr<TokenRegistry::FileResult> applied =
+        (*tokens)->AddFromFile(*entries, "tokens-file");
+    if (!applied.ok()) return fail("tokens_file", applied.status());
+    log.Info("tokens_file",
+             {{"added", applied->added}, {"kept_as_stored", applied->kept}});
+    if (!applied->revoked.empty()) {
+      log.Log("warn", "tokens_file_revoked",
+              {{"names", applied->revoked},
+               {"message",
+                "these tokens of the tokens file were revoked through the "
+                "API and are not added again; remove them from the file"}});
     }
   }
   if (!config->no_auth && (*tokens)->size() == 0) {

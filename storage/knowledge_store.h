@@ -191,10 +191,14 @@ class KnowledgeStore {
   virtual StatusOr<std::vector<GraspRecord>> LoadGraspTemplates(
       bool with_clouds) const = 0;
 
-  /// Inserts or replaces the token of that name.
+  /// Inserts or replaces the token of that name; replacing revokes the
+  /// secret it had. FailedPrecondition (nothing changes) if
+  /// `token.token_sha256` is a revoked secret: a revoked secret is never a
+  /// token again.
   virtual Status PutToken(const TokenRecord& token,
                           const std::string& actor) = 0;
-  /// NotFound if there is no token of that name.
+  /// Deletes the token and revokes its secret. NotFound if there is no
+  /// token of that name.
   virtual Status DeleteToken(const std::string& name,
                              const std::string& actor) = 0;
   virtual StatusOr<std::vector<TokenRecord>> LoadTokens() const = 0;

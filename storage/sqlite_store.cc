@@ -364,6 +364,20 @@ class SqliteStore final : public KnowledgeStore {
     std::lock_guard<std::mutex> lock(mu_);
     Transaction tx(db_);
     RETURN_IF_ERROR(tx.Begin());
+    {
+      Statement revoked(db_,
+                        "SELECT name FROM revoked_tokens "
+                        "WHERE token_sha256 = ?1");
+      revoked.Bind(1, token.token_sha256);
+      ASSIGN_OR_RETURN(const bool row, revoked.Step("check revoked tokens"));
+      if (row) {
+        return FailedPreconditionError("token '" + token.name +
+                                       "': its secret was revoked (token '" +
+                                       revoked.Text(0) + "')");
+      }
+    }
+    // Replacing a token revokes the secret it had.
+    RETURN_IF_ERROR(Revoke(token.name, actor, token.token_sha256));
     Statement st(db_,
                  "INSERT INTO tokens (name, role, token_sha256, created_at, "
                  "created_by) VALUES (?1, ?2, ?3, ?4, ?5) "
@@ -387,6 +401,7 @@ class SqliteStore final : public KnowledgeStore {
     std::lock_guard<std::mutex> lock(mu_);
     Transaction tx(db_);
     RETURN_IF_ERROR(tx.Begin());
+    RETURN_IF_ERROR(Revoke(name, actor, ""));
     Statement st(db_, "DELETE FROM tokens WHERE name = ?1");
     st.Bind(1, name);
     RETURN_IF_ERROR(st.Run("delete token"));
@@ -619,6 +634,21 @@ class SqliteStore final : public KnowledgeStore {
     st.Bind(4, subject);
     st.Bind(5, detail.dump(-1, ' ', false, json::error_handler_t::replace));
     return st.Run("insert audit entry");
+  }
+
+  // Records the secret of token `name` as revoked, unless it is `keep` (a
+  // token put again with its own secret). Inside the caller's transaction.
+  Status Revoke(const std::string& name, const std::string& actor,
+                const std::string& keep) {
+    Statement st(db_,
+                 "INSERT OR IGNORE INTO revoked_tokens (token_sha256, name, "
+                 "revoked_at, revoked_by) SELECT token_sha256, name, ?2, ?3 "
+                 "FROM tokens WHERE name = ?1 AND token_sha256 <> ?4");
+    st.Bind(1, name);
+    st.Bind(2, options_.clock());
+    st.Bind(3, actor);
+    st.Bind(4, keep);
+    return st.Run("revoke token");
   }
 
   sqlite3* db_;

@@ -3,6 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <thread>
+
 #include "server/auth.h"
 #include "server/config.h"
 #include "server/knowledge_bundle.h"
@@ -20,12 +25,14 @@ using ::engram::testing::StatusIs;
 using ::engram::testing::SyntheticView;
 using ::testing::HasSubstr;
 
-// A store whose writes fail on demand; reads pass through.
+// A store whose writes fail on demand; reads pass through, and loading the
+// tokens runs a hook after the snapshot is read (to order a race).
 class FailingStore : public storage::KnowledgeStore {
  public:
   explicit FailingStore(std::unique_ptr<storage::KnowledgeStore> inner)
       : inner_(std::move(inner)) {}
   bool fail_writes = false;
+  std::function<void()> after_load_tokens;
 
   StatusOr<storage::AddViewResult> AddView(const storage::NewView& v,
                                            const std::string& a) override {
@@ -72,7 +79,9 @@ class FailingStore : public storage::KnowledgeStore {
     return inner_->DeleteToken(n, a);
   }
   StatusOr<std::vector<storage::TokenRecord>> LoadTokens() const override {
-    return inner_->LoadTokens();
+    auto tokens = inner_->LoadTokens();
+    if (after_load_tokens) after_load_tokens();
+    return tokens;
   }
   StatusOr<std::optional<std::string>> GetSetting(
       const std::string& k) const override {
@@ -347,6 +356,63 @@ TEST(AuthTest, RegistryKeepsOnlyHashes) {
   auto audit = store->LoadAudit(0, 10);
   ASSERT_OK(audit);
   EXPECT_EQ(audit->back().actor, "ada");
+}
+
+// A token deleted while another was created came back to life: the
+// creation reloaded a snapshot read before the deletion committed, and
+// installed it after the deletion's.
+TEST(AuthTest, TokenDeletedWhileAnotherIsCreatedStaysDeleted) {
+  FailingStore store(Memory());
+  auto registry = TokenRegistry::Load(&store);
+  ASSERT_OK(registry);
+  auto victim = (*registry)->Issue("victim", Role::kRobot, "ada");
+  ASSERT_OK(victim);
+  std::thread deleter;
+  std::atomic<bool> armed{true};
+  store.after_load_tokens = [&] {
+    if (!armed.exchange(false)) return;
+    // The creation has read its snapshot; the deletion runs now.
+    deleter =
+        std::thread([&] { EXPECT_OK((*registry)->Remove("victim", "ada")); });
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  };
+  auto other = (*registry)->Issue("other", Role::kRobot, "ada");
+  ASSERT_OK(other);
+  deleter.join();
+  EXPECT_THAT((*registry)->Authenticate(*victim),
+              StatusIs(StatusCode::kUnauthenticated));
+  EXPECT_OK((*registry)->Authenticate(*other));
+  EXPECT_EQ((*registry)->size(), 1u);
+}
+
+TEST(AuthTest, TokensFileAddsOnlyTokensTheDatabaseNeverSaw) {
+  auto store = Memory();
+  auto registry = TokenRegistry::Load(store.get());
+  ASSERT_OK(registry);
+  auto file = ParseTokensFile(
+      "ada admin admin-secret-0123456789\n"
+      "r2 robot robot-secret-0123456789\n");
+  ASSERT_OK(file);
+  auto first = (*registry)->AddFromFile(*file, "tokens-file");
+  ASSERT_OK(first);
+  EXPECT_THAT(first->added, ::testing::ElementsAre("ada", "r2"));
+  ASSERT_OK((*registry)->Remove("r2", "ada"));
+  // The next start reads the same file, with one secret changed.
+  auto again = ParseTokensFile(
+      "ada admin changed-secret-0123456789\n"
+      "r2 robot robot-secret-0123456789\n"
+      "tom teacher teacher-secret-0123456789\n");
+  ASSERT_OK(again);
+  auto second = (*registry)->AddFromFile(*again, "tokens-file");
+  ASSERT_OK(second);
+  EXPECT_THAT(second->added, ::testing::ElementsAre("tom"));
+  EXPECT_THAT(second->kept, ::testing::ElementsAre("ada"));
+  EXPECT_THAT(second->revoked, ::testing::ElementsAre("r2"));
+  EXPECT_THAT((*registry)->Authenticate("robot-secret-0123456789"),
+              StatusIs(StatusCode::kUnauthenticated));
+  EXPECT_OK((*registry)->Authenticate("admin-secret-0123456789"));
+  EXPECT_THAT((*registry)->Authenticate("changed-secret-0123456789"),
+              StatusIs(StatusCode::kUnauthenticated));
 }
 
 TEST(ConfigTest, DefaultsAndNoAuthOnlyOnLoopback) {

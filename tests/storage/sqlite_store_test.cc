@@ -276,6 +276,31 @@ TEST(SqliteStoreTest, TokensAreReplacedByNameAndDeleted) {
   EXPECT_TRUE(store->LoadTokens()->empty());
 }
 
+// A token deleted through the API came back at the next start, because the
+// tokens file put it again: a revoked secret must never be a token again.
+TEST(SqliteStoreTest, RevokedSecretIsNeverATokenAgain) {
+  auto store = OpenMemory();
+  const std::string a(64, 'a'), b(64, 'b'), c(64, 'c');
+  ASSERT_OK(store->PutToken({"r1", "robot", a, "", ""}, "admin"));
+  ASSERT_OK(store->DeleteToken("r1", "admin"));
+  EXPECT_THAT(store->PutToken({"r1", "robot", a, "", ""}, "tokens-file"),
+              StatusIs(StatusCode::kFailedPrecondition, HasSubstr("revoked")));
+  EXPECT_THAT(store->PutToken({"other", "admin", a, "", ""}, "tokens-file"),
+              StatusIs(StatusCode::kFailedPrecondition, HasSubstr("revoked")));
+  EXPECT_TRUE(store->LoadTokens()->empty());
+  // The name itself is free again, with a new secret; replacing that secret
+  // revokes it too, and putting a token with its own secret revokes nothing.
+  ASSERT_OK(store->PutToken({"r1", "robot", b, "", ""}, "admin"));
+  ASSERT_OK(store->PutToken({"r1", "teacher", b, "", ""}, "admin"));
+  ASSERT_OK(store->PutToken({"r1", "robot", c, "", ""}, "admin"));
+  EXPECT_THAT(store->PutToken({"r2", "robot", b, "", ""}, "admin"),
+              StatusIs(StatusCode::kFailedPrecondition));
+  StatusOr<std::vector<TokenRecord>> tokens = store->LoadTokens();
+  ASSERT_OK(tokens);
+  ASSERT_EQ(tokens->size(), 1u);
+  EXPECT_EQ((*tokens)[0].token_sha256, c);
+}
+
 TEST(SqliteStoreTest, SettingsAndIntegrityAndReopen) {
   TempDir dir;
   const std::string path = dir.File("k.db");
