@@ -316,6 +316,16 @@ class HttpServer::Impl {
                                        {"path", req.path},
                                        {"status", status.ToString()}});
         status = Status(status.code(), "internal error");
+      } else if (status.code() == StatusCode::kUnavailable) {
+        // Only the store says Unavailable (busy, disk full, read-only): its
+        // detail is for the operator, the client may retry.
+        log_->Error("store_unavailable", {{"route", route},
+                                          {"path", req.path},
+                                          {"status", status.ToString()}});
+        status = UnavailableError(
+            "the knowledge store cannot take this request now (the server "
+            "log says why); retry later");
+        res.set_header("Retry-After", "1");
       }
       reply = {api::HttpStatusFor(status.code()), api::ErrorBody(status),
                kJsonContentType};

@@ -25,20 +25,21 @@ Status SqliteError(int rc, sqlite3* db, const std::string& what) {
   std::string msg = "sqlite: " + what + ": ";
   msg += db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
   switch (rc & 0xff) {
+    // The machine's condition, not the caller's request: the same request
+    // may succeed once the disk has room, is writable or is not busy.
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_CANTOPEN:
+    case SQLITE_READONLY:
+    case SQLITE_PERM:
       return UnavailableError(msg);
     case SQLITE_CORRUPT:
     case SQLITE_NOTADB:
       return DataLossError(msg);
     case SQLITE_CONSTRAINT:
       return AlreadyExistsError(msg);
-    case SQLITE_FULL:
-      return ResourceExhaustedError(msg);
-    case SQLITE_CANTOPEN:
-    case SQLITE_READONLY:
-    case SQLITE_PERM:
-      return FailedPreconditionError(msg);
     default:
       return InternalError(msg);
   }

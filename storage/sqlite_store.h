@@ -40,9 +40,12 @@ struct SqliteStoreOptions {
 /// Opens (creating if needed) the database at `path` (":memory:" for a
 /// private in-memory one) and migrates it. Errors: FailedPrecondition if the
 /// schema is newer than this binary (the message gives both versions),
-/// Unavailable if the file is locked, DataLoss if it is not a database or
-/// is another program's (tables but no engram schema version; untouched),
-/// Internal for anything else SQLite reports (the message has SQLite's).
+/// Unavailable if the file is locked, cannot be opened or written (read-only,
+/// no permission, disk full, I/O error: the machine's condition), DataLoss
+/// if it is not a database or is another program's (tables but no engram
+/// schema version; untouched), Internal for anything else SQLite reports
+/// (the message has SQLite's). Every store method reports SQLite's errors
+/// the same way.
 StatusOr<std::unique_ptr<KnowledgeStore>> OpenSqliteStore(
     const std::string& path, const SqliteStoreOptions& options = {});
 
