@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <exception>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -49,8 +50,9 @@ std::optional<Permission> PermissionFor(api::Access access) {
   return Permission::kAdmin;
 }
 
-// What a handler sees of httplib's request (server/http_request.h).
-HttpRequest ToHttpRequest(const httplib::Request& req) {
+// What a handler sees of httplib's request (server/http_request.h), with
+// the body read by the route's body reader.
+HttpRequest ToHttpRequest(const httplib::Request& req, std::string body) {
   HttpRequest out;
   out.method = req.method;
   out.path = req.path;
@@ -60,7 +62,7 @@ HttpRequest ToHttpRequest(const httplib::Request& req) {
   out.query = std::multimap<std::string, std::string>(req.params.begin(),
                                                       req.params.end());
   out.content_type = req.get_header_value("Content-Type");
-  out.body = req.body;
+  out.body = std::move(body);
   return out;
 }
 
@@ -113,21 +115,40 @@ class HttpServer::Impl {
     // uncompressed for 1.8 MB, a new answer every frame). The request is
     // httplib's own mutable object, passed here as const; the handler runs
     // before anything reads the header.
-    server_.set_pre_routing_handler(
-        [](const httplib::Request& req, httplib::Response&) {
-          const std::string_view path = req.path;
-          const bool display_scene =
-              path.size() >= 6 && path.substr(path.size() - 6) == "/scene";
-          auto& headers = const_cast<httplib::Request&>(req).headers;
-          auto [lo, hi] = headers.equal_range("Accept-Encoding");
-          for (auto it = lo; it != hi; ++it) {
-            it->second =
-                !display_scene && it->second.find("gzip") != std::string::npos
-                    ? "gzip"
-                    : "identity";
-          }
-          return httplib::Server::HandlerResponse::Unhandled;
-        });
+    //
+    // A request whose method takes no body but that announces one (chunked,
+    // or a length) is refused here, before httplib would read that body
+    // whole: only the routes with a body read it, under the limit (Add).
+    server_.set_pre_routing_handler([this](const httplib::Request& req,
+                                           httplib::Response& res) {
+      const bool takes_body =
+          req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
+      if (!takes_body &&
+          (req.get_header_value("Transfer-Encoding").find("chunked") !=
+               std::string::npos ||
+           req.get_header_value<uint64_t>("Content-Length") > 0)) {
+        res.status = 400;
+        res.set_header("Connection", "close");
+        res.set_content(
+            api::ErrorBody(InvalidArgumentError("body: a " + req.method +
+                                                " request carries no body")),
+            kJsonContentType);
+        metrics_.Record(req.method, "unmatched", 400, "INVALID_ARGUMENT", 0.0);
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      const std::string_view path = req.path;
+      const bool display_scene =
+          path.size() >= 6 && path.substr(path.size() - 6) == "/scene";
+      auto& headers = const_cast<httplib::Request&>(req).headers;
+      auto [lo, hi] = headers.equal_range("Accept-Encoding");
+      for (auto it = lo; it != hi; ++it) {
+        it->second =
+            !display_scene && it->second.find("gzip") != std::string::npos
+                ? "gzip"
+                : "identity";
+      }
+      return httplib::Server::HandlerResponse::Unhandled;
+    });
     server_.set_exception_handler([this](const httplib::Request& req,
                                          httplib::Response& res,
                                          std::exception_ptr ep) {
@@ -221,20 +242,69 @@ class HttpServer::Impl {
   void Add(const api::Route& route, Handler handler) {
     const std::string label(route.path);
     const std::optional<Permission> permission = PermissionFor(route.access);
-    auto wrapped = [this, label, permission, handler = std::move(handler)](
+    // Methods without a body: httplib has read none (the pre-routing
+    // handler refuses one).
+    auto wrapped = [this, label, permission, handler](
                        const httplib::Request& req, httplib::Response& res) {
-      Handle(label, permission, handler, req, res);
+      Handle(label, permission, handler, req, res,
+             [](std::string*) { return OkStatus(); });
+    };
+    // Methods with a body: httplib hands over before reading it, so the
+    // token is checked first and the body is read in pieces under the limit
+    // (httplib itself bounds Content-Length only, and would read a chunked
+    // body whole).
+    auto with_body = [this, label, permission, handler](
+                         const httplib::Request& req, httplib::Response& res,
+                         const httplib::ContentReader& read) {
+      // Without Content-Length or chunked framing a request's body is empty
+      // (RFC 9112, 6.3); httplib would read one until the connection closes.
+      const bool framed =
+          req.has_header("Content-Length") ||
+          req.get_header_value("Transfer-Encoding").find("chunked") !=
+              std::string::npos;
+      bool body_read = false;
+      Handle(label, permission, handler, req, res, [&](std::string* body) {
+        body_read = true;
+        if (!framed) return OkStatus();
+        // Past the limit the rest is read and dropped, so that the
+        // connection stays in step for the next request: memory stays at
+        // the limit whatever the body's length or framing.
+        bool too_large = false;
+        const bool complete = read([&](const char* data, size_t n) {
+          if (too_large || body->size() + n > options_.max_body_bytes) {
+            too_large = true;
+            return true;
+          }
+          body->append(data, n);
+          return true;
+        });
+        if (too_large || res.status == 413) {
+          body->clear();
+          body->shrink_to_fit();
+          return ResourceExhaustedError(
+              "body: larger than the limit of " +
+              std::to_string(options_.max_body_bytes) + " bytes");
+        }
+        if (!complete) {
+          return InvalidArgumentError(
+              "body: the request's body is malformed or ended before its end");
+        }
+        return OkStatus();
+      });
+      // Refused before its body was read (a bad token): drop the body the
+      // same way.
+      if (!body_read && framed) read([](const char*, size_t) { return true; });
     };
     const std::string pattern = api::PathPattern(route);
     const std::string_view m = route.method;
     if (m == "GET") {
       server_.Get(pattern, std::move(wrapped));
     } else if (m == "POST") {
-      server_.Post(pattern, std::move(wrapped));
+      server_.Post(pattern, std::move(with_body));
     } else if (m == "PUT") {
-      server_.Put(pattern, std::move(wrapped));
+      server_.Put(pattern, std::move(with_body));
     } else if (m == "PATCH") {
-      server_.Patch(pattern, std::move(wrapped));
+      server_.Patch(pattern, std::move(with_body));
     } else if (m == "DELETE") {
       server_.Delete(pattern, std::move(wrapped));
     } else if (m == "OPTIONS") {
@@ -285,9 +355,12 @@ class HttpServer::Impl {
     return who;
   }
 
+  // Authenticates, reads the body with `read_body` (only then), runs the
+  // handler and writes its answer or the error body.
   void Handle(const std::string& route, std::optional<Permission> permission,
               const Handler& handler, const httplib::Request& req,
-              httplib::Response& res) {
+              httplib::Response& res,
+              const std::function<Status(std::string*)>& read_body) {
     const Clock::time_point start = Clock::now();
     Principal who;
     Status status;
@@ -300,8 +373,11 @@ class HttpServer::Impl {
         status = p.status();
       }
     }
+    std::string body;
+    if (status.ok()) status = read_body(&body);
+    const size_t bytes_in = body.size();
     if (status.ok()) {
-      StatusOr<Reply> out = handler(ToHttpRequest(req), who);
+      StatusOr<Reply> out = handler(ToHttpRequest(req, std::move(body)), who);
       if (out.ok()) {
         reply = *std::move(out);
       } else {
@@ -338,7 +414,7 @@ class HttpServer::Impl {
     if (options_.access_log) {
       Json line = {{"method", req.method}, {"route", route},
                    {"path", req.path},     {"status", res.status},
-                   {"ms", seconds * 1e3},  {"bytes_in", req.body.size()}};
+                   {"ms", seconds * 1e3},  {"bytes_in", bytes_in}};
       if (!who.name.empty()) line["principal"] = who.name;
       if (!code.empty()) {
         line["code"] = code;

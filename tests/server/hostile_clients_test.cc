@@ -1,8 +1,13 @@
 // engramd against clients that are broken or hostile, over real sockets:
 // each test is named after what such a client did, and checks that the
 // server refused it, changed nothing and stayed up.
+#include <arpa/inet.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <string>
@@ -105,6 +110,84 @@ TEST(HostileClientsTest, SmallPcdDeclaringAHugeBodyAllocatesNothing) {
   }
   const size_t growth = PeakMemory((*server)->pid()) - before;
   EXPECT_LT(growth, size_t{8} << 20) << "peak memory grew by " << growth;
+  EXPECT_OK(robot.Health());
+}
+
+// Sends `head` (a request line and headers, without the blank line), then
+// `total` bytes of JSON-looking body in chunks of 64 KiB, until done or the
+// server stops reading; returns the answer's status line. The connection
+// stays open for writing: httplib answers nothing to a half-closed one.
+std::string SendChunked(int port, const std::string& head, size_t total) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  KS_CHECK(fd >= 0);
+  timeval timeout{30, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  KS_CHECK(connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0);
+  auto send_all = [fd](const std::string& bytes) {
+    size_t sent = 0;
+    while (sent < bytes.size()) {
+      const ssize_t n =
+          send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+      if (n <= 0) return false;
+      sent += static_cast<size_t>(n);
+    }
+    return true;
+  };
+  bool open = send_all(head + "Transfer-Encoding: chunked\r\n\r\n");
+  const std::string piece(64 << 10, '[');
+  const std::string chunk = "10000\r\n" + piece + "\r\n";
+  for (size_t sent = 0; open && sent < total; sent += piece.size()) {
+    open = send_all(chunk);
+  }
+  if (open) send_all("0\r\n\r\n");
+  std::string answer;
+  char buf[4096];
+  ssize_t n;
+  while ((n = read(fd, buf, sizeof buf)) > 0) {
+    answer.append(buf, static_cast<size_t>(n));
+  }
+  close(fd);
+  return answer.substr(0, answer.find("\r\n"));
+}
+
+// A chunked body of 300 MB to POST /v1/recognize was read whole, past the
+// 32 MiB body limit (checked against Content-Length only), before the token
+// was looked at: 1.3 GB of memory for one request. Here with a 1 MiB limit
+// and 64 MB bodies, with a token, without one, and on a GET.
+TEST(HostileClientsTest, ChunkedBodyBeyondTheLimitIsRefusedUnread) {
+  TempDir dir;
+  auto server = EngramdProcess::Start(
+      dir.File("k.db"), dir.path(),
+      {"--tokens", WriteTokensFile(dir), "--max-body-bytes", "1048576"});
+  ASSERT_OK(server);
+  const int port = (*server)->port();
+  client::Client robot = ClientOn(port, kRobotToken);
+  ASSERT_OK(robot.Health());
+  const size_t before = PeakMemory((*server)->pid());
+  const std::string post =
+      "POST /v1/recognize HTTP/1.1\r\nHost: localhost\r\n"
+      "Content-Type: application/json\r\n";
+  const std::string bearer =
+      std::string("Authorization: Bearer ") + kRobotToken + "\r\n";
+  constexpr size_t k64MB = size_t{64} << 20;
+  EXPECT_EQ(SendChunked(port, post + bearer, k64MB),
+            "HTTP/1.1 413 Payload Too Large");
+  EXPECT_EQ(SendChunked(port, post, k64MB), "HTTP/1.1 401 Unauthorized");
+  EXPECT_EQ(
+      SendChunked(port,
+                  "GET /v1/categories HTTP/1.1\r\nHost: localhost\r\n" + bearer,
+                  k64MB),
+      "HTTP/1.1 400 Bad Request");
+  const size_t growth = PeakMemory((*server)->pid()) - before;
+  EXPECT_LT(growth, size_t{8} << 20) << "peak memory grew by " << growth;
+  // A body within the limit still works, chunked or not.
+  api::RecognizeRequest ask;
+  ask.cloud = ToWire(SyntheticView("box", 3, 300));
+  EXPECT_OK(robot.Recognize(ask));
   EXPECT_OK(robot.Health());
 }
 
