@@ -7,6 +7,7 @@
 #include "common/check.h"
 #include "common/clock.h"
 #include "common/names.h"
+#include "storage/cloud_blob.h"
 
 namespace engram::server {
 namespace {
@@ -380,12 +381,15 @@ StatusOr<GraspTeachResult> KnowledgeService::TeachGrasp(
     const std::string& frame, const Eigen::Vector3d& table_normal,
     const perception::Pose& X_WG, const std::string& actor) {
   CheckName(affordance, "TeachGrasp");
-  ASSIGN_OR_RETURN(
-      models::GraspTemplate t,
-      Named(MakeTemplate(cloud, table_normal, X_WG, affordance, options_.grasp),
-            kPoseInput));
+  // The template is rebuilt from the stored cloud at every start: build it
+  // from that cloud now, so that what is accepted is what is rebuilt.
+  const perception::PointCloud stored = storage::AsStored(cloud);
+  ASSIGN_OR_RETURN(models::GraspTemplate t,
+                   Named(MakeTemplate(stored, table_normal, X_WG, affordance,
+                                      options_.grasp),
+                         kPoseInput));
   ASSIGN_OR_RETURN(perception::GoodDescriptor frame_good,
-                   Named(perception::ComputeTableGood(cloud, table_normal,
+                   Named(perception::ComputeTableGood(stored, table_normal,
                                                       options_.grasp.good),
                          kCloudInput));
   Eigen::Isometry3d X_TW = Eigen::Isometry3d::Identity();
@@ -395,7 +399,7 @@ StatusOr<GraspTeachResult> KnowledgeService::TeachGrasp(
 
   storage::NewGraspTemplate grasp;
   grasp.affordance = affordance;
-  grasp.cloud = cloud;
+  grasp.cloud = stored;
   grasp.table_normal = table_normal;
   grasp.p_WG = X_WG.position;
   grasp.R_WG = X_WG.orientation;

@@ -121,6 +121,20 @@ StatusOr<size_t> CloudBlobPointCount(std::string_view blob) {
   return static_cast<size_t>(h.count);
 }
 
+perception::PointCloud AsStored(const perception::PointCloud& cloud) {
+  perception::PointCloud out;
+  out.points.reserve(cloud.size());
+  for (const perception::Point& p : cloud.points) {
+    out.points.emplace_back(static_cast<float>(p.x()),
+                            static_cast<float>(p.y()),
+                            static_cast<float>(p.z()));
+  }
+  out.colors = cloud.colors;
+  out.width = static_cast<uint32_t>(out.size());
+  out.height = 1;
+  return out;
+}
+
 StatusOr<perception::PointCloud> DecodeCloudBlob(std::string_view blob) {
   ASSIGN_OR_RETURN(const Header h, ReadHeader(blob));
   std::string payload(h.payload_size, '\0');

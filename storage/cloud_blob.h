@@ -30,6 +30,12 @@ StatusOr<std::string> EncodeCloudBlob(const perception::PointCloud& cloud);
 /// (wrong magic, sizes that disagree, corrupt zlib stream).
 StatusOr<perception::PointCloud> DecodeCloudBlob(std::string_view blob);
 
+/// `cloud` as a blob keeps it: each coordinate rounded to float32 (colours
+/// as they are; labels and the organized layout dropped). What is learned
+/// from a cloud is learned from this, so that the knowledge rebuilt from
+/// the store at the next start is the knowledge that was acknowledged.
+perception::PointCloud AsStored(const perception::PointCloud& cloud);
+
 /// The point count of a blob without decompressing it; DataLoss as above.
 StatusOr<size_t> CloudBlobPointCount(std::string_view blob);
 

@@ -174,6 +174,37 @@ TEST(KnowledgeServiceTest, ReopeningRebuildsIdenticalAnswers) {
   EXPECT_EQ(answers[0], answers[1]);
 }
 
+// A grasp template was built from the taught cloud's doubles and rebuilt at
+// the next start from the stored float32 cloud: a template accepted at
+// teach time could be rejected then (and engramd refuse to start), and the
+// plans it gave changed. The sampled coordinates have more digits than
+// float32 keeps.
+TEST(KnowledgeServiceTest, GraspTemplateIsRebuiltAtStartAsItWasAccepted) {
+  testing::TempDir dir;
+  const std::string path = dir.File("k.db");
+  const perception::PointCloud taught = testing::GraspObject();
+  const perception::PointCloud probe = testing::GraspObject(/*seed=*/22);
+  std::vector<std::string> plans;
+  for (int run = 0; run < 2; ++run) {
+    auto store = storage::OpenSqliteStore(path);
+    ASSERT_OK(store);
+    auto service = KnowledgeService::Open(store->get(), {});
+    ASSERT_OK(service);
+    if (run == 0) {
+      ASSERT_OK(
+          (*service)->TeachAffordance("side_grasp", taught, "cam", kUp, "t"));
+      ASSERT_OK((*service)->TeachGrasp("side_grasp", taught, "cam", kUp,
+                                       testing::SideGrasp(), "t"));
+    }
+    auto plan =
+        (*service)->PlanGrasp(probe, "cam", kUp, "side_grasp", std::nullopt);
+    ASSERT_OK(plan);
+    ASSERT_TRUE(plan->found) << plan->reason;
+    plans.push_back(api::ToJson(wire::ToWire(*plan)).dump());
+  }
+  EXPECT_EQ(plans[0], plans[1]);
+}
+
 TEST(KnowledgeServiceTest, StoredGoodParametersWinOverConfiguredOnes) {
   testing::TempDir dir;
   const std::string path = dir.File("k.db");
