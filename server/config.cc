@@ -2,6 +2,8 @@
 
 #include <arpa/inet.h>
 
+#include <chrono>
+
 #include "common/flags.h"
 #include "perception/good.h"
 
@@ -19,11 +21,13 @@ std::string ServerUsage() {
          "               [--count-mode point_counts|scaled_mass|normalized]\n"
          "               [--scaled-mass X] [--unknown-threshold X | "
          "--relative-threshold X]\n"
-         "               [--keep-alive-max N] [--quiet]\n"
+         "               [--keep-alive-max N] [--forget-robots-after S] "
+         "[--quiet]\n"
          "               [--web-root DIR]\n"
          "defaults: --db var/engram.db --listen 127.0.0.1:8080 --threads 64\n"
          "          --max-body-bytes 33554432 --max-points 500000\n"
          "          --synchronous full --bins 15 --keep-alive-max 10000\n"
+         "          --forget-robots-after 3600\n"
          "          --count-mode scaled_mass --scaled-mass 3000\n"
          "          --web-root " ENGRAM_WEB_ROOT
          "\n"
@@ -89,12 +93,13 @@ Status ApplyLearnerFlags(const Flags& flags, ServiceOptions* options) {
 StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
   ASSIGN_OR_RETURN(
       Flags flags,
-      Flags::Parse(args,
-                   {"db", "listen", "port-file", "tokens", "threads",
-                    "max-body-bytes", "max-points", "synchronous", "bins",
-                    "count-mode", "scaled-mass", "unknown-threshold",
-                    "relative-threshold", "keep-alive-max", "web-root"},
-                   {"no-auth", "robots-may-teach", "quiet"}));
+      Flags::Parse(
+          args,
+          {"db", "listen", "port-file", "tokens", "threads", "max-body-bytes",
+           "max-points", "synchronous", "bins", "count-mode", "scaled-mass",
+           "unknown-threshold", "relative-threshold", "keep-alive-max",
+           "web-root", "forget-robots-after"},
+          {"no-auth", "robots-may-teach", "quiet"}));
   if (!flags.positional().empty()) {
     return InvalidArgumentError("unexpected argument '" +
                                 flags.positional()[0] + "'");
@@ -155,6 +160,18 @@ StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
                    flags.GetInt("keep-alive-max", c.keep_alive_max));
   if (keep < 1) return InvalidArgumentError("--keep-alive-max: at least 1");
   c.keep_alive_max = static_cast<int>(keep);
+  ASSIGN_OR_RETURN(
+      const long long forget,
+      flags.GetInt("forget-robots-after",
+                   static_cast<long long>(
+                       std::chrono::duration_cast<std::chrono::seconds>(
+                           c.scenes.forget_robots_after)
+                           .count())));
+  if (forget < 0 || forget > 365LL * 24 * 3600) {
+    return InvalidArgumentError(
+        "--forget-robots-after: seconds in 0..31536000 (0: never)");
+  }
+  c.scenes.forget_robots_after = std::chrono::seconds(forget);
   if (auto sync = flags.Get("synchronous")) {
     StatusOr<storage::Synchronous> s = storage::ParseSynchronous(*sync);
     if (!s.ok()) return s.status().WithContext("--synchronous");

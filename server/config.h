@@ -20,6 +20,8 @@
 //                          from the default rule, relative to the spread)
 //   --relative-threshold X the factor of the relative rule (default 1)
 //   --keep-alive-max N     requests per connection (default 10000)
+//   --forget-robots-after S  forget a robot (tracks, scenes) that has posted
+//                          no scene for S seconds (default 3600; 0 never)
 //   --quiet                no access log line per request
 //   --web-root DIR         the built web console, served at / (default:
 //                          this build's web/dist, compiled in)

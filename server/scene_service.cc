@@ -21,7 +21,7 @@ std::string TrackName(int64_t id) { return "track " + std::to_string(id); }
 SceneService::SceneService(KnowledgeService* knowledge, SceneOptions options)
     : knowledge_(knowledge),
       options_(std::move(options)),
-      memory_(options_.tracker) {}
+      memory_(options_.tracker, options_.forget_robots_after) {}
 
 uint64_t SceneService::KnowledgeGeneration() const {
   // Any teach, correction, deletion or import changes one of these counts;
@@ -88,7 +88,7 @@ StatusOr<SceneResult> SceneService::PostScene(const std::string& robot,
   out.timing_ms.descriptors = lap();
 
   const uint64_t generation = KnowledgeGeneration();
-  RobotMemory* memory = memory_.GetOrCreate(robot);
+  std::shared_ptr<RobotMemory> memory = memory_.GetOrCreate(robot);
   std::lock_guard<std::mutex> lock(memory->mu);
   ASSIGN_OR_RETURN(perception::TrackerUpdate update,
                    memory->tracker.Update(observations));
@@ -150,9 +150,10 @@ ObjectSnapshot SceneService::Snapshot(const TrackedObject& o, bool indices) {
   return w;
 }
 
-StatusOr<RobotMemory*> SceneService::FindRobot(const std::string& robot) const {
+StatusOr<std::shared_ptr<RobotMemory>> SceneService::FindRobot(
+    const std::string& robot) const {
   KS_CHECK(IsValidName(robot)) << "robot '" << robot << "'";
-  RobotMemory* memory = memory_.Find(robot);
+  std::shared_ptr<RobotMemory> memory = memory_.Find(robot);
   if (memory == nullptr) {
     return NotFoundError("robot '" + robot + "' has sent no scene");
   }
@@ -160,7 +161,7 @@ StatusOr<RobotMemory*> SceneService::FindRobot(const std::string& robot) const {
 }
 
 StatusOr<ObjectList> SceneService::ListObjects(const std::string& robot) const {
-  ASSIGN_OR_RETURN(RobotMemory * memory, FindRobot(robot));
+  ASSIGN_OR_RETURN(std::shared_ptr<RobotMemory> memory, FindRobot(robot));
   std::lock_guard<std::mutex> lock(memory->mu);
   ObjectList out;
   out.robot = robot;
@@ -173,7 +174,7 @@ StatusOr<ObjectList> SceneService::ListObjects(const std::string& robot) const {
 
 StatusOr<ObjectSnapshot> SceneService::GetObject(const std::string& robot,
                                                  int64_t track_id) const {
-  ASSIGN_OR_RETURN(RobotMemory * memory, FindRobot(robot));
+  ASSIGN_OR_RETURN(std::shared_ptr<RobotMemory> memory, FindRobot(robot));
   std::lock_guard<std::mutex> lock(memory->mu);
   auto it = memory->objects.find(track_id);
   if (it == memory->objects.end()) {
@@ -194,19 +195,22 @@ RobotSummary Summary(const std::string& name, const RobotMemory& memory) {
 std::vector<RobotSummary> SceneService::ListRobots() const {
   std::vector<RobotSummary> out;
   for (const std::string& name : memory_.Robots()) {
-    out.push_back(Summary(name, *memory_.Find(name)));
+    // A robot may be forgotten between the two calls.
+    if (std::shared_ptr<RobotMemory> memory = memory_.Find(name)) {
+      out.push_back(Summary(name, *memory));
+    }
   }
   return out;
 }
 
 StatusOr<RobotSummary> SceneService::GetRobot(const std::string& robot) const {
-  ASSIGN_OR_RETURN(RobotMemory * memory, FindRobot(robot));
+  ASSIGN_OR_RETURN(std::shared_ptr<RobotMemory> memory, FindRobot(robot));
   return Summary(robot, *memory);
 }
 
 StatusOr<std::shared_ptr<const DisplayScene>> SceneService::LatestScene(
     const std::string& robot, std::optional<int64_t> after) const {
-  ASSIGN_OR_RETURN(RobotMemory * memory, FindRobot(robot));
+  ASSIGN_OR_RETURN(std::shared_ptr<RobotMemory> memory, FindRobot(robot));
   std::shared_ptr<const perception::PointCloud> scene;
   int64_t frame = 0;
   {
@@ -259,7 +263,7 @@ StatusOr<std::shared_ptr<const DisplayScene>> SceneService::LatestScene(
 
 StatusOr<SceneService::ViewCopy> SceneService::CopyView(
     const std::string& robot, int64_t track_id) const {
-  ASSIGN_OR_RETURN(RobotMemory * memory, FindRobot(robot));
+  ASSIGN_OR_RETURN(std::shared_ptr<RobotMemory> memory, FindRobot(robot));
   std::lock_guard<std::mutex> lock(memory->mu);
   auto it = memory->objects.find(track_id);
   if (it == memory->objects.end()) {
@@ -275,7 +279,8 @@ void SceneService::Refresh(const std::string& robot, int64_t track_id) {
   StatusOr<Recognition> r = knowledge_->Recognize(
       view->view, view->frame, view->table_normal, options_.top);
   if (!r.ok()) return;
-  RobotMemory* memory = memory_.Find(robot);
+  std::shared_ptr<RobotMemory> memory = memory_.Find(robot);
+  if (memory == nullptr) return;
   std::lock_guard<std::mutex> lock(memory->mu);
   auto it = memory->objects.find(track_id);
   if (it == memory->objects.end()) return;

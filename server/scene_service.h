@@ -49,6 +49,9 @@ struct SceneOptions {
   size_t display_points = 60'000;
   /// Categories listed in each object's scores.
   int top = 5;
+  /// A robot that has posted no scene for this long is forgotten, tracks
+  /// and scenes freed (its next scene starts new tracks); zero: never.
+  std::chrono::milliseconds forget_robots_after = std::chrono::hours(1);
 };
 
 // Robot names, like the knowledge service's names, are valid by the rule
@@ -118,7 +121,8 @@ class SceneService {
   void Refresh(const std::string& robot, int64_t track_id);
   uint64_t KnowledgeGeneration() const;
   static ObjectSnapshot Snapshot(const TrackedObject& o, bool indices);
-  StatusOr<RobotMemory*> FindRobot(const std::string& robot) const;
+  StatusOr<std::shared_ptr<RobotMemory>> FindRobot(
+      const std::string& robot) const;
 
   KnowledgeService* knowledge_;
   SceneOptions options_;

@@ -22,17 +22,30 @@ bool NeedsRecognition(const TrackedObject& object, uint64_t generation,
          params.min_points_change * std::max(before, 1.0);
 }
 
-RobotMemory* WorkingMemory::GetOrCreate(const std::string& robot) {
+std::shared_ptr<RobotMemory> WorkingMemory::GetOrCreate(
+    const std::string& robot) {
+  const std::chrono::steady_clock::time_point now = clock_();
   std::lock_guard<std::mutex> lock(mu_);
-  std::unique_ptr<RobotMemory>& m = robots_[robot];
-  if (!m) m = std::make_unique<RobotMemory>(tracker_params_);
-  return m.get();
+  if (forget_after_.count() > 0) {
+    for (auto it = robots_.begin(); it != robots_.end();) {
+      if (it->first != robot && now - it->second.last_scene > forget_after_) {
+        it = robots_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+  Entry& e = robots_[robot];
+  if (!e.memory) e.memory = std::make_shared<RobotMemory>(tracker_params_);
+  e.last_scene = now;
+  return e.memory;
 }
 
-RobotMemory* WorkingMemory::Find(const std::string& robot) const {
+std::shared_ptr<RobotMemory> WorkingMemory::Find(
+    const std::string& robot) const {
   std::lock_guard<std::mutex> lock(mu_);
   auto it = robots_.find(robot);
-  return it == robots_.end() ? nullptr : it->second.get();
+  return it == robots_.end() ? nullptr : it->second.memory;
 }
 
 std::vector<std::string> WorkingMemory::Robots() const {

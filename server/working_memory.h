@@ -12,7 +12,10 @@
 // (NeedsRecognition) or the shared knowledge changed.
 // Robots never see each other's memory; the knowledge (learners) is shared
 // and lives in KnowledgeService. In memory only: a restart forgets the
-// tracks (a robot re-sends its scene at 30 Hz), not the knowledge.
+// tracks (a robot re-sends its scene at 30 Hz), not the knowledge. A robot
+// that has posted no scene for `forget_after` is forgotten with its memory
+// (a robot name costs what its scenes hold, up to the point limit each, and
+// any robot token may name a new one).
 //
 // Thread-safety: WorkingMemory's map is guarded by its own mutex; each
 // RobotMemory is guarded by its `mu`, which callers hold while they read or
@@ -24,6 +27,7 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -98,21 +102,40 @@ struct RobotMemory {
 
 class WorkingMemory {
  public:
-  explicit WorkingMemory(const perception::TrackerParams& tracker_params = {})
-      : tracker_params_(tracker_params) {}
+  using Clock = std::function<std::chrono::steady_clock::time_point()>;
 
-  /// The memory of `robot`, created empty on first use. The pointer stays
-  /// valid for the WorkingMemory's life (robots are never removed).
-  RobotMemory* GetOrCreate(const std::string& robot);
-  /// The memory of `robot`, or nullptr if it has sent no scene.
-  RobotMemory* Find(const std::string& robot) const;
+  /// `forget_after` zero: robots are never forgotten. `clock` is the time
+  /// idleness is measured in (tests pass their own).
+  explicit WorkingMemory(
+      const perception::TrackerParams& tracker_params = {},
+      std::chrono::milliseconds forget_after = std::chrono::hours(1),
+      Clock clock = std::chrono::steady_clock::now)
+      : tracker_params_(tracker_params),
+        forget_after_(forget_after),
+        clock_(std::move(clock)) {}
+
+  /// The memory of `robot` for a scene it posts now, created empty on first
+  /// use; first forgets every other robot idle for longer than
+  /// forget_after. A caller's pointer keeps a forgotten robot's memory alive
+  /// until it lets go.
+  std::shared_ptr<RobotMemory> GetOrCreate(const std::string& robot);
+  /// The memory of `robot`, or null if it has sent no scene (or was
+  /// forgotten). Reading does not count as activity.
+  std::shared_ptr<RobotMemory> Find(const std::string& robot) const;
   /// Robot names, sorted.
   std::vector<std::string> Robots() const;
 
  private:
+  struct Entry {
+    std::shared_ptr<RobotMemory> memory;
+    std::chrono::steady_clock::time_point last_scene;
+  };
+
   perception::TrackerParams tracker_params_;
+  std::chrono::milliseconds forget_after_;
+  Clock clock_;
   mutable std::mutex mu_;
-  std::map<std::string, std::unique_ptr<RobotMemory>> robots_;
+  std::map<std::string, Entry> robots_;
 };
 
 }  // namespace engram::server
