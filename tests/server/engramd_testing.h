@@ -10,6 +10,7 @@
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/time.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -208,20 +209,23 @@ inline perception::Pose SideGrasp() {
                  Eigen::Vector3d::UnitZ());
 }
 
-/// Sends `request`, the bytes of a whole HTTP request, to 127.0.0.1:`port`
-/// over a plain socket and returns all the server answers until it closes
-/// the connection (so the request should say "Connection: close"). For what
-/// the C++ client cannot send: another Host, odd headers, broken framing.
-inline std::string RawExchange(int port, const std::string& request) {
+/// A socket connected to 127.0.0.1:`port`, whose reads wait at most 30 s.
+inline int ConnectLoopback(int port) {
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
   KS_CHECK(fd >= 0);
+  timeval timeout{30, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_port = htons(static_cast<uint16_t>(port));
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   KS_CHECK(connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0);
-  KS_CHECK(write(fd, request.data(), request.size()) ==
-           static_cast<ssize_t>(request.size()));
+  return fd;
+}
+
+/// Everything the server sends on `fd` until it closes the connection;
+/// closes `fd`.
+inline std::string ReadToClose(int fd) {
   std::string answer;
   char buf[4096];
   ssize_t n;
@@ -230,6 +234,17 @@ inline std::string RawExchange(int port, const std::string& request) {
   }
   close(fd);
   return answer;
+}
+
+/// Sends `request`, the bytes of a whole HTTP request, to 127.0.0.1:`port`
+/// over a plain socket and returns all the server answers until it closes
+/// the connection (so the request should say "Connection: close"). For what
+/// the C++ client cannot send: another Host, odd headers, broken framing.
+inline std::string RawExchange(int port, const std::string& request) {
+  const int fd = ConnectLoopback(port);
+  KS_CHECK(write(fd, request.data(), request.size()) ==
+           static_cast<ssize_t>(request.size()));
+  return ReadToClose(fd);
 }
 
 /// The C++ client of the engramd on 127.0.0.1:`port`, sending `token`.

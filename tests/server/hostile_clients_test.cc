@@ -1,13 +1,9 @@
 // engramd against clients that are broken or hostile, over real sockets:
 // each test is named after what such a client did, and checks that the
 // server refused it, changed nothing and stayed up.
-#include <arpa/inet.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
 #include <sys/socket.h>
-#include <sys/time.h>
-#include <unistd.h>
 
 #include <fstream>
 #include <string>
@@ -118,15 +114,7 @@ TEST(HostileClientsTest, SmallPcdDeclaringAHugeBodyAllocatesNothing) {
 // server stops reading; returns the answer's status line. The connection
 // stays open for writing: httplib answers nothing to a half-closed one.
 std::string SendChunked(int port, const std::string& head, size_t total) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  KS_CHECK(fd >= 0);
-  timeval timeout{30, 0};
-  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  KS_CHECK(connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0);
+  const int fd = ConnectLoopback(port);
   auto send_all = [fd](const std::string& bytes) {
     size_t sent = 0;
     while (sent < bytes.size()) {
@@ -144,13 +132,7 @@ std::string SendChunked(int port, const std::string& head, size_t total) {
     open = send_all(chunk);
   }
   if (open) send_all("0\r\n\r\n");
-  std::string answer;
-  char buf[4096];
-  ssize_t n;
-  while ((n = read(fd, buf, sizeof buf)) > 0) {
-    answer.append(buf, static_cast<size_t>(n));
-  }
-  close(fd);
+  const std::string answer = ReadToClose(fd);
   return answer.substr(0, answer.find("\r\n"));
 }
 
