@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -67,6 +68,17 @@ TEST(HostileClientsTest, NoAuthRefusesARequestAddressedToAnotherHost) {
   EXPECT_THAT(list, Not(HasSubstr("\"box\"")));
 }
 
+// Under AddressSanitizer (the tested build) freed memory waits in a
+// quarantine of 256 MB before it is reused, and the peak below would count
+// it: engramd processes started after this call get a small one, so that
+// the peak measures what the server keeps.
+void SmallAsanQuarantineForChildren() {
+  const char* options = std::getenv("ASAN_OPTIONS");
+  std::string value = options == nullptr ? "" : options;
+  value += (value.empty() ? "" : ":") + std::string("quarantine_size_mb=1");
+  setenv("ASAN_OPTIONS", value.c_str(), 1);
+}
+
 // The peak resident memory of process `pid` (VmHWM), in bytes.
 size_t PeakMemory(pid_t pid) {
   std::ifstream status("/proc/" + std::to_string(pid) + "/status");
@@ -85,6 +97,7 @@ size_t PeakMemory(pid_t pid) {
 // 500,000 points made engramd zero-fill 400 MB before it answered 400 (with
 // 1,000 fields, 2 GB).
 TEST(HostileClientsTest, SmallPcdDeclaringAHugeBodyAllocatesNothing) {
+  SmallAsanQuarantineForChildren();
   TempDir dir;
   auto server = EngramdProcess::Start(dir.File("k.db"), dir.path(),
                                       {"--tokens", WriteTokensFile(dir)});
@@ -141,6 +154,7 @@ std::string SendChunked(int port, const std::string& head, size_t total) {
 // was looked at: 1.3 GB of memory for one request. Here with a 1 MiB limit
 // and 64 MB bodies, with a token, without one, and on a GET.
 TEST(HostileClientsTest, ChunkedBodyBeyondTheLimitIsRefusedUnread) {
+  SmallAsanQuarantineForChildren();
   TempDir dir;
   auto server = EngramdProcess::Start(
       dir.File("k.db"), dir.path(),
