@@ -273,7 +273,7 @@ Json ToJson(const PlanGraspRequest& r, CloudEncoding encoding) {
 }
 
 StatusOr<CreateTokenRequest> ParseCreateTokenRequest(const Json& body) {
-  RETURN_IF_ERROR(ExpectObject(body, "", {"name", "role"}));
+  RETURN_IF_ERROR(ExpectObject(body, "", {"name", "role", "robots"}));
   CreateTokenRequest r;
   ASSIGN_OR_RETURN(r.name, GetString(body, "name", ""));
   RETURN_IF_ERROR(ValidateName(r.name, "/name"));
@@ -283,6 +283,18 @@ StatusOr<CreateTokenRequest> ParseCreateTokenRequest(const Json& body) {
     return FieldError("/role", "'" + r.role +
                                    "' is not one of admin, teacher, robot, "
                                    "reader");
+  }
+  if (body.contains("robots")) {
+    const Json& robots = body["robots"];
+    if (!robots.is_array() || robots.size() > 1000) {
+      return FieldError("/robots", "expected an array of at most 1000 names");
+    }
+    for (size_t i = 0; i < robots.size(); ++i) {
+      const std::string at = "/robots/" + std::to_string(i);
+      if (!robots[i].is_string()) return FieldError(at, "expected a name");
+      RETURN_IF_ERROR(ValidateName(robots[i].get<std::string>(), at));
+      r.robots.push_back(robots[i].get<std::string>());
+    }
   }
   return r;
 }

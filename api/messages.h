@@ -118,6 +118,8 @@ Json ToJson(const PlanGraspRequest& r, CloudEncoding encoding);
 struct CreateTokenRequest {
   std::string name;
   std::string role;
+  /// The robots the token may act as ("robots", optional); empty: any.
+  std::vector<std::string> robots;
 };
 StatusOr<CreateTokenRequest> ParseCreateTokenRequest(const Json& body);
 

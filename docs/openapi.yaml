@@ -348,6 +348,10 @@ paths:
                         role: {$ref: "#/components/schemas/Role"}
                         created_at: {type: string}
                         created_by: {type: string}
+                        robots:
+                          type: array
+                          description: the robots the token may act as (absent for any)
+                          items: {$ref: "#/components/schemas/NameString"}
     post:
       tags: [tokens]
       summary: Create a token; its secret is shown only in this answer (role admin)
@@ -362,6 +366,11 @@ paths:
               properties:
                 name: {$ref: "#/components/schemas/NameString"}
                 role: {$ref: "#/components/schemas/Role"}
+                robots:
+                  type: array
+                  description: the robots the token may act as (posting scenes, acting by TrackID); absent or empty for any
+                  maxItems: 1000
+                  items: {$ref: "#/components/schemas/NameString"}
       responses:
         "201":
           description: created
@@ -373,6 +382,9 @@ paths:
                   name: {type: string}
                   role: {$ref: "#/components/schemas/Role"}
                   token: {type: string}
+                  robots:
+                    type: array
+                    items: {type: string}
   /v1/tokens/{name}:
     parameters:
       - $ref: "#/components/parameters/Name"

@@ -61,9 +61,9 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
                          api::ParseCreateTokenRequest(body));
         ASSIGN_OR_RETURN(const Role role, ParseRole(r.role));
         ASSIGN_OR_RETURN(std::string secret,
-                         tokens->Issue(r.name, role, who.name));
+                         tokens->Issue(r.name, role, who.name, r.robots));
         return JsonReply(SuccessStatus(RouteId::kCreateToken),
-                         wire::CreatedTokenJson(r.name, r.role, secret));
+                         wire::CreatedTokenJson(r, secret));
       });
   add(RouteId::kDeleteToken,
       [tokens](const HttpRequest& req,

@@ -88,6 +88,18 @@ StatusOr<std::string> GenerateTokenSecret() {
   return out;
 }
 
+Status MayActAs(const Principal& who, const std::string& robot) {
+  if (who.robots.empty()) return OkStatus();
+  for (const std::string& r : who.robots) {
+    if (r == robot) return OkStatus();
+  }
+  std::string list;
+  for (const std::string& r : who.robots)
+    list += (list.empty() ? "" : ", ") + r;
+  return PermissionDeniedError("token '" + who.name + "' may act as " + list +
+                               ", not as robot '" + robot + "'");
+}
+
 StatusOr<std::vector<TokenFileEntry>> ParseTokensFile(std::string_view text) {
   std::vector<TokenFileEntry> out;
   std::set<std::string> names, secrets;
@@ -99,11 +111,22 @@ StatusOr<std::vector<TokenFileEntry>> ParseTokensFile(std::string_view text) {
     const size_t hash = line.find('#');
     if (hash != std::string::npos) line.resize(hash);
     std::istringstream fields(line);
-    std::string name, role, secret, extra;
+    std::string name, role, secret, robots, extra;
     if (!(fields >> name)) continue;
     const std::string where = "tokens file line " + std::to_string(number);
-    if (!(fields >> role >> secret) || (fields >> extra)) {
-      return InvalidArgumentError(where + ": expected NAME ROLE SECRET");
+    if (!(fields >> role >> secret) ||
+        ((fields >> robots) && (fields >> extra))) {
+      return InvalidArgumentError(where +
+                                  ": expected NAME ROLE SECRET [ROBOTS]");
+    }
+    std::vector<std::string> robot_names;
+    std::istringstream robot_list(robots);
+    for (std::string r; std::getline(robot_list, r, ',');) {
+      Status valid = api::ValidateName(r, "robots");
+      if (!valid.ok()) {
+        return InvalidArgumentError(where + ": " + valid.message());
+      }
+      robot_names.push_back(r);
     }
     Status s = api::ValidateName(name, "name");
     if (!s.ok()) return InvalidArgumentError(where + ": " + s.message());
@@ -121,7 +144,7 @@ StatusOr<std::vector<TokenFileEntry>> ParseTokensFile(std::string_view text) {
     if (!secrets.insert(secret).second) {
       return InvalidArgumentError(where + ": secret used twice");
     }
-    out.push_back({name, *r, secret});
+    out.push_back({name, *r, secret, std::move(robot_names)});
   }
   return out;
 }
@@ -143,7 +166,7 @@ Status TokenRegistry::Reload() {
       return DataLossError("stored token '" + t.name +
                            "': " + role.status().message());
     }
-    by_hash[t.token_sha256] = Principal{t.name, *role};
+    by_hash[t.token_sha256] = Principal{t.name, *role, t.robots};
   }
   std::unique_lock<std::shared_mutex> lock(mu_);
   by_hash_ = std::move(by_hash);
@@ -160,21 +183,27 @@ StatusOr<Principal> TokenRegistry::Authenticate(std::string_view secret) const {
 }
 
 Status TokenRegistry::Put(const std::string& name, Role role,
-                          const std::string& secret, const std::string& actor) {
+                          const std::string& secret, const std::string& actor,
+                          const std::vector<std::string>& robots) {
   KS_CHECK(IsValidName(name)) << "TokenRegistry::Put: name '" << name << "'";
+  for (const std::string& r : robots) {
+    KS_CHECK(IsValidName(r)) << "TokenRegistry::Put: robot '" << r << "'";
+  }
   storage::TokenRecord record;
   record.name = name;
   record.role = std::string(RoleName(role));
   record.token_sha256 = Sha256Hex(secret);
+  record.robots = robots;
   std::lock_guard<std::mutex> change(change_mu_);
   RETURN_IF_ERROR(store_->PutToken(record, actor));
   return Reload();
 }
 
-StatusOr<std::string> TokenRegistry::Issue(const std::string& name, Role role,
-                                           const std::string& actor) {
+StatusOr<std::string> TokenRegistry::Issue(
+    const std::string& name, Role role, const std::string& actor,
+    const std::vector<std::string>& robots) {
   ASSIGN_OR_RETURN(std::string secret, GenerateTokenSecret());
-  RETURN_IF_ERROR(Put(name, role, secret, actor));
+  RETURN_IF_ERROR(Put(name, role, secret, actor, robots));
   return secret;
 }
 
@@ -201,7 +230,7 @@ StatusOr<TokenRegistry::FileResult> TokenRegistry::AddFromFile(
       result.kept.push_back(e.name);
       continue;
     }
-    const Status put = Put(e.name, e.role, e.secret, actor);
+    const Status put = Put(e.name, e.role, e.secret, actor, e.robots);
     if (put.code() == StatusCode::kFailedPrecondition) {
       result.revoked.push_back(e.name);
     } else if (!put.ok()) {
@@ -219,7 +248,7 @@ std::vector<TokenRegistry::Listed> TokenRegistry::List() const {
   for (const storage::TokenRecord& t : records_) {
     StatusOr<Role> role = ParseRole(t.role);
     out.push_back({t.name, role.ok() ? *role : Role::kReader, t.created_at,
-                   t.created_by});
+                   t.created_by, t.robots});
   }
   return out;
 }

@@ -50,7 +50,15 @@ bool Allows(Role role, Permission permission, bool robots_may_teach);
 struct Principal {
   std::string name;
   Role role = Role::kReader;
+  /// The robots the caller may act as; empty for any robot.
+  std::vector<std::string> robots;
 };
+
+/// OK if `who` may act as `robot` (post its scenes, act on its tracked
+/// objects by TrackID); PermissionDenied naming both otherwise. A token
+/// that names no robots may act as any: any robot process could otherwise
+/// post as another robot and overwrite its world model.
+Status MayActAs(const Principal& who, const std::string& robot);
 
 /// Lower-case hex SHA-256 of `bytes`.
 std::string Sha256Hex(std::string_view bytes);
@@ -64,12 +72,14 @@ struct TokenFileEntry {
   std::string name;
   Role role = Role::kReader;
   std::string secret;
+  std::vector<std::string> robots;
 };
 
-/// Parses a tokens file: one token per line, `NAME ROLE SECRET`, separated
-/// by blanks; '#' starts a comment. InvalidArgument naming the line for a bad
-/// name or role, a secret shorter than 16 characters, or a duplicate name or
-/// secret.
+/// Parses a tokens file: one token per line, `NAME ROLE SECRET [ROBOTS]`,
+/// separated by blanks, ROBOTS the comma-separated robot names the token may
+/// act as (any when absent); '#' starts a comment. InvalidArgument naming
+/// the line for a bad name, role or robot name, a secret shorter than 16
+/// characters, or a duplicate name or secret.
 StatusOr<std::vector<TokenFileEntry>> ParseTokensFile(std::string_view text);
 
 class TokenRegistry {
@@ -81,15 +91,18 @@ class TokenRegistry {
   /// The principal of a bearer secret; Unauthenticated if unknown.
   StatusOr<Principal> Authenticate(std::string_view secret) const;
 
-  /// Stores (or replaces, by name) a token with the given secret. @pre
-  /// `name` is valid (common/names.h): the wire layer and the tokens file
-  /// parser check it.
+  /// Stores (or replaces, by name) a token with the given secret, that may
+  /// act as `robots` (any robot when empty). @pre `name` and the robots are
+  /// valid names (common/names.h): the wire layer and the tokens file
+  /// parser check them.
   Status Put(const std::string& name, Role role, const std::string& secret,
-             const std::string& actor);
+             const std::string& actor,
+             const std::vector<std::string>& robots = {});
   /// Creates a token with a fresh secret and returns the secret (the only
-  /// time it is ever shown). @pre `name` is valid, as for Put.
+  /// time it is ever shown). @pre as for Put.
   StatusOr<std::string> Issue(const std::string& name, Role role,
-                              const std::string& actor);
+                              const std::string& actor,
+                              const std::vector<std::string>& robots = {});
   /// Deletes the token; its secret is revoked for good (storage/). NotFound
   /// if there is no such token.
   Status Remove(const std::string& name, const std::string& actor);
@@ -117,6 +130,7 @@ class TokenRegistry {
     Role role;
     std::string created_at;
     std::string created_by;
+    std::vector<std::string> robots;
   };
   std::vector<Listed> List() const;
   size_t size() const;

@@ -331,7 +331,7 @@ class HttpServer::Impl {
               "requests addressed to localhost, 127.0.0.1 or ::1");
         }
       }
-      who = {kNoAuthPrincipal, Role::kAdmin};
+      who = {kNoAuthPrincipal, Role::kAdmin, {}};
     } else {
       const std::string header = req.get_header_value("Authorization");
       const std::string prefix = "Bearer ";

@@ -1,6 +1,8 @@
 // Scenes and tracked objects over HTTP (docs/api.md "Scenes"): posting a
 // scene is a robot's act, reading the world model anyone's, teaching by
-// TrackID follows the teach endpoints, planning is a robot's.
+// TrackID follows the teach endpoints, planning is a robot's. Posting and
+// acting by TrackID is acting as the robot: a token bound to robots
+// (MayActAs) may do it only as those.
 #include "server/routes.h"
 #include "server/wire.h"
 #include "server/wire_knowledge.h"
@@ -21,6 +23,7 @@ Handler TrackAction(RouteId id, StatusOr<Input> (*decode)(const HttpRequest&),
   return [id, decode, act](const HttpRequest& req,
                            const Principal& who) -> StatusOr<Reply> {
     ASSIGN_OR_RETURN(Input in, decode(req));
+    RETURN_IF_ERROR(MayActAs(who, in.robot));
     ASSIGN_OR_RETURN(auto out, wire::NameInput(act(in, who)));
     return JsonReply(SuccessStatus(id), api::ToJson(wire::ToWire(out)));
   };
@@ -35,7 +38,10 @@ void AddSceneHandlers(const RouteContext& c, HandlerMap* handlers) {
 
   add(RouteId::kPostScene,
       [scenes, limits](const HttpRequest& req,
-                       const Principal&) -> StatusOr<Reply> {
+                       const Principal& who) -> StatusOr<Reply> {
+        // Before the scene is decoded: a token bound to other robots costs
+        // nothing.
+        RETURN_IF_ERROR(MayActAs(who, req.param(0)));
         ASSIGN_OR_RETURN(wire::DecodedScene in, wire::DecodeScene(req, limits));
         ASSIGN_OR_RETURN(SceneResult out,
                          wire::NameInput(scenes->PostScene(

@@ -51,17 +51,22 @@ Json WhoAmIJson(const Principal& who, bool robots) {
 Json TokenListJson(const std::vector<TokenRegistry::Listed>& tokens) {
   Json list = Json::array();
   for (const TokenRegistry::Listed& t : tokens) {
-    list.push_back({{"name", t.name},
-                    {"role", RoleName(t.role)},
-                    {"created_at", t.created_at},
-                    {"created_by", t.created_by}});
+    Json entry = {{"name", t.name},
+                  {"role", RoleName(t.role)},
+                  {"created_at", t.created_at},
+                  {"created_by", t.created_by}};
+    if (!t.robots.empty()) entry["robots"] = t.robots;
+    list.push_back(std::move(entry));
   }
   return {{"tokens", std::move(list)}};
 }
 
-Json CreatedTokenJson(const std::string& name, const std::string& role,
+Json CreatedTokenJson(const api::CreateTokenRequest& request,
                       const std::string& secret) {
-  return {{"name", name}, {"role", role}, {"token", secret}};
+  Json out = {
+      {"name", request.name}, {"role", request.role}, {"token", secret}};
+  if (!request.robots.empty()) out["robots"] = request.robots;
+  return out;
 }
 
 Json DeletedTokenJson(const std::string& name) { return {{"deleted", name}}; }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "api/json_fields.h"
+#include "api/messages.h"
 #include "server/auth.h"
 #include "server/http_server.h"
 #include "server/knowledge_service.h"
@@ -32,10 +33,11 @@ api::Json InfoJson(const ServerInfo& info, const Principal& who);
 /// GET /v1/whoami: the caller and what its role may do.
 api::Json WhoAmIJson(const Principal& who, bool robots_may_teach);
 
-/// GET /v1/tokens: {"tokens": [...]}, without secrets.
+/// GET /v1/tokens: {"tokens": [...]}, without secrets; "robots" for a
+/// token bound to robots.
 api::Json TokenListJson(const std::vector<TokenRegistry::Listed>& tokens);
 /// POST /v1/tokens: the new token's secret, shown this once.
-api::Json CreatedTokenJson(const std::string& name, const std::string& role,
+api::Json CreatedTokenJson(const api::CreateTokenRequest& request,
                            const std::string& secret);
 /// DELETE /v1/tokens/{name}.
 api::Json DeletedTokenJson(const std::string& name);

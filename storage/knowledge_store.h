@@ -117,6 +117,8 @@ struct TokenRecord {
   std::string token_sha256;
   std::string created_at;
   std::string created_by;
+  /// The robots the token may act as; empty for any robot.
+  std::vector<std::string> robots;
 };
 
 struct AuditEntry {

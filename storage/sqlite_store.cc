@@ -9,6 +9,7 @@
 #include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <utility>
 
 #include "common/clock.h"
@@ -381,16 +382,22 @@ class SqliteStore final : public KnowledgeStore {
     RETURN_IF_ERROR(Revoke(token.name, actor, token.token_sha256));
     Statement st(db_,
                  "INSERT INTO tokens (name, role, token_sha256, created_at, "
-                 "created_by) VALUES (?1, ?2, ?3, ?4, ?5) "
+                 "created_by, robots) VALUES (?1, ?2, ?3, ?4, ?5, ?6) "
                  "ON CONFLICT(name) DO UPDATE SET role = excluded.role, "
                  "token_sha256 = excluded.token_sha256, "
                  "created_at = excluded.created_at, "
-                 "created_by = excluded.created_by");
+                 "created_by = excluded.created_by, "
+                 "robots = excluded.robots");
     st.Bind(1, token.name);
     st.Bind(2, token.role);
     st.Bind(3, token.token_sha256);
     st.Bind(4, token.created_at.empty() ? options_.clock() : token.created_at);
     st.Bind(5, token.created_by.empty() ? actor : token.created_by);
+    std::string robots;
+    for (const std::string& r : token.robots) {
+      robots += (robots.empty() ? "" : ",") + r;
+    }
+    st.Bind(6, robots);
     RETURN_IF_ERROR(st.Run("put token"));
     RETURN_IF_ERROR(
         Audit(actor, "put_token", token.name, json{{"role", token.role}}));
@@ -416,14 +423,19 @@ class SqliteStore final : public KnowledgeStore {
   StatusOr<std::vector<TokenRecord>> LoadTokens() const override {
     std::lock_guard<std::mutex> lock(mu_);
     Statement st(db_,
-                 "SELECT name, role, token_sha256, created_at, created_by "
-                 "FROM tokens ORDER BY name");
+                 "SELECT name, role, token_sha256, created_at, created_by, "
+                 "robots FROM tokens ORDER BY name");
     std::vector<TokenRecord> out;
     while (true) {
       ASSIGN_OR_RETURN(const bool row, st.Step("load tokens"));
       if (!row) break;
-      out.push_back(
-          {st.Text(0), st.Text(1), st.Text(2), st.Text(3), st.Text(4)});
+      TokenRecord t{st.Text(0), st.Text(1), st.Text(2),
+                    st.Text(3), st.Text(4), {}};
+      std::stringstream robots(st.Text(5));
+      for (std::string r; std::getline(robots, r, ',');) {
+        if (!r.empty()) t.robots.push_back(r);
+      }
+      out.push_back(std::move(t));
     }
     return out;
   }

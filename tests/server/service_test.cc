@@ -416,6 +416,37 @@ TEST(AuthTest, TokenDeletedWhileAnotherIsCreatedStaysDeleted) {
   EXPECT_EQ((*registry)->size(), 1u);
 }
 
+TEST(AuthTest, TokensFileNamesTheRobotsATokenActsAs) {
+  auto file = ParseTokensFile(
+      "cam robot cam-secret-0123456789 r1,r2\n"
+      "any robot any-secret-0123456789\n");
+  ASSERT_OK(file);
+  EXPECT_THAT((*file)[0].robots, ::testing::ElementsAre("r1", "r2"));
+  EXPECT_TRUE((*file)[1].robots.empty());
+  EXPECT_THAT(ParseTokensFile("cam robot cam-secret-0123456789 r1,,r2\n"),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("line 1")));
+  EXPECT_THAT(ParseTokensFile("cam robot cam-secret-0123456789 r1 extra\n"),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("[ROBOTS]")));
+  auto store = Memory();
+  auto registry = TokenRegistry::Load(store.get());
+  ASSERT_OK(registry);
+  ASSERT_OK((*registry)->AddFromFile(*file, "tokens-file"));
+  auto cam = (*registry)->Authenticate("cam-secret-0123456789");
+  ASSERT_OK(cam);
+  EXPECT_OK(MayActAs(*cam, "r2"));
+  EXPECT_THAT(MayActAs(*cam, "r3"),
+              StatusIs(StatusCode::kPermissionDenied,
+                       HasSubstr("may act as r1, r2, not as robot 'r3'")));
+  auto any = (*registry)->Authenticate("any-secret-0123456789");
+  ASSERT_OK(any);
+  EXPECT_OK(MayActAs(*any, "r3"));
+  // The binding survives a reload from the store.
+  auto again = TokenRegistry::Load(store.get());
+  ASSERT_OK(again);
+  EXPECT_THAT(MayActAs(*(*again)->Authenticate("cam-secret-0123456789"), "r3"),
+              StatusIs(StatusCode::kPermissionDenied));
+}
+
 TEST(AuthTest, TokensFileAddsOnlyTokensTheDatabaseNeverSaw) {
   auto store = Memory();
   auto registry = TokenRegistry::Load(store.get());

@@ -252,10 +252,10 @@ TEST(SqliteStoreTest, ImportIsAllOrNothing) {
 
 TEST(SqliteStoreTest, TokensAreReplacedByNameAndDeleted) {
   auto store = OpenMemory();
-  ASSERT_OK(store->PutToken({"robot-1", "robot", std::string(64, 'a'), "", ""},
-                            "admin"));
   ASSERT_OK(store->PutToken(
-      {"robot-1", "teacher", std::string(64, 'b'), "", ""}, "admin"));
+      {"robot-1", "robot", std::string(64, 'a'), "", "", {}}, "admin"));
+  ASSERT_OK(store->PutToken(
+      {"robot-1", "teacher", std::string(64, 'b'), "", "", {}}, "admin"));
   StatusOr<std::vector<TokenRecord>> tokens = store->LoadTokens();
   ASSERT_OK(tokens);
   ASSERT_EQ(tokens->size(), 1u);
@@ -263,12 +263,15 @@ TEST(SqliteStoreTest, TokensAreReplacedByNameAndDeleted) {
   EXPECT_EQ((*tokens)[0].token_sha256, std::string(64, 'b'));
   EXPECT_EQ((*tokens)[0].created_by, "admin");
   // Two names may not share a secret.
-  EXPECT_THAT(store->PutToken(
-                  {"robot-2", "robot", std::string(64, 'b'), "", ""}, "admin"),
-              StatusIs(StatusCode::kAlreadyExists));
+  EXPECT_THAT(
+      store->PutToken({"robot-2", "robot", std::string(64, 'b'), "", "", {}},
+                      "admin"),
+      StatusIs(StatusCode::kAlreadyExists));
   // The schema refuses roles that do not exist.
   EXPECT_FALSE(
-      store->PutToken({"x", "superuser", std::string(64, 'c'), "", ""}, "admin")
+      store
+          ->PutToken({"x", "superuser", std::string(64, 'c'), "", "", {}},
+                     "admin")
           .ok());
   ASSERT_OK(store->DeleteToken("robot-1", "admin"));
   EXPECT_THAT(store->DeleteToken("robot-1", "admin"),
@@ -281,19 +284,19 @@ TEST(SqliteStoreTest, TokensAreReplacedByNameAndDeleted) {
 TEST(SqliteStoreTest, RevokedSecretIsNeverATokenAgain) {
   auto store = OpenMemory();
   const std::string a(64, 'a'), b(64, 'b'), c(64, 'c');
-  ASSERT_OK(store->PutToken({"r1", "robot", a, "", ""}, "admin"));
+  ASSERT_OK(store->PutToken({"r1", "robot", a, "", "", {}}, "admin"));
   ASSERT_OK(store->DeleteToken("r1", "admin"));
-  EXPECT_THAT(store->PutToken({"r1", "robot", a, "", ""}, "tokens-file"),
+  EXPECT_THAT(store->PutToken({"r1", "robot", a, "", "", {}}, "tokens-file"),
               StatusIs(StatusCode::kFailedPrecondition, HasSubstr("revoked")));
-  EXPECT_THAT(store->PutToken({"other", "admin", a, "", ""}, "tokens-file"),
+  EXPECT_THAT(store->PutToken({"other", "admin", a, "", "", {}}, "tokens-file"),
               StatusIs(StatusCode::kFailedPrecondition, HasSubstr("revoked")));
   EXPECT_TRUE(store->LoadTokens()->empty());
   // The name itself is free again, with a new secret; replacing that secret
   // revokes it too, and putting a token with its own secret revokes nothing.
-  ASSERT_OK(store->PutToken({"r1", "robot", b, "", ""}, "admin"));
-  ASSERT_OK(store->PutToken({"r1", "teacher", b, "", ""}, "admin"));
-  ASSERT_OK(store->PutToken({"r1", "robot", c, "", ""}, "admin"));
-  EXPECT_THAT(store->PutToken({"r2", "robot", b, "", ""}, "admin"),
+  ASSERT_OK(store->PutToken({"r1", "robot", b, "", "", {}}, "admin"));
+  ASSERT_OK(store->PutToken({"r1", "teacher", b, "", "", {}}, "admin"));
+  ASSERT_OK(store->PutToken({"r1", "robot", c, "", "", {}}, "admin"));
+  EXPECT_THAT(store->PutToken({"r2", "robot", b, "", "", {}}, "admin"),
               StatusIs(StatusCode::kFailedPrecondition));
   StatusOr<std::vector<TokenRecord>> tokens = store->LoadTokens();
   ASSERT_OK(tokens);
