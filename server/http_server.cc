@@ -66,6 +66,12 @@ HttpRequest ToHttpRequest(const httplib::Request& req, std::string body) {
   return out;
 }
 
+// Whether the request's body comes in chunks (Transfer-Encoding: chunked).
+bool IsChunked(const httplib::Request& req) {
+  return req.get_header_value("Transfer-Encoding").find("chunked") !=
+         std::string::npos;
+}
+
 // The host of a Host header: "localhost:8080" -> "localhost",
 // "[::1]:8080" -> "::1", "127.0.0.1" -> "127.0.0.1".
 std::string HostName(const std::string& header) {
@@ -123,10 +129,8 @@ class HttpServer::Impl {
                                            httplib::Response& res) {
       const bool takes_body =
           req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
-      if (!takes_body &&
-          (req.get_header_value("Transfer-Encoding").find("chunked") !=
-               std::string::npos ||
-           req.get_header_value<uint64_t>("Content-Length") > 0)) {
+      if (!takes_body && (IsChunked(req) || req.get_header_value<uint64_t>(
+                                                "Content-Length") > 0)) {
         res.status = 400;
         res.set_header("Connection", "close");
         res.set_content(
@@ -258,10 +262,7 @@ class HttpServer::Impl {
                          const httplib::ContentReader& read) {
       // Without Content-Length or chunked framing a request's body is empty
       // (RFC 9112, 6.3); httplib would read one until the connection closes.
-      const bool framed =
-          req.has_header("Content-Length") ||
-          req.get_header_value("Transfer-Encoding").find("chunked") !=
-              std::string::npos;
+      const bool framed = req.has_header("Content-Length") || IsChunked(req);
       bool body_read = false;
       Handle(label, permission, handler, req, res, [&](std::string* body) {
         body_read = true;
