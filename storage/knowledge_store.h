@@ -204,6 +204,13 @@ class KnowledgeStore {
   virtual Status DeleteToken(const std::string& name,
                              const std::string& actor) = 0;
   virtual StatusOr<std::vector<TokenRecord>> LoadTokens() const = 0;
+  /// A number that changes, in the same transaction, with every change of
+  /// the tokens, whichever process makes it: a process that serves the
+  /// database beside others reads it to learn when to LoadTokens again.
+  /// Stores that cannot tell answer Unimplemented (they serve one process).
+  virtual StatusOr<int64_t> TokensGeneration() const {
+    return UnimplementedError("this store does not count token changes");
+  }
 
   virtual StatusOr<std::optional<std::string>> GetSetting(
       const std::string& key) const = 0;

@@ -440,6 +440,14 @@ class SqliteStore final : public KnowledgeStore {
     return out;
   }
 
+  StatusOr<int64_t> TokensGeneration() const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Statement st(db_, "SELECT generation FROM tokens_generation WHERE id = 1");
+    ASSIGN_OR_RETURN(const bool row, st.Step("read the tokens generation"));
+    if (!row) return DataLossError("tokens_generation has no row");
+    return st.Int(0);
+  }
+
   StatusOr<std::optional<std::string>> GetSetting(
       const std::string& key) const override {
     std::lock_guard<std::mutex> lock(mu_);
