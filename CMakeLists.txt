@@ -113,6 +113,15 @@ function(engram_target_options target)
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
 endfunction()
 
+# The libFuzzer tree (docs/testing.md "Fuzzing", scripts/fuzz.sh): only the
+# fuzz targets and the part of each layer they reach, every file of ours
+# instrumented for coverage, ASan and UBSan. Debian's PCL is not.
+option(ENGRAM_FUZZ "Build only the libFuzzer targets of fuzz/ (clang)" OFF)
+if(ENGRAM_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 # The layers, bottom up (docs/design.md section 11); a folder joins the
 # build when it has a CMakeLists.txt.
 foreach(layer common perception models storage migrations api server clients
