@@ -6,6 +6,7 @@ set -euo pipefail
 # Why each is here: docs/dependencies.md.
 PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config clang-format
+  clang libclang-rt-14-dev
   libpcl-dev libeigen3-dev
   libsqlite3-dev
   libcpp-httplib-dev nlohmann-json3-dev
