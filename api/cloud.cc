@@ -1,5 +1,6 @@
 #include "api/cloud.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "api/base64.h"
@@ -119,6 +120,14 @@ Status DecodeBinary(const std::string& bytes, FloatCloudLayout layout,
 }
 
 }  // namespace
+
+size_t JsonValueBudget(const CloudLimits& limits) {
+  constexpr size_t kValuesAPoint = 7;
+  const size_t most =
+      (kAnyJsonValues - kJsonValuesBesideClouds) / kValuesAPoint;
+  return std::min(limits.max_points, most) * kValuesAPoint +
+         kJsonValuesBesideClouds;
+}
 
 const char* CloudEncodingName(CloudEncoding encoding) {
   switch (encoding) {

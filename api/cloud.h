@@ -46,6 +46,17 @@ struct WireCloud {
 /// The point limits of common/cloud_limits.h.
 using CloudLimits = ::engram::CloudLimits;
 
+/// JSON values a request body may hold beside its cloud's points (frame,
+/// poses, options; a token's robots).
+inline constexpr size_t kJsonValuesBesideClouds = 4096;
+
+/// The most JSON values a body with one cloud may hold (api::ParseJson's
+/// `max_values`): a cloud of max_points coloured rows, an array and 6
+/// numbers a point, and kJsonValuesBesideClouds. Every request whose cloud
+/// is within `limits` fits; a body of more rows is refused (413) as it is
+/// parsed, before the DOM of the rows beyond is built.
+size_t JsonValueBudget(const CloudLimits& limits);
+
 /// Decodes the cloud object at `pointer`. InvalidArgument, naming the field
 /// and why, for: not an object, unknown fields or encoding, points that are
 /// not arrays of 3 or 6 finite numbers, colours outside 0..255, rows of mixed

@@ -9,31 +9,38 @@ namespace engram::api {
 namespace {
 
 // Wraps nlohmann's DOM builder to record where parsing failed and to bound
-// the nesting depth, without exceptions.
+// the nesting depth and the number of values, without exceptions. Each
+// value is counted before the DOM builder sees it, so refusing the one past
+// the budget stops the parse with at most `max_values` values built.
 class BoundedSax {
  public:
-  explicit BoundedSax(Json& out) : dom_(out, false) {}
+  BoundedSax(Json& out, size_t max_values)
+      : dom_(out, false), max_values_(max_values) {}
 
-  bool null() { return dom_.null(); }
-  bool boolean(bool v) { return dom_.boolean(v); }
+  bool null() { return Count() && dom_.null(); }
+  bool boolean(bool v) { return Count() && dom_.boolean(v); }
   bool number_integer(Json::number_integer_t v) {
-    return dom_.number_integer(v);
+    return Count() && dom_.number_integer(v);
   }
   bool number_unsigned(Json::number_unsigned_t v) {
-    return dom_.number_unsigned(v);
+    return Count() && dom_.number_unsigned(v);
   }
   bool number_float(Json::number_float_t v, const Json::string_t& s) {
-    return dom_.number_float(v, s);
+    return Count() && dom_.number_float(v, s);
   }
-  bool string(Json::string_t& v) { return dom_.string(v); }
-  bool binary(Json::binary_t& v) { return dom_.binary(v); }
-  bool start_object(std::size_t n) { return Enter() && dom_.start_object(n); }
+  bool string(Json::string_t& v) { return Count() && dom_.string(v); }
+  bool binary(Json::binary_t& v) { return Count() && dom_.binary(v); }
+  bool start_object(std::size_t n) {
+    return Count() && Enter() && dom_.start_object(n);
+  }
   bool key(Json::string_t& v) { return dom_.key(v); }
   bool end_object() {
     --depth_;
     return dom_.end_object();
   }
-  bool start_array(std::size_t n) { return Enter() && dom_.start_array(n); }
+  bool start_array(std::size_t n) {
+    return Count() && Enter() && dom_.start_array(n);
+  }
   bool end_array() {
     --depth_;
     return dom_.end_array();
@@ -46,8 +53,17 @@ class BoundedSax {
   }
 
   const std::string& error() const { return error_; }
+  bool over_budget() const { return values_ > max_values_; }
 
  private:
+  bool Count() {
+    if (++values_ > max_values_) {
+      error_ =
+          "body: more than " + std::to_string(max_values_) + " JSON values";
+      return false;
+    }
+    return true;
+  }
   bool Enter() {
     if (++depth_ > kMaxJsonDepth) {
       error_ = "body: nesting deeper than " + std::to_string(kMaxJsonDepth);
@@ -57,17 +73,20 @@ class BoundedSax {
   }
 
   nlohmann::detail::json_sax_dom_parser<Json> dom_;
+  const size_t max_values_;
+  size_t values_ = 0;
   int depth_ = 0;
   std::string error_;
 };
 
 }  // namespace
 
-StatusOr<Json> ParseJson(std::string_view text) {
+StatusOr<Json> ParseJson(std::string_view text, size_t max_values) {
   Json out;
-  BoundedSax sax(out);
+  BoundedSax sax(out, max_values);
   const bool ok = Json::sax_parse(text.begin(), text.end(), &sax,
                                   Json::input_format_t::json, true, false);
+  if (!ok && sax.over_budget()) return ResourceExhaustedError(sax.error());
   if (!ok) {
     return InvalidArgumentError(sax.error().empty() ? "body: invalid JSON"
                                                     : sax.error());

@@ -27,9 +27,18 @@ using Json = nlohmann::json;
 /// against stack exhaustion, far above anything engram's messages need).
 inline constexpr int kMaxJsonDepth = 32;
 
+/// No bound on the number of values (answers a client reads, files).
+inline constexpr size_t kAnyJsonValues = static_cast<size_t>(-1);
+
 /// Parses a whole request body. InvalidArgument "body: invalid JSON at byte
 /// N" (with nlohmann's reason) or "body: nesting deeper than 32".
-StatusOr<Json> ParseJson(std::string_view text);
+/// ResourceExhausted "body: more than N JSON values" as soon as the document
+/// has more than `max_values` values (every number, string, true, false,
+/// null, array and object counts one): the parse stops there, so a body
+/// never builds more than that (a DOM takes 16 to 100 bytes a value, for as
+/// little as 2 bytes of body).
+StatusOr<Json> ParseJson(std::string_view text,
+                         size_t max_values = kAnyJsonValues);
 
 /// `pointer` + "/" + `key`, with "~" and "/" escaped as RFC 6901 says.
 std::string Child(const std::string& pointer, std::string_view key);

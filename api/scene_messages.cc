@@ -56,15 +56,16 @@ bool PutBack(Json& v, const std::vector<std::string_view>& lifted,
   return true;
 }
 
-// ParseJson(body), faster for bodies with long plain strings (base64):
-// each is replaced by a short placeholder, the small rest is parsed, and
-// the strings are put back. Replacing one well-formed string token by
-// another leaves the token structure, hence validity, unchanged; any error
-// is reported by parsing the original body, so messages and byte offsets
-// are ParseJson's own.
-StatusOr<Json> ParseJsonLiftingStrings(std::string_view body) {
+// ParseJson(body, max_values), faster for bodies with long plain strings
+// (base64): each is replaced by a short placeholder, the small rest is
+// parsed, and the strings are put back. Replacing one well-formed string
+// token by another leaves the token structure, hence validity and the
+// number of values, unchanged; any other error is reported by parsing the
+// original body, so messages and byte offsets are ParseJson's own.
+StatusOr<Json> ParseJsonLiftingStrings(std::string_view body,
+                                       size_t max_values) {
   if (body.size() < kLiftedString || body.find(kLiftMarker) != body.npos) {
-    return ParseJson(body);
+    return ParseJson(body, max_values);
   }
   std::string rest;
   std::vector<std::string_view> lifted;
@@ -103,14 +104,15 @@ StatusOr<Json> ParseJsonLiftingStrings(std::string_view body) {
     }
     i = j + 1;
   }
-  if (lifted.empty()) return ParseJson(body);
+  if (lifted.empty()) return ParseJson(body, max_values);
   rest.append(body.substr(copied));
-  StatusOr<Json> json = ParseJson(rest);
-  if (!json.ok()) return ParseJson(body);
+  StatusOr<Json> json = ParseJson(rest, max_values);
+  if (json.status().code() == StatusCode::kResourceExhausted) return json;
+  if (!json.ok()) return ParseJson(body, max_values);
   std::vector<bool> used(lifted.size(), false);
   if (!PutBack(*json, lifted, used) ||
       std::find(used.begin(), used.end(), false) != used.end()) {
-    return ParseJson(body);
+    return ParseJson(body, max_values);
   }
   return json;
 }
@@ -339,7 +341,8 @@ StatusOr<SceneRequest> ParseSceneRequest(const Json& body,
 
 StatusOr<SceneRequest> ParseSceneRequestBody(std::string_view body,
                                              const CloudLimits& limits) {
-  ASSIGN_OR_RETURN(Json json, ParseJsonLiftingStrings(body));
+  ASSIGN_OR_RETURN(Json json,
+                   ParseJsonLiftingStrings(body, JsonValueBudget(limits)));
   return ParseSceneRequestImpl(json, limits, true);
 }
 

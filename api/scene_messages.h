@@ -65,10 +65,10 @@ struct SceneRequest {
 /// used when the request gives none. ResourceExhausted beyond max_points.
 StatusOr<SceneRequest> ParseSceneRequest(const Json& body,
                                          const CloudLimits& limits);
-/// ParseJson(body) then ParseSceneRequest, with the same errors, faster on
-/// big binary clouds: long base64 strings are set aside while the rest of
-/// the body is parsed, and binary points are kept as `floats` (see
-/// SceneCloudWire).
+/// ParseJson(body, JsonValueBudget(limits)) then ParseSceneRequest, with the
+/// same errors, faster on big binary clouds: long base64 strings are set
+/// aside while the rest of the body is parsed, and binary points are kept
+/// as `floats` (see SceneCloudWire).
 StatusOr<SceneRequest> ParseSceneRequestBody(std::string_view body,
                                              const CloudLimits& limits);
 /// The request body with the cloud in `encoding` (kPoints needs finite

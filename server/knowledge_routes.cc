@@ -128,7 +128,8 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
   add(RouteId::kImport,
       [knowledge](const HttpRequest& req,
                   const Principal& who) -> StatusOr<Reply> {
-        ASSIGN_OR_RETURN(api::Json body, wire::JsonBody(req));
+        ASSIGN_OR_RETURN(api::Json body,
+                         wire::BundleBody(req, knowledge->limits()));
         ASSIGN_OR_RETURN(
             PendingImport in,
             wire::DecodeBundle(body, knowledge->limits(), *knowledge));

@@ -25,7 +25,8 @@ using Parser = StatusOr<Request> (*)(const api::Json&, const api::CloudLimits&);
 template <typename Request>
 StatusOr<Request> Body(const HttpRequest& request, Parser<Request> parse,
                        const api::CloudLimits& limits) {
-  ASSIGN_OR_RETURN(api::Json body, JsonBody(request));
+  ASSIGN_OR_RETURN(api::Json body,
+                   JsonBody(request, api::JsonValueBudget(limits)));
   return parse(body, limits);
 }
 
@@ -50,14 +51,21 @@ bool HasJsonContentType(std::string_view content_type) {
          type[want.size()] == ' ';
 }
 
-StatusOr<api::Json> JsonBody(const HttpRequest& request) {
+StatusOr<api::Json> JsonBody(const HttpRequest& request, size_t max_values) {
   if (!HasJsonContentType(request.content_type)) {
     const std::string type(request.content_type);
     return InvalidArgumentError("Content-Type must be application/json, got '" +
                                 (type.empty() ? std::string("(none)") : type) +
                                 "'");
   }
-  return api::ParseJson(request.body);
+  return api::ParseJson(request.body, max_values);
+}
+
+StatusOr<api::Json> BundleBody(const HttpRequest& request,
+                               const api::CloudLimits& limits) {
+  constexpr size_t kBodyBytesAValue = 8;
+  return JsonBody(request, api::JsonValueBudget(limits) +
+                               request.body.size() / kBodyBytesAValue);
 }
 
 Status NameInput(const Status& status) {

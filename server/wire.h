@@ -35,9 +35,19 @@
 
 namespace engram::server::wire {
 
-/// The body parsed as JSON. InvalidArgument when the Content-Type is not
-/// application/json (naming the type sent) or the body is not JSON.
-StatusOr<api::Json> JsonBody(const HttpRequest& request);
+/// The body parsed as JSON, with at most `max_values` values (the default
+/// fits every request without a cloud). InvalidArgument when the
+/// Content-Type is not application/json (naming the type sent) or the body
+/// is not JSON; ResourceExhausted "body: more than N JSON values" (413), the
+/// parse stopped there.
+StatusOr<api::Json> JsonBody(const HttpRequest& request,
+                             size_t max_values = api::kJsonValuesBesideClouds);
+/// An import's bundle (server/knowledge_bundle.h), as JsonBody with room for
+/// api::JsonValueBudget(limits) and one value every 8 bytes of the body: an
+/// exported bundle (xyz32 clouds) has fewer, and a bundle of JSON points
+/// may hold a cloud of max_points rows beyond that.
+StatusOr<api::Json> BundleBody(const HttpRequest& request,
+                               const api::CloudLimits& limits);
 /// Whether the Content-Type is application/json (parameters allowed).
 bool HasJsonContentType(std::string_view content_type);
 
