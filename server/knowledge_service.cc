@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <mutex>
+#include <shared_mutex>
 #include <utility>
 
 #include "common/check.h"
@@ -198,7 +200,7 @@ StatusOr<TeachViewResult> KnowledgeService::TeachView(
   ASSIGN_OR_RETURN(storage::AddViewResult added, store_->AddView(view, actor));
   TeachViewResult r;
   {
-    std::unique_lock<std::shared_mutex> lock(mu_);
+    std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
     const Status s = categories_.Teach(category, d.histogram, d.points_used);
     KS_CHECK(s.ok()) << "committed view rejected by the model: "
                      << s.ToString();
@@ -229,7 +231,7 @@ StatusOr<Recognition> KnowledgeService::Recognize(
   r.box_center = d.box_center;
   r.box_dimensions = d.box_dimensions;
   r.points = cloud.size();
-  std::shared_lock<std::shared_mutex> lock(mu_);
+  std::shared_lock<WriterPreferringSharedMutex> lock(mu_);
   if (categories_.TotalViews() == 0) {
     r.reason = "no category has been taught yet";
   } else {
@@ -249,7 +251,7 @@ StatusOr<Recognition> KnowledgeService::Recognize(
 }
 
 CategoryCounts KnowledgeService::ListCategories() const {
-  std::shared_lock<std::shared_mutex> lock(mu_);
+  std::shared_lock<WriterPreferringSharedMutex> lock(mu_);
   CategoryCounts list;
   for (const std::string& name : categories_.Categories()) {
     auto it = corrections_.find(name);
@@ -317,7 +319,7 @@ StatusOr<size_t> KnowledgeService::DeleteCategory(const std::string& name,
   CheckName(name, "DeleteCategory");
   std::lock_guard<std::mutex> write(write_mu_);
   ASSIGN_OR_RETURN(const size_t removed, store_->DeleteCategory(name, actor));
-  std::unique_lock<std::shared_mutex> lock(mu_);
+  std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
   const Status s = categories_.Forget(name);
   KS_CHECK(s.ok()) << "deleted category unknown to the model: " << s.ToString();
   auto it = corrections_.find(name);
@@ -349,7 +351,7 @@ StatusOr<AffordanceTeachResult> KnowledgeService::TeachAffordance(
                    store_->AddAffordanceInstance(instance, actor));
   AffordanceTeachResult r;
   {
-    std::unique_lock<std::shared_mutex> lock(mu_);
+    std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
     const Status s = affordances_.Teach(id, affordance, t.histogram);
     KS_CHECK(s.ok()) << "committed instance rejected by the memory: "
                      << s.ToString();
@@ -363,7 +365,7 @@ StatusOr<AffordanceTeachResult> KnowledgeService::TeachAffordance(
 }
 
 AffordanceCounts KnowledgeService::ListAffordances() const {
-  std::shared_lock<std::shared_mutex> lock(mu_);
+  std::shared_lock<WriterPreferringSharedMutex> lock(mu_);
   std::map<std::string, size_t> templates_of;
   for (const auto& [id, t] : grasps_.List()) ++templates_of[t.affordance];
   AffordanceCounts out;
@@ -411,7 +413,7 @@ StatusOr<GraspTeachResult> KnowledgeService::TeachGrasp(
   r.radius = t.radius;
   std::lock_guard<std::mutex> write(write_mu_);
   ASSIGN_OR_RETURN(r.template_id, store_->AddGraspTemplate(grasp, actor));
-  std::unique_lock<std::shared_mutex> lock(mu_);
+  std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
   const Status s = grasps_.Add(r.template_id, std::move(t));
   KS_CHECK(s.ok()) << "committed template rejected by the memory: "
                    << s.ToString();
@@ -435,7 +437,7 @@ StatusOr<GraspPlanResult> KnowledgeService::PlanGrasp(
             kCloudInput));
   GraspPlanResult r;
   r.frame = frame;
-  std::shared_lock<std::shared_mutex> lock(mu_);
+  std::shared_lock<WriterPreferringSharedMutex> lock(mu_);
   if (affordance) {
     r.affordance.name = *affordance;
     r.affordance.known = true;
@@ -511,7 +513,7 @@ StatusOr<ImportCounts> KnowledgeService::CommitImport(
   const storage::ImportBatch& batch = import.batch_;
   std::lock_guard<std::mutex> write(write_mu_);
   ASSIGN_OR_RETURN(storage::ImportIds ids, store_->Import(batch, actor));
-  std::unique_lock<std::shared_mutex> lock(mu_);
+  std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
   size_t new_categories = 0;
   for (const storage::NewView& v : batch.views) {
     if (categories_.ViewCount(v.category) == 0) ++new_categories;
@@ -540,7 +542,7 @@ StatusOr<ImportCounts> KnowledgeService::CommitImport(
 }
 
 KnowledgeSummary KnowledgeService::Summary() const {
-  std::shared_lock<std::shared_mutex> lock(mu_);
+  std::shared_lock<WriterPreferringSharedMutex> lock(mu_);
   KnowledgeSummary s;
   s.categories = categories_.Categories().size();
   s.views = categories_.TotalViews();

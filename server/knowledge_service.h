@@ -27,7 +27,9 @@
 //
 // Thread-safe: readers (Recognize, PlanGrasp, lists) share a lock and never
 // wait for each other; writers are serialised and hold the exclusive lock
-// only for the in-memory update. Scenes and TrackIDs are a use-case
+// only for the in-memory update. The lock prefers the writer: once a teach
+// waits for it, readers that come after wait behind it, so overlapping
+// readers cannot keep a teach out. Scenes and TrackIDs are a use-case
 // file beside this one (scene_service.h), reusing these learners.
 #ifndef ENGRAM_SERVER_KNOWLEDGE_SERVICE_H_
 #define ENGRAM_SERVER_KNOWLEDGE_SERVICE_H_
@@ -37,11 +39,11 @@
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <shared_mutex>
 #include <string>
 
 #include "common/cloud_limits.h"
 #include "common/status.h"
+#include "common/writer_preferring_shared_mutex.h"
 #include "models/affordance_memory.h"
 #include "models/category_model.h"
 #include "models/grasp_memory.h"
@@ -202,8 +204,10 @@ class KnowledgeService {
 
   // Serialises writes: database commit, then learner update, in one order.
   mutable std::mutex write_mu_;
-  // Guards the learners and the correction counts.
-  mutable std::shared_mutex mu_;
+  // Guards the learners and the correction counts. Writer-preferring, so
+  // that a steady stream of recognitions and plans cannot keep a teach out
+  // (common/writer_preferring_shared_mutex.h).
+  mutable WriterPreferringSharedMutex mu_;
   models::CategoryModel categories_;
   models::AffordanceMemory affordances_;
   models::GraspMemory grasps_;
