@@ -156,7 +156,10 @@ StatusOr<std::unique_ptr<TokenRegistry>> TokenRegistry::Load(
   return registry;
 }
 
-Status TokenRegistry::Reload() {
+Status TokenRegistry::Reload() const {
+  // The generation first: a change committed between the two reads is then
+  // loaded now and loaded again at the next check, never missed.
+  StatusOr<int64_t> generation = store_->TokensGeneration();
   ASSIGN_OR_RETURN(std::vector<storage::TokenRecord> records,
                    store_->LoadTokens());
   std::map<std::string, Principal> by_hash;
@@ -168,18 +171,50 @@ Status TokenRegistry::Reload() {
     }
     by_hash[t.token_sha256] = Principal{t.name, *role, t.robots};
   }
-  std::unique_lock<std::shared_mutex> lock(mu_);
-  by_hash_ = std::move(by_hash);
-  records_ = std::move(records);
+  {
+    std::unique_lock<std::shared_mutex> lock(mu_);
+    by_hash_ = std::move(by_hash);
+    records_ = std::move(records);
+  }
+  counts_changes_ = generation.status().code() != StatusCode::kUnimplemented;
+  generation_ =
+      generation.ok() ? std::optional<int64_t>(*generation) : std::nullopt;
+  last_check_.store(Clock::now().time_since_epoch().count());
   return OkStatus();
+}
+
+void TokenRegistry::CheckForChanges(Clock::duration age) const {
+  const auto since = [this] {
+    return Clock::now() -
+           Clock::time_point(Clock::duration(last_check_.load()));
+  };
+  if (since() < age) return;
+  std::unique_lock<std::mutex> change(change_mu_, std::try_to_lock);
+  if (!change.owns_lock() || since() < age) return;
+  last_check_.store(Clock::now().time_since_epoch().count());
+  if (!counts_changes_) return;  // the store serves this process alone
+  StatusOr<int64_t> generation = store_->TokensGeneration();
+  if (!generation.ok() || generation_ == *generation) return;
+  // A failed reload keeps the tokens last loaded; the next check tries again.
+  (void)Reload();
 }
 
 StatusOr<Principal> TokenRegistry::Authenticate(std::string_view secret) const {
   const std::string hash = Sha256Hex(secret);
-  std::shared_lock<std::shared_mutex> lock(mu_);
-  auto it = by_hash_.find(hash);
-  if (it == by_hash_.end()) return UnauthenticatedError("unknown token");
-  return it->second;
+  const auto find = [&]() -> std::optional<Principal> {
+    std::shared_lock<std::shared_mutex> lock(mu_);
+    auto it = by_hash_.find(hash);
+    if (it == by_hash_.end()) return std::nullopt;
+    return it->second;
+  };
+  CheckForChanges(kTokenCheckInterval);
+  std::optional<Principal> who = find();
+  if (!who) {
+    CheckForChanges(kUnknownTokenCheckInterval);
+    who = find();
+  }
+  if (!who) return UnauthenticatedError("unknown token");
+  return *std::move(who);
 }
 
 Status TokenRegistry::Put(const std::string& name, Role role,
@@ -243,6 +278,7 @@ StatusOr<TokenRegistry::FileResult> TokenRegistry::AddFromFile(
 }
 
 std::vector<TokenRegistry::Listed> TokenRegistry::List() const {
+  CheckForChanges(kTokenCheckInterval);
   std::shared_lock<std::shared_mutex> lock(mu_);
   std::vector<Listed> out;
   for (const storage::TokenRecord& t : records_) {

@@ -14,11 +14,23 @@
 // Secrets come from the kernel's CSPRNG (getrandom), not from engram's
 // seeded Rng: they must be unpredictable, not reproducible.
 //
+// The database is the source of truth for tokens, also when several engramd
+// serve one database (replicas on one SQLite file): each caches the tokens
+// and reloads them when the store's tokens generation has moved, checked at
+// most every kTokenCheckInterval on a request, or kUnknownTokenCheckInterval
+// when the secret offered is unknown. A token revoked through one replica is
+// refused by the others within kTokenCheckInterval (and one read of the
+// database); a token created through one works on the others from
+// kUnknownTokenCheckInterval after its creation.
+//
 // TokenRegistry is thread-safe: lookups take a shared lock, changes are
 // serialised and take an exclusive one after the database has committed them.
 #ifndef ENGRAM_SERVER_AUTH_H_
 #define ENGRAM_SERVER_AUTH_H_
 
+#include <atomic>
+#include <chrono>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -32,6 +44,12 @@
 #include "storage/knowledge_store.h"
 
 namespace engram::server {
+
+/// How often a request makes TokenRegistry check the database for token
+/// changes made by another process, at most.
+inline constexpr std::chrono::milliseconds kTokenCheckInterval{1000};
+/// The same when the secret offered is unknown (it may be new elsewhere).
+inline constexpr std::chrono::milliseconds kUnknownTokenCheckInterval{100};
 
 enum class Role { kReader = 0, kRobot = 1, kTeacher = 2, kAdmin = 3 };
 
@@ -88,7 +106,10 @@ class TokenRegistry {
   static StatusOr<std::unique_ptr<TokenRegistry>> Load(
       storage::KnowledgeStore* store);
 
-  /// The principal of a bearer secret; Unauthenticated if unknown.
+  /// The principal of a bearer secret; Unauthenticated if unknown. First
+  /// reloads the tokens if another process changed them (at most every
+  /// kTokenCheckInterval, kUnknownTokenCheckInterval for an unknown secret);
+  /// while the database cannot be read, the tokens last loaded stay.
   StatusOr<Principal> Authenticate(std::string_view secret) const;
 
   /// Stores (or replaces, by name) a token with the given secret, that may
@@ -132,21 +153,37 @@ class TokenRegistry {
     std::string created_by;
     std::vector<std::string> robots;
   };
+  /// The tokens, checked for changes by another process as Authenticate.
   std::vector<Listed> List() const;
   size_t size() const;
 
  private:
+  using Clock = std::chrono::steady_clock;
+
   explicit TokenRegistry(storage::KnowledgeStore* store) : store_(store) {}
-  Status Reload();
+  // Reads the generation, then the tokens, and installs them. @pre
+  // change_mu_ is held (or the registry is not shared yet).
+  Status Reload() const;
+  // Reloads if the generation moved, when the last check is at least `age`
+  // old and no other thread is checking or changing the tokens (a request
+  // then uses the tokens it has rather than wait).
+  void CheckForChanges(Clock::duration age) const;
 
   storage::KnowledgeStore* store_;
-  // Held across a change and the reload after it, so that snapshots are
-  // installed in the order the changes committed (a reload of an older
-  // snapshot would bring a deleted token back).
-  std::mutex change_mu_;
+  // Held across a change and the reload after it, and across a check, so
+  // that snapshots are installed in the order the changes committed (a
+  // reload of an older snapshot would bring a deleted token back).
+  mutable std::mutex change_mu_;
+  // The store's tokens generation when the tokens were last loaded (unset
+  // if it could not be read), and whether the store counts changes at all.
+  // Guarded by change_mu_.
+  mutable std::optional<int64_t> generation_;
+  mutable bool counts_changes_ = false;
+  // When the generation was last checked (Clock ticks).
+  mutable std::atomic<Clock::rep> last_check_{0};
   mutable std::shared_mutex mu_;
-  std::map<std::string, Principal> by_hash_;
-  std::vector<storage::TokenRecord> records_;
+  mutable std::map<std::string, Principal> by_hash_;
+  mutable std::vector<storage::TokenRecord> records_;
 };
 
 }  // namespace engram::server

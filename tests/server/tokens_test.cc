@@ -3,9 +3,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <fstream>
+#include <functional>
+#include <optional>
+#include <thread>
 
 #include "api/scene_messages.h"
+#include "server/auth.h"
 #include "tests/server/engramd_testing.h"
 #include "tests/testing/status_matchers.h"
 
@@ -93,6 +98,86 @@ TEST(TokensTest, RobotTokenPostsScenesOnlyAsItsRobots) {
                   .value()
                   .body,
               HasSubstr("/robots/0"));
+}
+
+// Polls `call` until it answers `want` or `within` has passed; returns how
+// long it took, or nullopt if it never did.
+std::optional<std::chrono::milliseconds> Eventually(
+    const std::function<int()>& call, int want,
+    std::chrono::milliseconds within) {
+  const auto start = std::chrono::steady_clock::now();
+  while (true) {
+    const int got = call();
+    const auto took = std::chrono::duration_cast<std::chrono::milliseconds>(
+        std::chrono::steady_clock::now() - start);
+    if (got == want) return took;
+    if (took > within) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+// Several engramd may serve one database (replicas on one SQLite file). Each
+// cached the tokens and reloaded them only after its own changes, so a token
+// created through one was unknown to the others, and a token deleted
+// (revoked) through one kept working on the others until they restarted.
+TEST(TokensTest, TokenRevokedOnOneReplicaIsRefusedByTheOther) {
+  TempDir dir;
+  const std::string db = dir.File("engram.db");
+  const std::string tokens = WriteTokensFile(dir);
+  auto a = EngramdProcess::Start(db, dir.path(), {"--tokens", tokens});
+  ASSERT_OK(a);
+  auto b = EngramdProcess::Start(db, dir.path(), {"--tokens", tokens});
+  ASSERT_OK(b);
+  client::Client admin_a = ClientOn((*a)->port(), kAdminToken);
+  client::Client admin_b = ClientOn((*b)->port(), kAdminToken);
+  // The bound docs/api.md states, with room for a loaded machine.
+  const std::chrono::milliseconds slack(1000);
+
+  const auto status = [](client::Client& c) {
+    StatusOr<client::RawResponse> r = c.Send("GET", "/v1/categories");
+    return r.ok() ? r->status : -1;
+  };
+  const auto ms = [](const std::optional<std::chrono::milliseconds>& t) {
+    return t ? static_cast<long long>(t->count()) : -1LL;
+  };
+
+  // Created on A: works on B, and B lists it.
+  StatusOr<client::RawResponse> created = admin_a.Send(
+      "POST", "/v1/tokens", R"({"name": "cam9", "role": "robot"})");
+  ASSERT_OK(created);
+  ASSERT_EQ(created->status, 201) << created->body;
+  client::Client cam9_b =
+      ClientOn((*b)->port(),
+               api::Json::parse(created->body)["token"].get<std::string>());
+  const auto works = Eventually([&] { return status(cam9_b); }, 200,
+                                server::kUnknownTokenCheckInterval + slack);
+  EXPECT_TRUE(works.has_value()) << "a token created on A never worked on B";
+  EXPECT_THAT(admin_b.Send("GET", "/v1/tokens").value().body,
+              HasSubstr("\"cam9\""));
+
+  // A token both have used, deleted (revoked) on A: refused by B within the
+  // bound, and for good.
+  client::Client robot_a = ClientOn((*a)->port(), kRobotToken);
+  client::Client robot_b = ClientOn((*b)->port(), kRobotToken);
+  ASSERT_EQ(status(robot_a), 200);
+  ASSERT_EQ(status(robot_b), 200);
+  StatusOr<client::RawResponse> deleted =
+      admin_a.Send("DELETE", "/v1/tokens/r2");
+  ASSERT_OK(deleted);
+  ASSERT_EQ(deleted->status, 200) << deleted->body;
+  EXPECT_EQ(status(robot_a), 401);
+  const auto refused = Eventually([&] { return status(robot_b); }, 401,
+                                  server::kTokenCheckInterval + slack);
+  EXPECT_TRUE(refused.has_value()) << "a token revoked on A still works on B";
+  std::printf(
+      "created on A, worked on B after %lld ms; revoked on A, refused by B "
+      "after %lld ms\n",
+      ms(works), ms(refused));
+  EXPECT_EQ(status(robot_b), 401);
+  // The other tokens still work on both.
+  EXPECT_EQ(status(cam9_b), 200);
+  EXPECT_OK(ClientOn((*a)->port(), kTeacherToken).ListCategories());
+  EXPECT_OK(ClientOn((*b)->port(), kTeacherToken).ListCategories());
 }
 
 }  // namespace
