@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <string>
@@ -185,6 +187,67 @@ TEST(HostileClientsTest, ChunkedBodyBeyondTheLimitIsRefusedUnread) {
   ask.cloud = ToWire(SyntheticView("box", 3, 300));
   EXPECT_OK(robot.Recognize(ask));
   EXPECT_OK(robot.Health());
+}
+
+// The peak memory growth of a fresh engramd (a limit of 10,000 points) that
+// answers `body` on `paths` with `status`; SIZE_MAX on failure.
+size_t PeakGrowthAnswering(const std::string& body,
+                           const std::vector<std::string>& paths, int status,
+                           const std::string& message) {
+  TempDir dir;
+  auto server = EngramdProcess::Start(
+      dir.File("k.db"), dir.path(),
+      {"--tokens", WriteTokensFile(dir), "--max-points", "10000"});
+  if (!server.ok()) return SIZE_MAX;
+  client::Client robot = ClientOn((*server)->port(), kRobotToken);
+  if (!robot.Health().ok()) return SIZE_MAX;
+  const size_t before = PeakMemory((*server)->pid());
+  for (const std::string& path : paths) {
+    StatusOr<client::RawResponse> r = robot.Send("POST", path, body);
+    if (!r.ok()) return SIZE_MAX;
+    EXPECT_EQ(r->status, status) << path << ": " << r->body;
+    EXPECT_THAT(r->body, HasSubstr(message)) << path;
+  }
+  // A cloud within the limit is still recognised.
+  api::RecognizeRequest ask;
+  ask.cloud = ToWire(SyntheticView("box", 3, 300));
+  EXPECT_OK(robot.Recognize(ask));
+  return PeakMemory((*server)->pid()) - before;
+}
+
+// A JSON body was parsed whole into a DOM before the cloud's point limit was
+// checked: 32 MiB of "[0,0,0]," rows, within the body limit, raised
+// engramd's peak memory by 1.7 GB before the answer 413. Here with a limit
+// of 10,000 points, to POST /v1/recognize and as a robot's scene: the rows
+// cost no more than a body of the same size that the parser refuses at its
+// first byte (what the HTTP layer's buffers take, two or three times the
+// body).
+TEST(HostileClientsTest,
+     JsonBodyOfPointRowsBeyondTheLimitIsRefusedBeforeItsDomIsBuilt) {
+  SmallAsanQuarantineForChildren();
+  constexpr size_t kBodyLimit = size_t{32} << 20;
+  const std::string head = "{\"cloud\": {\"points\": [";
+  const std::string tail = "[0,0,0]]}}";
+  const std::string row = "[0,0,0],";
+  std::string rows = head;
+  rows.reserve(kBodyLimit);
+  while (rows.size() + row.size() + tail.size() <= kBodyLimit) rows += row;
+  rows += tail;
+  const std::vector<std::string> paths = {"/v1/recognize",
+                                          "/v1/robots/r2/scenes"};
+  const size_t junk = PeakGrowthAnswering(std::string(rows.size(), 'x'), paths,
+                                          400, "body: invalid JSON at byte 1");
+  const size_t growth = PeakGrowthAnswering(
+      rows, paths, 413, "body: more than 74096 JSON values");
+  ASSERT_NE(junk, SIZE_MAX);
+  ASSERT_NE(growth, SIZE_MAX);
+  std::printf(
+      "a %zu-byte body: %zu MB of peak growth refused at its first "
+      "byte, %zu MB as rows\n",
+      rows.size(), junk >> 20, growth >> 20);
+  EXPECT_LT(growth, junk + (size_t{8} << 20))
+      << "peak memory grew by " << growth << ", " << junk
+      << " for a body refused at its first byte";
 }
 
 }  // namespace
