@@ -280,14 +280,15 @@ StatusOr<ViewPage> KnowledgeService::CategoryViews(const std::string& name,
                                                    size_t max_points) const {
   CheckName(name, "CategoryViews");
   KS_CHECK(limit > 0 && max_points > 0) << "CategoryViews: zero limit";
-  ASSIGN_OR_RETURN(std::vector<storage::ViewRecord> views,
-                   store_->LoadViews(/*with_clouds=*/true, name));
-  if (views.empty()) return NotFoundError("no category named '" + name + "'");
+  ASSIGN_OR_RETURN(storage::NewestViews page,
+                   store_->LoadNewestViews(name, limit));
+  if (page.total == 0) {
+    return NotFoundError("no category named '" + name + "'");
+  }
   ViewPage out;
   out.name = name;
-  out.views = views.size();
-  for (size_t i = views.size(); i > 0 && out.newest.size() < limit; --i) {
-    storage::ViewRecord& v = views[i - 1];
+  out.views = page.total;
+  for (storage::ViewRecord& v : page.views) {
     const size_t n = v.cloud.size();
     const size_t keep = std::min(n, max_points);
     perception::PointCloud thinned;
@@ -460,13 +461,25 @@ StatusOr<GraspPlanResult> KnowledgeService::PlanGrasp(
 }
 
 StatusOr<KnowledgeExport> KnowledgeService::Export() const {
-  std::lock_guard<std::mutex> write(write_mu_);
   KnowledgeExport out;
-  ASSIGN_OR_RETURN(out.views, store_->LoadViews(/*with_clouds=*/true));
-  ASSIGN_OR_RETURN(out.instances,
-                   store_->LoadAffordanceInstances(/*with_clouds=*/true));
-  ASSIGN_OR_RETURN(out.grasps,
-                   store_->LoadGraspTemplates(/*with_clouds=*/true));
+  // One point in time, read and decoded without holding up teaches: they
+  // commit meanwhile and are not in this export.
+  StatusOr<storage::KnowledgeContents> contents = store_->LoadContents();
+  if (contents.ok()) {
+    out.views = std::move(contents->views);
+    out.instances = std::move(contents->affordance_instances);
+    out.grasps = std::move(contents->grasp_templates);
+  } else if (contents.status().code() == StatusCode::kUnimplemented) {
+    // A store that cannot read a point in time: writes wait meanwhile.
+    std::lock_guard<std::mutex> write(write_mu_);
+    ASSIGN_OR_RETURN(out.views, store_->LoadViews(/*with_clouds=*/true));
+    ASSIGN_OR_RETURN(out.instances,
+                     store_->LoadAffordanceInstances(/*with_clouds=*/true));
+    ASSIGN_OR_RETURN(out.grasps,
+                     store_->LoadGraspTemplates(/*with_clouds=*/true));
+  } else {
+    return contents.status();
+  }
   out.good = options_.good;
   out.exported_at = UtcNowIso8601();
   return out;

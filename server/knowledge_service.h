@@ -123,7 +123,8 @@ class KnowledgeService {
                                   const std::string& actor);
   /// The newest `limit` stored views of the category (newest first) with
   /// their points, each evenly thinned to at most `max_points` (docs/api.md
-  /// "GET /v1/categories/{name}/views"): what the web console draws.
+  /// "GET /v1/categories/{name}/views"): what the web console draws. Only
+  /// those views are read and decoded (KnowledgeStore::LoadNewestViews).
   /// NotFound if unknown. @pre limit > 0 and max_points > 0.
   StatusOr<ViewPage> CategoryViews(const std::string& name, size_t limit,
                                    size_t max_points) const;
@@ -165,7 +166,8 @@ class KnowledgeService {
       const std::optional<models::Workspace>& workspace) const;
 
   /// The whole knowledge base as one bundle (docs/api.md "Export"), with the
-  /// raw views; consistent (taken under the writer mutex).
+  /// raw views; consistent: the store as of one point in time
+  /// (KnowledgeStore::LoadContents), read while teaches go on.
   StatusOr<KnowledgeExport> Export() const;
   /// Import of a bundle (docs/api.md "Import"), in two steps, so that a
   /// caller that decodes a bundle entry by entry (wire::DecodeBundle)

@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/status.h"
@@ -156,6 +157,22 @@ struct ImportIds {
   std::vector<int64_t> grasp_template_ids;
 };
 
+/// A page of one category's views (KnowledgeStore::LoadNewestViews).
+struct NewestViews {
+  /// How many views the category has; 0 when there is no such category.
+  size_t total = 0;
+  /// The newest views, newest first, with their clouds.
+  std::vector<ViewRecord> views;
+};
+
+/// Everything taught, with the clouds, as of one point in time
+/// (KnowledgeStore::LoadContents).
+struct KnowledgeContents {
+  std::vector<ViewRecord> views;
+  std::vector<AffordanceRecord> affordance_instances;
+  std::vector<GraspRecord> grasp_templates;
+};
+
 struct AddViewResult {
   int64_t view_id = 0;
   /// True if the view's category did not exist before.
@@ -192,6 +209,33 @@ class KnowledgeStore {
       bool with_clouds) const = 0;
   virtual StatusOr<std::vector<GraspRecord>> LoadGraspTemplates(
       bool with_clouds) const = 0;
+
+  /// The `limit` newest views of `category` (newest first, with clouds)
+  /// and how many it has. A store that can reads and decodes only those
+  /// (the SQLite store does); this default loads all the category's views.
+  /// DataLoss as LoadViews. @pre limit > 0.
+  virtual StatusOr<NewestViews> LoadNewestViews(const std::string& category,
+                                                size_t limit) const {
+    ASSIGN_OR_RETURN(std::vector<ViewRecord> all,
+                     LoadViews(/*with_clouds=*/true, category));
+    NewestViews page;
+    page.total = all.size();
+    for (size_t i = all.size(); i > 0 && page.views.size() < limit; --i) {
+      page.views.push_back(std::move(all[i - 1]));
+    }
+    return page;
+  }
+  /// Every view, affordance instance and grasp template with its cloud, by
+  /// increasing id, all as of one point in time, read without holding up
+  /// writes: a change committed while it reads is not in it and is not
+  /// delayed by it (the SQLite store reads a file database through a
+  /// connection of its own, in one read transaction; an in-memory one,
+  /// which has no other connection, holds writes until done). Stores that
+  /// cannot answer Unimplemented: the caller then reads with the Load
+  /// calls above while it keeps writes out itself. DataLoss as LoadViews.
+  virtual StatusOr<KnowledgeContents> LoadContents() const {
+    return UnimplementedError("this store cannot read a point in time");
+  }
 
   /// Inserts or replaces the token of that name; replacing revokes the
   /// secret it had. FailedPrecondition (nothing changes) if

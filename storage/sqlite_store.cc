@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -15,139 +17,17 @@
 #include "common/clock.h"
 #include "migrations/migrations.h"
 #include "storage/cloud_blob.h"
+#include "storage/sqlite_statement.h"
 
 namespace engram::storage {
 namespace {
 
+using internal::Exec;
+using internal::QueryInt;
+using internal::SqliteError;
+using internal::Statement;
+using internal::Transaction;
 using nlohmann::json;
-
-// The only place where a SQLite result code becomes a Status.
-Status SqliteError(int rc, sqlite3* db, const std::string& what) {
-  std::string msg = "sqlite: " + what + ": ";
-  msg += db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
-  switch (rc & 0xff) {
-    // The machine's condition, not the caller's request: the same request
-    // may succeed once the disk has room, is writable or is not busy.
-    case SQLITE_BUSY:
-    case SQLITE_LOCKED:
-    case SQLITE_FULL:
-    case SQLITE_IOERR:
-    case SQLITE_CANTOPEN:
-    case SQLITE_READONLY:
-    case SQLITE_PERM:
-      return UnavailableError(msg);
-    case SQLITE_CORRUPT:
-    case SQLITE_NOTADB:
-      return DataLossError(msg);
-    case SQLITE_CONSTRAINT:
-      return AlreadyExistsError(msg);
-    default:
-      return InternalError(msg);
-  }
-}
-
-class Statement {
- public:
-  Statement(sqlite3* db, const char* sql) : db_(db) {
-    rc_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr);
-  }
-  ~Statement() { sqlite3_finalize(stmt_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-
-  Status status(const std::string& what) const {
-    return rc_ == SQLITE_OK ? OkStatus() : SqliteError(rc_, db_, what);
-  }
-  void Bind(int i, int64_t v) { Check(sqlite3_bind_int64(stmt_, i, v)); }
-  void Bind(int i, double v) { Check(sqlite3_bind_double(stmt_, i, v)); }
-  void Bind(int i, const std::string& v) {
-    Check(sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()),
-                            SQLITE_TRANSIENT));
-  }
-  void BindBlob(int i, const std::string& v) {
-    Check(sqlite3_bind_blob(stmt_, i, v.data(), static_cast<int>(v.size()),
-                            SQLITE_TRANSIENT));
-  }
-  /// SQLITE_ROW -> true, SQLITE_DONE -> false.
-  StatusOr<bool> Step(const std::string& what) {
-    if (rc_ != SQLITE_OK) return SqliteError(rc_, db_, what);
-    const int rc = sqlite3_step(stmt_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    return SqliteError(rc, db_, what);
-  }
-  Status Run(const std::string& what) {
-    ASSIGN_OR_RETURN(const bool row, Step(what));
-    (void)row;
-    return OkStatus();
-  }
-  int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
-  double Double(int col) const { return sqlite3_column_double(stmt_, col); }
-  std::string Text(int col) const {
-    const unsigned char* p = sqlite3_column_text(stmt_, col);
-    const int n = sqlite3_column_bytes(stmt_, col);
-    return p == nullptr ? std::string()
-                        : std::string(reinterpret_cast<const char*>(p),
-                                      static_cast<size_t>(n));
-  }
-  std::string Blob(int col) const {
-    const void* p = sqlite3_column_blob(stmt_, col);
-    const int n = sqlite3_column_bytes(stmt_, col);
-    return p == nullptr ? std::string()
-                        : std::string(static_cast<const char*>(p),
-                                      static_cast<size_t>(n));
-  }
-
- private:
-  void Check(int rc) {
-    if (rc != SQLITE_OK && rc_ == SQLITE_OK) rc_ = rc;
-  }
-  sqlite3* db_;
-  sqlite3_stmt* stmt_ = nullptr;
-  int rc_;
-};
-
-Status Exec(sqlite3* db, const char* sql, const std::string& what) {
-  char* err = nullptr;
-  const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &err);
-  if (rc == SQLITE_OK) return OkStatus();
-  std::string msg = "sqlite: " + what + ": " + (err ? err : sqlite3_errstr(rc));
-  sqlite3_free(err);
-  Status s = SqliteError(rc, nullptr, what);
-  return Status(s.code(), msg);
-}
-
-StatusOr<int64_t> QueryInt(sqlite3* db, const char* sql,
-                           const std::string& what) {
-  Statement st(db, sql);
-  ASSIGN_OR_RETURN(const bool row, st.Step(what));
-  if (!row) return InternalError("sqlite: " + what + ": no row");
-  return st.Int(0);
-}
-
-// Rolls back unless Commit() succeeded, so that every early return of a
-// failed step leaves the database as it was.
-class Transaction {
- public:
-  explicit Transaction(sqlite3* db) : db_(db) {}
-  ~Transaction() {
-    if (open_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-  }
-  Status Begin() {
-    RETURN_IF_ERROR(Exec(db_, "BEGIN IMMEDIATE", "begin"));
-    open_ = true;
-    return OkStatus();
-  }
-  Status Commit() {
-    RETURN_IF_ERROR(Exec(db_, "COMMIT", "commit"));
-    open_ = false;
-    return OkStatus();
-  }
-
- private:
-  sqlite3* db_;
-  bool open_ = false;
-};
 
 const char* SynchronousPragma(Synchronous s) {
   switch (s) {
@@ -166,10 +46,127 @@ Eigen::Vector3d ReadVec3(const Statement& st, int col) {
                          st.Double(col + 2));
 }
 
+using DecodeHook = std::function<void(const char*, int64_t)>;
+
+StatusOr<perception::PointCloud> DecodeStored(const char* table, int64_t id,
+                                              const std::string& blob,
+                                              const DecodeHook& hook) {
+  if (hook) hook(table, id);
+  return DecodeCloudBlob(blob);
+}
+
+// The columns ReadViews reads, followed by `rest` (WHERE, ORDER BY).
+std::string SelectViews(const char* rest) {
+  return std::string(
+             "SELECT v.id, c.name, v.cloud, v.point_count, v.descriptor, "
+             "v.points_used, v.frame, v.correction, v.taught_by, v.taught_at "
+             "FROM views v JOIN categories c ON c.id = v.category_id ") +
+         rest;
+}
+
+// Every row of `st`, a SelectViews query.
+StatusOr<std::vector<ViewRecord>> ReadViews(Statement& st, bool with_clouds,
+                                            const DecodeHook& hook) {
+  std::vector<ViewRecord> out;
+  while (true) {
+    ASSIGN_OR_RETURN(const bool row, st.Step("load views"));
+    if (!row) break;
+    ViewRecord r;
+    r.id = st.Int(0);
+    r.category = st.Text(1);
+    if (with_clouds) {
+      ASSIGN_OR_RETURN(r.cloud, DecodeStored("views", r.id, st.Blob(2), hook));
+    }
+    r.point_count = static_cast<size_t>(st.Int(3));
+    ASSIGN_OR_RETURN(r.descriptor, DecodeFloatBlob(st.Blob(4)));
+    r.points_used = static_cast<size_t>(st.Int(5));
+    r.frame = st.Text(6);
+    r.correction = st.Int(7) != 0;
+    r.provenance = {st.Text(8), st.Text(9)};
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+StatusOr<std::vector<AffordanceRecord>> ReadAffordances(
+    sqlite3* db, bool with_clouds, const DecodeHook& hook) {
+  Statement st(db,
+               "SELECT id, affordance, cloud, point_count, table_normal_x, "
+               "table_normal_y, table_normal_z, descriptor, frame, "
+               "taught_by, taught_at FROM affordance_instances ORDER BY id");
+  std::vector<AffordanceRecord> out;
+  while (true) {
+    ASSIGN_OR_RETURN(const bool row, st.Step("load affordance instances"));
+    if (!row) break;
+    AffordanceRecord r;
+    r.id = st.Int(0);
+    r.affordance = st.Text(1);
+    if (with_clouds) {
+      ASSIGN_OR_RETURN(r.cloud, DecodeStored("affordance_instances", r.id,
+                                             st.Blob(2), hook));
+    }
+    r.point_count = static_cast<size_t>(st.Int(3));
+    r.table_normal = ReadVec3(st, 4);
+    ASSIGN_OR_RETURN(r.descriptor, DecodeFloatBlob(st.Blob(7)));
+    r.frame = st.Text(8);
+    r.provenance = {st.Text(9), st.Text(10)};
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+StatusOr<std::vector<GraspRecord>> ReadGrasps(sqlite3* db, bool with_clouds,
+                                              const DecodeHook& hook) {
+  Statement st(db,
+               "SELECT id, affordance, cloud, point_count, table_normal_x, "
+               "table_normal_y, table_normal_z, x, y, z, qx, qy, qz, qw, "
+               "frame, taught_by, taught_at FROM grasp_templates "
+               "ORDER BY id");
+  std::vector<GraspRecord> out;
+  while (true) {
+    ASSIGN_OR_RETURN(const bool row, st.Step("load grasp templates"));
+    if (!row) break;
+    GraspRecord r;
+    r.id = st.Int(0);
+    r.affordance = st.Text(1);
+    if (with_clouds) {
+      ASSIGN_OR_RETURN(r.cloud,
+                       DecodeStored("grasp_templates", r.id, st.Blob(2), hook));
+    }
+    r.point_count = static_cast<size_t>(st.Int(3));
+    r.table_normal = ReadVec3(st, 4);
+    r.p_WG = ReadVec3(st, 7);
+    r.R_WG = Eigen::Quaterniond(st.Double(13), st.Double(10), st.Double(11),
+                                st.Double(12));
+    r.frame = st.Text(14);
+    r.provenance = {st.Text(15), st.Text(16)};
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+// Views, instances and templates with their clouds, in one read
+// transaction on `db`: one point in time.
+StatusOr<KnowledgeContents> ReadContents(sqlite3* db, const DecodeHook& hook) {
+  Transaction tx(db);
+  RETURN_IF_ERROR(tx.BeginRead());
+  KnowledgeContents out;
+  {
+    Statement st(db, SelectViews("ORDER BY v.id").c_str());
+    ASSIGN_OR_RETURN(out.views, ReadViews(st, /*with_clouds=*/true, hook));
+  }
+  ASSIGN_OR_RETURN(out.affordance_instances,
+                   ReadAffordances(db, /*with_clouds=*/true, hook));
+  ASSIGN_OR_RETURN(out.grasp_templates,
+                   ReadGrasps(db, /*with_clouds=*/true, hook));
+  RETURN_IF_ERROR(tx.Commit());
+  return out;
+}
+
 class SqliteStore final : public KnowledgeStore {
  public:
-  SqliteStore(sqlite3* db, SqliteStoreOptions options)
-      : db_(db), options_(std::move(options)) {
+  SqliteStore(sqlite3* db, std::string path, SqliteStoreOptions options)
+      : db_(db), path_(std::move(path)), options_(std::move(options)) {
     if (!options_.clock) options_.clock = UtcNowIso8601;
   }
   ~SqliteStore() override { sqlite3_close_v2(db_); }
@@ -277,89 +274,72 @@ class SqliteStore final : public KnowledgeStore {
       bool with_clouds,
       const std::optional<std::string>& category) const override {
     std::lock_guard<std::mutex> lock(mu_);
-    const char* sql =
-        "SELECT v.id, c.name, v.cloud, v.point_count, v.descriptor, "
-        "v.points_used, v.frame, v.correction, v.taught_by, v.taught_at "
-        "FROM views v JOIN categories c ON c.id = v.category_id "
-        "WHERE ?1 IS NULL OR c.name = ?1 ORDER BY v.id";
-    Statement st(db_, sql);
+    Statement st(db_, SelectViews("WHERE ?1 IS NULL OR c.name = ?1 "
+                                  "ORDER BY v.id")
+                          .c_str());
     if (category) st.Bind(1, *category);
-    std::vector<ViewRecord> out;
-    while (true) {
-      ASSIGN_OR_RETURN(const bool row, st.Step("load views"));
-      if (!row) break;
-      ViewRecord r;
-      r.id = st.Int(0);
-      r.category = st.Text(1);
-      if (with_clouds) {
-        ASSIGN_OR_RETURN(r.cloud, DecodeCloudBlob(st.Blob(2)));
-      }
-      r.point_count = static_cast<size_t>(st.Int(3));
-      ASSIGN_OR_RETURN(r.descriptor, DecodeFloatBlob(st.Blob(4)));
-      r.points_used = static_cast<size_t>(st.Int(5));
-      r.frame = st.Text(6);
-      r.correction = st.Int(7) != 0;
-      r.provenance = {st.Text(8), st.Text(9)};
-      out.push_back(std::move(r));
+    return ReadViews(st, with_clouds, options_.on_cloud_decode);
+  }
+
+  StatusOr<NewestViews> LoadNewestViews(const std::string& category,
+                                        size_t limit) const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    // One read transaction: the count and the page agree.
+    Transaction tx(db_);
+    RETURN_IF_ERROR(tx.BeginRead());
+    NewestViews page;
+    {
+      Statement count(db_,
+                      "SELECT count(*) FROM views v JOIN categories c ON "
+                      "c.id = v.category_id WHERE c.name = ?1");
+      count.Bind(1, category);
+      ASSIGN_OR_RETURN(const bool row, count.Step("count views"));
+      page.total = row ? static_cast<size_t>(count.Int(0)) : 0;
     }
-    return out;
+    // The newest first by the primary key, reading only `limit` rows.
+    Statement st(
+        db_,
+        SelectViews("WHERE c.name = ?1 ORDER BY v.id DESC LIMIT ?2").c_str());
+    st.Bind(1, category);
+    st.Bind(2, static_cast<int64_t>(limit));
+    ASSIGN_OR_RETURN(page.views, ReadViews(st, /*with_clouds=*/true,
+                                           options_.on_cloud_decode));
+    RETURN_IF_ERROR(tx.Commit());
+    return page;
   }
 
   StatusOr<std::vector<AffordanceRecord>> LoadAffordanceInstances(
       bool with_clouds) const override {
     std::lock_guard<std::mutex> lock(mu_);
-    Statement st(db_,
-                 "SELECT id, affordance, cloud, point_count, table_normal_x, "
-                 "table_normal_y, table_normal_z, descriptor, frame, "
-                 "taught_by, taught_at FROM affordance_instances ORDER BY id");
-    std::vector<AffordanceRecord> out;
-    while (true) {
-      ASSIGN_OR_RETURN(const bool row, st.Step("load affordance instances"));
-      if (!row) break;
-      AffordanceRecord r;
-      r.id = st.Int(0);
-      r.affordance = st.Text(1);
-      if (with_clouds) {
-        ASSIGN_OR_RETURN(r.cloud, DecodeCloudBlob(st.Blob(2)));
-      }
-      r.point_count = static_cast<size_t>(st.Int(3));
-      r.table_normal = ReadVec3(st, 4);
-      ASSIGN_OR_RETURN(r.descriptor, DecodeFloatBlob(st.Blob(7)));
-      r.frame = st.Text(8);
-      r.provenance = {st.Text(9), st.Text(10)};
-      out.push_back(std::move(r));
-    }
-    return out;
+    return ReadAffordances(db_, with_clouds, options_.on_cloud_decode);
   }
 
   StatusOr<std::vector<GraspRecord>> LoadGraspTemplates(
       bool with_clouds) const override {
     std::lock_guard<std::mutex> lock(mu_);
-    Statement st(db_,
-                 "SELECT id, affordance, cloud, point_count, table_normal_x, "
-                 "table_normal_y, table_normal_z, x, y, z, qx, qy, qz, qw, "
-                 "frame, taught_by, taught_at FROM grasp_templates "
-                 "ORDER BY id");
-    std::vector<GraspRecord> out;
-    while (true) {
-      ASSIGN_OR_RETURN(const bool row, st.Step("load grasp templates"));
-      if (!row) break;
-      GraspRecord r;
-      r.id = st.Int(0);
-      r.affordance = st.Text(1);
-      if (with_clouds) {
-        ASSIGN_OR_RETURN(r.cloud, DecodeCloudBlob(st.Blob(2)));
-      }
-      r.point_count = static_cast<size_t>(st.Int(3));
-      r.table_normal = ReadVec3(st, 4);
-      r.p_WG = ReadVec3(st, 7);
-      r.R_WG = Eigen::Quaterniond(st.Double(13), st.Double(10), st.Double(11),
-                                  st.Double(12));
-      r.frame = st.Text(14);
-      r.provenance = {st.Text(15), st.Text(16)};
-      out.push_back(std::move(r));
+    return ReadGrasps(db_, with_clouds, options_.on_cloud_decode);
+  }
+
+  StatusOr<KnowledgeContents> LoadContents() const override {
+    if (path_ == ":memory:") {
+      // No other connection sees this database: read it on this one.
+      std::lock_guard<std::mutex> lock(mu_);
+      return ReadContents(db_, options_.on_cloud_decode);
     }
-    return out;
+    // A connection of its own, so that neither mu_ nor the write lock is
+    // held while the contents are read and decoded; its read transaction
+    // sees the database as of its first read (WAL keeps that snapshot
+    // while the other connection commits).
+    sqlite3* reader = nullptr;
+    const int rc =
+        sqlite3_open_v2(path_.c_str(), &reader,
+                        SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
+    const std::unique_ptr<sqlite3, int (*)(sqlite3*)> close(reader,
+                                                            sqlite3_close_v2);
+    if (rc != SQLITE_OK) return SqliteError(rc, reader, "open reader");
+    sqlite3_busy_timeout(reader, options_.busy_timeout_ms);
+    sqlite3_extended_result_codes(reader, 1);
+    return ReadContents(reader, options_.on_cloud_decode);
   }
 
   Status PutToken(const TokenRecord& token, const std::string& actor) override {
@@ -673,6 +653,8 @@ class SqliteStore final : public KnowledgeStore {
   }
 
   sqlite3* db_;
+  // As opened: ":memory:" for a private in-memory database.
+  const std::string path_;
   SqliteStoreOptions options_;
   mutable std::mutex mu_;
 };
@@ -779,7 +761,7 @@ StatusOr<std::unique_ptr<KnowledgeStore>> OpenSqliteStore(
   if (s.ok()) s = Exec(db, "PRAGMA foreign_keys=ON", "foreign keys");
   if (s.ok()) s = Migrate(db);
   if (!s.ok()) return fail(s);
-  return std::unique_ptr<KnowledgeStore>(new SqliteStore(db, options));
+  return std::unique_ptr<KnowledgeStore>(new SqliteStore(db, path, options));
 }
 
 }  // namespace engram::storage

@@ -7,10 +7,13 @@
 // promise). SQLite itself stays inside sqlite_store.cc.
 //
 // Thread-safe: one connection, calls serialised by an internal mutex. WAL
-// lets other processes (sqlite3, backups) read while engramd writes.
+// lets other processes (sqlite3, backups) read while engramd writes, and
+// LoadContents (an export) reads through a connection of its own, in one
+// read transaction, so that the writes it would otherwise hold up go on.
 #ifndef ENGRAM_STORAGE_SQLITE_STORE_H_
 #define ENGRAM_STORAGE_SQLITE_STORE_H_
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -35,6 +38,12 @@ struct SqliteStoreOptions {
   /// The time stamp for new rows; defaults to the UTC wall clock as
   /// "2019-05-20T12:34:56.789Z". Tests pass a fixed clock.
   std::function<std::string()> clock;
+  /// When set, called with the table ("views", "affordance_instances" or
+  /// "grasp_templates") and row id of each stored cloud just before the
+  /// store decodes it, on the calling thread, with no lock of the store's
+  /// held during LoadContents of a file database: tests count the clouds a
+  /// call decodes, or act while a long read is under way.
+  std::function<void(const char* table, int64_t id)> on_cloud_decode;
 };
 
 /// Opens (creating if needed) the database at `path` (":memory:" for a
