@@ -304,6 +304,41 @@ TEST(SqliteStoreTest, RevokedSecretIsNeverATokenAgain) {
   EXPECT_EQ((*tokens)[0].token_sha256, c);
 }
 
+// Two processes on one file: every token change through one moves the
+// generation the other reads, in the change's own transaction; a refused
+// change and other knowledge leave it.
+TEST(SqliteStoreTest, TokensGenerationMovesWithEveryTokenChangeOnly) {
+  TempDir dir;
+  const std::string path = dir.File("k.db");
+  StatusOr<std::unique_ptr<KnowledgeStore>> a = OpenSqliteStore(path);
+  ASSERT_OK(a);
+  StatusOr<std::unique_ptr<KnowledgeStore>> b = OpenSqliteStore(path);
+  ASSERT_OK(b);
+  StatusOr<int64_t> start = (*b)->TokensGeneration();
+  ASSERT_OK(start);
+  int64_t seen = *start;
+  const auto moved = [&] {
+    StatusOr<int64_t> now = (*b)->TokensGeneration();
+    KS_CHECK(now.ok()) << now.status().ToString();
+    const bool changed = *now != seen;
+    seen = *now;
+    return changed;
+  };
+  const std::string x(64, 'x'), y(64, 'y');
+  ASSERT_OK((*a)->PutToken({"r1", "robot", x, "", "", {}}, "admin"));
+  EXPECT_TRUE(moved());
+  ASSERT_OK((*a)->PutToken({"r1", "robot", y, "", "", {}}, "admin"));
+  EXPECT_TRUE(moved());
+  EXPECT_THAT((*a)->PutToken({"r2", "robot", x, "", "", {}}, "admin"),
+              StatusIs(StatusCode::kFailedPrecondition));
+  EXPECT_FALSE(moved());
+  ASSERT_OK((*a)->AddView(MakeView("mug", 1), "tom"));
+  EXPECT_FALSE(moved());
+  ASSERT_OK((*a)->DeleteToken("r1", "admin"));
+  EXPECT_TRUE(moved());
+  EXPECT_FALSE(moved());
+}
+
 TEST(SqliteStoreTest, SettingsAndIntegrityAndReopen) {
   TempDir dir;
   const std::string path = dir.File("k.db");
