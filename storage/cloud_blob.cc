@@ -14,6 +14,9 @@ constexpr char kMagic[4] = {'E', 'G', 'C', '1'};
 constexpr uint32_t kHasColors = 1u;
 constexpr size_t kHeaderSize = 16;
 constexpr size_t kMaxPoints = size_t{1} << 26;
+// Deflate's longest match, 258 bytes, costs at least 2 bits: no zlib stream
+// inflates to more than 1032 times its size.
+constexpr size_t kMaxDeflateRatio = 1032;
 
 void PutU32(std::string& out, uint32_t v) {
   for (int i = 0; i < 4; ++i) {
@@ -61,6 +64,14 @@ StatusOr<Header> ReadHeader(std::string_view blob) {
   const size_t per_point = (h.flags & kHasColors) ? 15 : 12;
   if (h.payload_size != h.count * per_point) {
     return DataLossError("cloud blob: payload size disagrees with point count");
+  }
+  // Checked before the payload is allocated: a corrupt header of a few
+  // bytes would otherwise cost up to 1 GB.
+  if (h.payload_size / kMaxDeflateRatio > blob.size() - kHeaderSize) {
+    return DataLossError(
+        "cloud blob: " + std::to_string(blob.size() - kHeaderSize) +
+        " compressed bytes cannot hold a payload of " +
+        std::to_string(h.payload_size));
   }
   return h;
 }

@@ -71,6 +71,21 @@ TEST(CloudBlobTest, CorruptOrTruncatedBlobIsDataLoss) {
   EXPECT_THAT(DecodeCloudBlob(lying_count), StatusIs(StatusCode::kDataLoss));
 }
 
+// Found by fuzzing (fuzz/corpus/stored_blob_fuzz/oom-*): a corrupt 20-byte
+// blob whose header declared 2^26 coloured points made the decoder allocate
+// its 1 GB payload before inflating anything.
+TEST(CloudBlobTest, CorruptHeaderDeclaringAHugePayloadAllocatesNothing) {
+  std::string blob = "EGC1";
+  for (uint32_t v : {1u, 1u << 26, (1u << 26) * 15}) {
+    for (int i = 0; i < 4; ++i) blob.push_back(static_cast<char>(v >> (8 * i)));
+  }
+  blob += std::string("\x78\x9c\x03\x00", 4);
+  EXPECT_THAT(DecodeCloudBlob(blob),
+              StatusIs(StatusCode::kDataLoss,
+                       ::testing::HasSubstr("4 compressed bytes cannot hold")));
+  EXPECT_THAT(CloudBlobPointCount(blob), StatusIs(StatusCode::kDataLoss));
+}
+
 TEST(CloudBlobTest, FloatBlobRoundTripAndBadSize) {
   const std::vector<float> values = {0.0f, 1.5f, -2.25f, 3e-8f};
   StatusOr<std::vector<float>> back = DecodeFloatBlob(EncodeFloatBlob(values));
