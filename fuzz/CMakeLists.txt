@@ -31,6 +31,7 @@ endforeach()
 # templates, poses). No scene pipeline, no baselines.
 set(P ${PROJECT_SOURCE_DIR}/perception)
 add_library(engram_perception ${P}/point_cloud.cc ${P}/cloud_io.cc
+            ${P}/ply_header.cc
             ${P}/good.cc ${P}/pose.cc ${P}/normals.cc ${P}/spin_image.cc
             ${P}/oriented_box.cc)
 engram_target_options(engram_perception PCH std eigen)

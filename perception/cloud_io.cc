@@ -18,6 +18,8 @@
 #include <sstream>
 #include <vector>
 
+#include "perception/ply_header.h"
+
 namespace engram::perception {
 namespace {
 
@@ -491,6 +493,7 @@ bool LooksLikePcd(std::string_view bytes) {
 StatusOr<CloudReadResult> ReadPly(const std::string& path,
                                   const CloudReadOptions& options) {
   QuietPcl();
+  RETURN_IF_ERROR(CheckPlyFileHeader(path));
   pcl::PCLPointCloud2 blob;
   try {
     pcl::PLYReader reader;
@@ -563,13 +566,25 @@ StatusOr<CloudReadResult> ParsePcd(std::string_view bytes,
     Eigen::Quaternionf orientation;
     int pcd_version = 0, data_type = 0;
     unsigned int data_idx = 0;
-    std::istringstream stream{std::string(bytes)};
-    if (reader.readHeader(stream, blob, origin, orientation, pcd_version,
+    // PCL reads the header only, and must read what ScanPcdHeader read:
+    // its reader reads on past DATA while lines look like header lines, so
+    // a body holding one would size the body read from a header never
+    // checked against the bytes.
+    std::istringstream head{std::string(bytes.substr(0, header.header_bytes))};
+    if (reader.readHeader(head, blob, origin, orientation, pcd_version,
                           data_type, data_idx) < 0) {
       return InvalidArgumentError("malformed PCD header");
     }
+    if (uint64_t{blob.width} * blob.height != header.points ||
+        blob.point_step != header.point_step ||
+        data_type != (header.data == "ascii"    ? 0
+                      : header.data == "binary" ? 1
+                                                : 2)) {
+      return InvalidArgumentError(
+          "PCD header: inconsistent, PCL reads another header");
+    }
     if (data_type == 0) {
-      stream.clear();
+      std::istringstream stream{std::string(bytes)};
       stream.seekg(static_cast<std::streamoff>(header.header_bytes));
       if (reader.readBodyASCII(stream, blob, pcd_version) < 0) {
         return InvalidArgumentError("malformed or truncated ascii PCD body");

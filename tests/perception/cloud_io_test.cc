@@ -128,6 +128,33 @@ TEST_F(CloudIoTest, ReadsAsciiPly) {
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("bad.ply")));
 }
 
+// Found by fuzzing (fuzz/corpus/ply_fuzz/crash-*): PCL's PLY reader
+// asserts, aborting the process, on vertex colours without red before green
+// and blue (its colour callback writes outside the point), and reads a
+// vertex without x, y, z into points of no bytes.
+TEST_F(CloudIoTest, PlyHeaderPclWouldAbortOnIsAnError) {
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+      "property float y\nproperty float z\n";
+  const std::string no_red =
+      head +
+      "property uchar green\nproperty uchar blue\nend_header\n1 2 3 4 5\n";
+  EXPECT_THAT(ReadPointCloudFile(Write("no_red.ply", no_red)),
+              StatusIs(StatusCode::kInvalidArgument,
+                       HasSubstr("red, green, blue, in that order")));
+  const std::string reordered =
+      head +
+      "property uchar blue\nproperty uchar red\nproperty uchar green\n"
+      "end_header\n1 2 3 4 5 6\n";
+  EXPECT_THAT(ReadPointCloudFile(Write("bgr.ply", reordered)),
+              StatusIs(StatusCode::kInvalidArgument));
+  const std::string no_z =
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+      "property float y\nend_header\n1 2\n";
+  EXPECT_THAT(ReadPointCloudFile(Write("no_z.ply", no_z)),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("no vertex z")));
+}
+
 TEST_F(CloudIoTest, MissingFileIsNotFoundNamingThePath) {
   EXPECT_THAT(ReadPointCloudFile(dir_ + "/nope.pcd"),
               StatusIs(StatusCode::kNotFound, HasSubstr("nope.pcd")));
@@ -237,6 +264,27 @@ TEST_F(CloudIoTest, SmallCompressedPcdDeclaringHugeBodyIsRefusedUnread) {
   EXPECT_THAT(ParsePcd(within, bounded),
               StatusIs(StatusCode::kResourceExhausted,
                        HasSubstr("more than the limit of 33554432 bytes")));
+}
+
+// Found by fuzzing (fuzz/corpus/pcd_fuzz/oom-*): PCL's header reader reads
+// on past DATA while lines look like header lines ("COLUMNS" is its old
+// name of FIELDS), so a body holding a header made PCL size the body read
+// from a header never checked, and allocate what the body's first bytes
+// said (1.4 GB from a 6 KB request; 542 MB from this one).
+TEST_F(CloudIoTest, HeaderInsideTheBodyCannotSizeTheRead) {
+  // A padding field: a layout PCL's reader reads.
+  std::string pcd =
+      "VERSION 0.7\nFIELDS x y z _\nSIZE 4 4 4 1\nTYPE F F F U\n"
+      "COUNT 1 1 1 4\nWIDTH 16\nHEIGHT 1\nPOINTS 16\nDATA binary\n";
+  std::string body =
+      "COLUMNS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000\n"
+      "HEIGHT 1\nPOINTS 1000\nDATA binary_compressed\n";
+  body.resize(16 * 16, ' ');
+  pcd += body;
+  // The body is 16 points of 16 bytes, whatever its bytes spell.
+  StatusOr<CloudReadResult> read = ParsePcd(pcd);
+  ASSERT_OK(read);
+  EXPECT_EQ(read->cloud.size(), 16u);
 }
 
 TEST(RgbTest, PackRoundTrips) {
