@@ -1,17 +1,19 @@
 // libFuzzer target: the body of POST /v1/import, a knowledge bundle, decoded
-// as the server decodes it (api::ParseJson, then
-// server::wire::DecodeBundle, which has the knowledge service compute each
-// entry's descriptor or grasp template), against an empty knowledge base in
-// memory with the server's default options. Nothing is committed.
+// as the server decodes it (server::wire::BundleBody, JSON within its value
+// budget, then server::wire::DecodeBundle, which has the knowledge service
+// compute each entry's descriptor or grasp template), against an empty
+// knowledge base in memory with the server's default options. Nothing is
+// committed.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
 #include <string_view>
 
-#include "api/json_fields.h"
+#include "server/http_request.h"
 #include "server/knowledge_bundle.h"
 #include "server/knowledge_service.h"
+#include "server/wire.h"
 #include "storage/sqlite_store.h"
 
 namespace {
@@ -40,8 +42,11 @@ const Knowledge& EmptyKnowledge() {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const engram::server::KnowledgeService& service = *EmptyKnowledge().service;
-  auto json = engram::api::ParseJson(
-      std::string_view(reinterpret_cast<const char*>(data), size));
+  engram::server::HttpRequest request;
+  request.method = "POST";
+  request.content_type = engram::server::kJsonContentType;
+  request.body = std::string_view(reinterpret_cast<const char*>(data), size);
+  auto json = engram::server::wire::BundleBody(request, service.limits());
   if (!json.ok()) return 0;
   (void)engram::server::wire::DecodeBundle(*json, service.limits(), service);
   return 0;
