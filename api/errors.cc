@@ -52,9 +52,13 @@ StatusCode CodeForHttpStatus(int http_status) {
     case 404:
     case 405:
       return StatusCode::kNotFound;
+    case 408:
+      return StatusCode::kDeadlineExceeded;
     case 409:
       return StatusCode::kAlreadyExists;
     case 413:
+    case 429:
+    case 431:
       return StatusCode::kResourceExhausted;
     case 415:
       return StatusCode::kInvalidArgument;

@@ -12,7 +12,7 @@ PACKAGES=(
   libcpp-httplib-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   zlib1g-dev
-  nettle-dev curl wrk
+  nettle-dev curl wrk haproxy
   libembree-dev libtinyobjloader-dev
   libmujoco-dev
   python3 python3-pip python3-venv python3-numpy

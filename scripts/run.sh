@@ -4,6 +4,8 @@
 # overrides), printing how to reach it. The first run writes
 # var/tokens.txt with a fresh secret per role; later runs reuse it.
 # Ctrl-C (SIGINT) or SIGTERM stops the server gracefully.
+# ENGRAM_PROXY=haproxy serves it behind haproxy instead, the deployment for
+# untrusted networks (docs/deployment.md, scripts/serve_proxied.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
@@ -32,4 +34,8 @@ engramd: knowledge base var/engram.db, listening on ${URL}
   tokens:   var/tokens.txt (admin, teacher, robot, reader); API: docs/api.md
   stop:     Ctrl-C
 MSG
+if [[ "${ENGRAM_PROXY:-}" == haproxy ]]; then
+  exec scripts/serve_proxied.sh build/server/engramd "${LISTEN}" \
+    --db var/engram.db --tokens var/tokens.txt
+fi
 exec build/server/engramd --db var/engram.db --listen "${LISTEN}" --tokens var/tokens.txt

@@ -5,7 +5,8 @@ pkg_check_modules(ENGRAM_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(ENGRAM_NETTLE REQUIRED IMPORTED_TARGET nettle)
 
 add_library(engram_server knowledge_service.cc cloud_decode.cc auth.cc
-            metrics.cc log.cc config.cc http_server.cc working_memory.cc
+            metrics.cc log.cc config.cc http_server.cc connection_pool.cc
+            guarded_http.cc working_memory.cc
             scene_service.cc http_request.cc wire.cc wire_knowledge.cc
             wire_scene.cc wire_admin.cc knowledge_bundle.cc
             admin_routes.cc knowledge_routes.cc scene_routes.cc

@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "common/flags.h"
@@ -23,11 +24,16 @@ std::string ServerUsage() {
          "--relative-threshold X]\n"
          "               [--keep-alive-max N] [--forget-robots-after S] "
          "[--quiet]\n"
-         "               [--web-root DIR]\n"
+         "               [--web-root DIR] [--header-timeout S] "
+         "[--request-timeout S]\n"
+         "               [--max-connections-per-client N] [--max-waiting N]\n"
+         "               [--trusted-proxy ADDR[,ADDR...]]\n"
          "defaults: --db var/engram.db --listen 127.0.0.1:8080 --threads 64\n"
          "          --max-body-bytes 33554432 --max-points 500000\n"
          "          --synchronous full --bins 15 --keep-alive-max 10000\n"
-         "          --forget-robots-after 3600\n"
+         "          --forget-robots-after 3600 --header-timeout 10\n"
+         "          --request-timeout 60 --max-connections-per-client 32\n"
+         "          --max-waiting 64\n"
          "          --count-mode scaled_mass --scaled-mass 3000\n"
          "          --web-root " ENGRAM_WEB_ROOT
          "\n"
@@ -90,16 +96,85 @@ Status ApplyLearnerFlags(const Flags& flags, ServiceOptions* options) {
   return OkStatus();
 }
 
+namespace {
+
+// The flags of ConnectionLimits.
+Status ApplyConnectionFlags(const Flags& flags, ConnectionLimits* limits) {
+  const auto seconds = [&](const char* name,
+                           std::chrono::milliseconds* out) -> Status {
+    ASSIGN_OR_RETURN(
+        const long long s,
+        flags.GetInt(
+            name,
+            std::chrono::duration_cast<std::chrono::seconds>(*out).count()));
+    if (s < 1 || s > 3600) {
+      return InvalidArgumentError(std::string("--") + name +
+                                  ": seconds in 1..3600");
+    }
+    *out = std::chrono::seconds(s);
+    return OkStatus();
+  };
+  RETURN_IF_ERROR(seconds("header-timeout", &limits->header_timeout));
+  RETURN_IF_ERROR(seconds("request-timeout", &limits->request_timeout));
+  ASSIGN_OR_RETURN(const long long per_client,
+                   flags.GetInt("max-connections-per-client",
+                                limits->max_connections_per_client));
+  if (per_client < 1 || per_client > 65536) {
+    return InvalidArgumentError(
+        "--max-connections-per-client: must be in 1..65536");
+  }
+  limits->max_connections_per_client = static_cast<int>(per_client);
+  ASSIGN_OR_RETURN(const long long waiting,
+                   flags.GetInt("max-waiting", limits->pool.max_waiting));
+  if (waiting < 0 || waiting > 65536) {
+    return InvalidArgumentError("--max-waiting: must be in 0..65536");
+  }
+  limits->pool.max_waiting = static_cast<int>(waiting);
+  if (auto proxies = flags.Get("trusted-proxy")) {
+    limits->trusted_proxies.clear();
+    size_t start = 0;
+    while (start <= proxies->size()) {
+      const size_t comma = std::min(proxies->find(',', start), proxies->size());
+      const std::string one = proxies->substr(start, comma - start);
+      if (one.empty()) {
+        return InvalidArgumentError(
+            "--trusted-proxy: expected ADDRESS[,ADDRESS...], got '" + *proxies +
+            "'");
+      }
+      limits->trusted_proxies.push_back(one);
+      start = comma + 1;
+    }
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
 StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
-  ASSIGN_OR_RETURN(
-      Flags flags,
-      Flags::Parse(
-          args,
-          {"db", "listen", "port-file", "tokens", "threads", "max-body-bytes",
-           "max-points", "synchronous", "bins", "count-mode", "scaled-mass",
-           "unknown-threshold", "relative-threshold", "keep-alive-max",
-           "web-root", "forget-robots-after"},
-          {"no-auth", "robots-may-teach", "quiet"}));
+  ASSIGN_OR_RETURN(Flags flags,
+                   Flags::Parse(args,
+                                {"db",
+                                 "listen",
+                                 "port-file",
+                                 "tokens",
+                                 "threads",
+                                 "max-body-bytes",
+                                 "max-points",
+                                 "synchronous",
+                                 "bins",
+                                 "count-mode",
+                                 "scaled-mass",
+                                 "unknown-threshold",
+                                 "relative-threshold",
+                                 "keep-alive-max",
+                                 "web-root",
+                                 "forget-robots-after",
+                                 "header-timeout",
+                                 "request-timeout",
+                                 "max-connections-per-client",
+                                 "max-waiting",
+                                 "trusted-proxy"},
+                                {"no-auth", "robots-may-teach", "quiet"}));
   if (!flags.positional().empty()) {
     return InvalidArgumentError("unexpected argument '" +
                                 flags.positional()[0] + "'");
@@ -172,6 +247,7 @@ StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
         "--forget-robots-after: seconds in 0..31536000 (0: never)");
   }
   c.scenes.forget_robots_after = std::chrono::seconds(forget);
+  RETURN_IF_ERROR(ApplyConnectionFlags(flags, &c.connections));
   if (auto sync = flags.Get("synchronous")) {
     StatusOr<storage::Synchronous> s = storage::ParseSynchronous(*sync);
     if (!s.ok()) return s.status().WithContext("--synchronous");

@@ -20,6 +20,15 @@
 //                          from the default rule, relative to the spread)
 //   --relative-threshold X the factor of the relative rule (default 1)
 //   --keep-alive-max N     requests per connection (default 10000)
+//   --header-timeout S     a request's head must arrive within S seconds of
+//                          its first byte (default 10), else 408
+//   --request-timeout S    and its body within S seconds (default 60)
+//   --max-connections-per-client N  connections one address may hold
+//                          (default 32; the next gets 429)
+//   --max-waiting N        connections that may wait for a busy worker
+//                          (default 64; the next gets 503, as does one
+//                          that waited 2 s)
+//   --trusted-proxy A[,A]  peers whose X-Forwarded-For names the client
 //   --forget-robots-after S  forget a robot (tracks, scenes) that has posted
 //                          no scene for S seconds (default 3600; 0 never)
 //   --quiet                no access log line per request
@@ -34,6 +43,7 @@
 
 #include "common/flags.h"
 #include "common/status.h"
+#include "server/connection_pool.h"
 #include "server/knowledge_service.h"
 #include "server/scene_service.h"
 #include "storage/sqlite_store.h"
@@ -51,6 +61,9 @@ struct ServerConfig {
   int threads = 64;
   size_t max_body_bytes = size_t{32} << 20;
   int keep_alive_max = 10000;
+  /// Deadlines, per-client caps, the wait for a worker (the workers and
+  /// requests per connection are `threads` and `keep_alive_max`).
+  ConnectionLimits connections;
   bool access_log = true;
   /// The web console's files (docs/web.md); the parser fills in the
   /// compiled-in default (this build's web/dist).

@@ -119,6 +119,7 @@ int Run(const std::vector<std::string>& args) {
   http.threads = config->threads;
   http.max_body_bytes = config->max_body_bytes;
   http.keep_alive_max = config->keep_alive_max;
+  http.connections = config->connections;
   http.no_auth = config->no_auth;
   http.robots_may_teach = config->robots_may_teach;
   http.access_log = config->access_log;

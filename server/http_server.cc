@@ -16,7 +16,7 @@
 #include "server/routes.h"
 
 // cpp-httplib last: its macros clash with Eigen (docs/design.md section 13).
-#include <httplib.h>
+#include "server/guarded_http.h"
 
 namespace engram::server {
 namespace {
@@ -25,6 +25,9 @@ using api::Json;
 using Clock = std::chrono::steady_clock;
 
 constexpr const char* kNoAuthPrincipal = "no-auth";
+// Connections the kernel holds for the accept loop; Linux caps it at
+// net.core.somaxconn (4096).
+constexpr int kListenBacklog = 1024;
 
 bool IsInternal(StatusCode code) {
   return code == StatusCode::kInternal || code == StatusCode::kDataLoss ||
@@ -98,20 +101,13 @@ class HttpServer::Impl {
         tokens_(tokens),
         log_(log),
         options_(std::move(options)),
-        started_(Clock::now()) {
-    const int threads = options_.threads;
-    server_.new_task_queue = [threads] {
-      return new httplib::ThreadPool(static_cast<size_t>(threads));
-    };
+        started_(Clock::now()),
+        server_(Limits(options_), [this](int status, const Status& error,
+                                         const std::string& client) {
+          Refused(status, error, client);
+        }) {
     server_.set_tcp_nodelay(true);
     server_.set_payload_max_length(options_.max_body_bytes);
-    server_.set_keep_alive_max_count(
-        static_cast<size_t>(options_.keep_alive_max));
-    // Short, because Stop() waits for idle keep-alive connections to time
-    // out: a graceful stop takes at most this long.
-    server_.set_keep_alive_timeout(2);
-    server_.set_read_timeout(10, 0);
-    server_.set_write_timeout(10, 0);
     // Debian's cpp-httplib compresses answers with brotli whenever the
     // client offers "br" (every browser does), at quality 11: 7.4 s for a
     // 1.8 MB scene answer, where gzip takes 0.26 s (docs/web.md). Offer the
@@ -127,12 +123,16 @@ class HttpServer::Impl {
     // whole: only the routes with a body read it, under the limit (Add).
     server_.set_pre_routing_handler([this](const httplib::Request& req,
                                            httplib::Response& res) {
+      if (!server_.OnHeaders(req, res)) {
+        return httplib::Server::HandlerResponse::Handled;
+      }
       const bool takes_body =
           req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
       if (!takes_body && (IsChunked(req) || req.get_header_value<uint64_t>(
                                                 "Content-Length") > 0)) {
         res.status = 400;
         res.set_header("Connection", "close");
+        GuardedServer::CloseAfterThisRequest();
         res.set_content(
             api::ErrorBody(InvalidArgumentError("body: a " + req.method +
                                                 " request carries no body")),
@@ -213,6 +213,7 @@ class HttpServer::Impl {
       return UnavailableError("cannot listen on " + options_.host + ":" +
                               std::to_string(options_.port));
     }
+    server_.SetBacklog(kListenBacklog);
     port_ = port;
     return port;
   }
@@ -240,6 +241,26 @@ class HttpServer::Impl {
   }
 
  private:
+  static ConnectionLimits Limits(const HttpOptions& options) {
+    ConnectionLimits limits = options.connections;
+    limits.pool.workers = options.threads;
+    limits.keep_alive_max = static_cast<size_t>(options.keep_alive_max);
+    return limits;
+  }
+
+  // A connection or request refused by the limits of ConnectionLimits,
+  // before any handler ran.
+  void Refused(int status, const Status& error, const std::string& client) {
+    metrics_.Record("-", "refused", status,
+                    std::string(StatusCodeName(error.code())), 0.0);
+    if (options_.access_log) {
+      log_->Info("refused", {{"status", status},
+                             {"code", StatusCodeName(error.code())},
+                             {"client", client},
+                             {"message", error.message()}});
+    }
+  }
+
   // One row of the route table on httplib's matcher: the row's path
   // template becomes a regex (api::PathPattern) and its label in metrics
   // and logs.
@@ -453,7 +474,7 @@ class HttpServer::Impl {
   HttpOptions options_;
   Clock::time_point started_;
   Metrics metrics_;
-  httplib::Server server_;
+  GuardedServer server_;
   int port_ = 0;
   // Serve() and Stop() run on different threads (http_server.h).
   std::atomic<bool> serving_{false};

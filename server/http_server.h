@@ -22,6 +22,7 @@
 
 #include "common/status.h"
 #include "server/auth.h"
+#include "server/connection_pool.h"
 #include "server/knowledge_service.h"
 #include "server/log.h"
 #include "server/metrics.h"
@@ -36,6 +37,9 @@ struct HttpOptions {
   int threads = 64;
   size_t max_body_bytes = size_t{32} << 20;
   int keep_alive_max = 10000;
+  /// Deadlines and per-client caps (the pool's workers are `threads`, the
+  /// requests per connection `keep_alive_max`).
+  ConnectionLimits connections;
   /// Every caller is the admin "no-auth" (the caller checked the address).
   bool no_auth = false;
   bool robots_may_teach = false;
