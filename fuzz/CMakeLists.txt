@@ -32,8 +32,7 @@ endforeach()
 set(P ${PROJECT_SOURCE_DIR}/perception)
 add_library(engram_perception ${P}/point_cloud.cc ${P}/cloud_io.cc
             ${P}/ply_header.cc
-            ${P}/good.cc ${P}/pose.cc ${P}/normals.cc ${P}/spin_image.cc
-            ${P}/oriented_box.cc)
+            ${P}/good.cc ${P}/pose.cc ${P}/normals.cc ${P}/spin_image.cc)
 engram_target_options(engram_perception PCH std eigen)
 target_link_libraries(engram_perception PUBLIC engram_common Eigen3::Eigen
                       PRIVATE engram_pcl)
@@ -66,8 +65,9 @@ foreach(target ${ENGRAM_FUZZ_TARGETS})
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
 
-# The seed corpus writer (fuzz/make_corpus.sh): engram's own encoders on
-# `engram datagen` output. Built with the tree, not part of a fuzz run.
-add_executable(fuzz_make_corpus make_corpus.cc)
+# The seed corpus writer (fuzz/make_corpus.sh builds it): engram's own
+# encoders on `engram datagen` output. Not part of a fuzz run, so not of
+# the default build.
+add_executable(fuzz_make_corpus EXCLUDE_FROM_ALL make_corpus.cc)
 engram_target_options(fuzz_make_corpus PCH none)
 target_link_libraries(fuzz_make_corpus PRIVATE engram_server)

@@ -3,15 +3,16 @@
 # `engram datagen` output, seeded, with engram's own encoders
 # (fuzz/make_corpus.cc). Only needed when a format changes; the corpus is
 # committed. Needs the engram CLI (ENGRAM=path, default build/tools/engram:
-# scripts/build.sh build Release -- engram) and the fuzz tree
-# (scripts/fuzz.sh builds it). Reproducers of fixed crashes
-# (fuzz/corpus/<target>/crash-*) are kept.
+# scripts/build.sh build Release -- engram); builds its writer in the fuzz
+# tree (build-fuzz/). The reproducers of fixed findings
+# (fuzz/corpus/<target>/crash-*, oom-*) are kept.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ENGRAM=${ENGRAM:-build/tools/engram}
 GEN=build-fuzz/fuzz/fuzz_make_corpus
 [[ -x "$ENGRAM" ]] || { echo "no engram CLI at $ENGRAM" >&2; exit 1; }
-[[ -x "$GEN" ]] || { echo "no $GEN: run scripts/fuzz.sh first" >&2; exit 1; }
+CC=clang CXX=clang++ scripts/build.sh build-fuzz Sanitize -DENGRAM_FUZZ=ON \
+  -- fuzz_make_corpus
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$ENGRAM" datagen "$work/views" --categories mug,bowl --instances 1 \
