@@ -208,9 +208,15 @@ TEST(ProxiedDeploymentTest,
   Held slow;
   HoldSlowClients((*server)->port(), &slow);
   if (HasFatalFailure()) return;
+  const auto start = std::chrono::steady_clock::now();
   const std::string answer = RawExchange(
       (*server)->port(),
       "GET /healthz HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n");
+  std::printf("engramd alone, %d slow clients open: answered in %.1f ms\n",
+              kSlowClients,
+              std::chrono::duration<double, std::milli>(
+                  std::chrono::steady_clock::now() - start)
+                  .count());
   EXPECT_THAT(answer, StartsWith("HTTP/1.1 503"));
 }
 
