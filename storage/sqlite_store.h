@@ -4,7 +4,8 @@
 // each in its own transaction; a file whose schema is newer than this binary
 // is refused. Commits use synchronous=FULL by default, so an acknowledged
 // change survives SIGKILL and power loss (as far as the disk keeps fsync's
-// promise). SQLite itself stays inside sqlite_store.cc.
+// promise). SQLite itself stays inside sqlite_store.cc and its helpers,
+// sqlite_statement.cc.
 //
 // Thread-safe: one connection, calls serialised by an internal mutex. WAL
 // lets other processes (sqlite3, backups) read while engramd writes, and
