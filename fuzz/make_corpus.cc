@@ -356,53 +356,65 @@ void MustDecode(const fs::path& path, const StatusOr<T>& decoded) {
   }
 }
 
+// The seeds of `dir`, without the reproducers of findings kept beside them.
+std::vector<fs::path> Seeds(const fs::path& dir) {
+  std::vector<fs::path> seeds;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    bool reproducer = false;
+    for (const char* kind : {"crash-", "oom-", "leak-", "timeout-"}) {
+      reproducer = reproducer || name.rfind(kind, 0) == 0;
+    }
+    if (!reproducer) seeds.push_back(e.path());
+  }
+  return seeds;
+}
+
 void CheckSeeds(const fs::path& out) {
   namespace wire = engram::server::wire;
   const engram::api::CloudLimits limits;
-  for (const auto& e : fs::directory_iterator(out / "pcd_fuzz")) {
-    MustDecode(e.path(),
-               engram::server::ParseWirePcd(Read(e.path()), "/cloud", limits));
+  for (const fs::path& seed : Seeds(out / "pcd_fuzz")) {
+    MustDecode(seed,
+               engram::server::ParseWirePcd(Read(seed), "/cloud", limits));
   }
-  for (const auto& e : fs::directory_iterator(out / "ply_fuzz")) {
-    MustDecode(e.path(),
-               engram::perception::ReadPointCloudFile(e.path().string()));
+  for (const fs::path& seed : Seeds(out / "ply_fuzz")) {
+    MustDecode(seed, engram::perception::ReadPointCloudFile(seed.string()));
   }
-  for (const auto& e : fs::directory_iterator(out / "washington_fuzz")) {
-    MustDecode(e.path(),
-               engram::perception::ParseWashingtonText(Read(e.path())));
+  for (const fs::path& seed : Seeds(out / "washington_fuzz")) {
+    MustDecode(seed, engram::perception::ParseWashingtonText(Read(seed)));
   }
-  for (const auto& e : fs::directory_iterator(out / "base64_fuzz")) {
-    MustDecode(e.path(), engram::api::Base64Decode(Read(e.path())));
+  for (const fs::path& seed : Seeds(out / "base64_fuzz")) {
+    MustDecode(seed, engram::api::Base64Decode(Read(seed)));
   }
-  for (const auto& e : fs::directory_iterator(out / "cloud_body_fuzz")) {
-    const std::string body = Read(e.path());
+  for (const fs::path& seed : Seeds(out / "cloud_body_fuzz")) {
+    const std::string body = Read(seed);
     engram::server::HttpRequest request;
     request.params = {"mug"};
     request.content_type = engram::server::kJsonContentType;
     request.body = body;
-    const std::string name = e.path().filename().string();
+    const std::string name = seed.filename().string();
     if (name.rfind("recognize", 0) == 0) {
-      MustDecode(e.path(), wire::DecodeRecognize(request, limits));
+      MustDecode(seed, wire::DecodeRecognize(request, limits));
     } else if (name.rfind("teach_view", 0) == 0) {
-      MustDecode(e.path(), wire::DecodeTeachView(request, limits));
+      MustDecode(seed, wire::DecodeTeachView(request, limits));
     } else if (name.rfind("teach_affordance", 0) == 0) {
-      MustDecode(e.path(), wire::DecodeTeachAffordance(request, limits));
+      MustDecode(seed, wire::DecodeTeachAffordance(request, limits));
     } else if (name.rfind("teach_grasp", 0) == 0) {
-      MustDecode(e.path(), wire::DecodeTeachGrasp(request, limits));
+      MustDecode(seed, wire::DecodeTeachGrasp(request, limits));
     } else {
-      MustDecode(e.path(), wire::DecodePlanGrasp(request, limits));
+      MustDecode(seed, wire::DecodePlanGrasp(request, limits));
     }
   }
-  for (const auto& e : fs::directory_iterator(out / "scene_body_fuzz")) {
-    MustDecode(e.path(), wire::DecodeSceneBody(Read(e.path()), limits));
+  for (const fs::path& seed : Seeds(out / "scene_body_fuzz")) {
+    MustDecode(seed, wire::DecodeSceneBody(Read(seed), limits));
   }
   auto store = OrDie(engram::storage::OpenSqliteStore(":memory:"), "store");
   auto service = OrDie(engram::server::KnowledgeService::Open(
                            store.get(), engram::server::ServiceOptions{}),
                        "service");
-  for (const auto& e : fs::directory_iterator(out / "bundle_fuzz")) {
-    const Json json = OrDie(engram::api::ParseJson(Read(e.path())), "json");
-    MustDecode(e.path(), wire::DecodeBundle(json, limits, *service));
+  for (const fs::path& seed : Seeds(out / "bundle_fuzz")) {
+    const Json json = OrDie(engram::api::ParseJson(Read(seed)), "json");
+    MustDecode(seed, wire::DecodeBundle(json, limits, *service));
   }
   MustDecode(
       out / "tokens_fuzz/tokens.txt",
