@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <exception>
 #include <functional>
 #include <string>
@@ -292,6 +293,13 @@ class HttpServer::Impl {
         // connection stays in step for the next request: memory stays at
         // the limit whatever the body's length or framing.
         bool too_large = false;
+        // The declared length at once: growing by doubling would hold the
+        // old and the new buffer together, up to three times the body.
+        const uint64_t declared =
+            req.get_header_value<uint64_t>("Content-Length");
+        if (!IsChunked(req) && declared <= options_.max_body_bytes) {
+          body->reserve(static_cast<size_t>(declared));
+        }
         const bool complete = read([&](const char* data, size_t n) {
           if (too_large || body->size() + n > options_.max_body_bytes) {
             too_large = true;

@@ -220,8 +220,7 @@ size_t PeakGrowthAnswering(const std::string& body,
 // engramd's peak memory by 1.7 GB before the answer 413. Here with a limit
 // of 10,000 points, to POST /v1/recognize and as a robot's scene: the rows
 // cost no more than a body of the same size that the parser refuses at its
-// first byte (what the HTTP layer's buffers take, two or three times the
-// body).
+// first byte, and a few MB more than the body itself.
 TEST(HostileClientsTest,
      JsonBodyOfPointRowsBeyondTheLimitIsRefusedBeforeItsDomIsBuilt) {
   SmallAsanQuarantineForChildren();
@@ -248,6 +247,10 @@ TEST(HostileClientsTest,
   EXPECT_LT(growth, junk + (size_t{8} << 20))
       << "peak memory grew by " << growth << ", " << junk
       << " for a body refused at its first byte";
+  // And a few MB beyond the body itself: the body is read into one buffer
+  // of its declared length (35 MB measured in the Release build).
+  EXPECT_LT(growth, kBodyLimit + (size_t{16} << 20))
+      << "peak memory grew by " << growth;
 }
 
 }  // namespace
