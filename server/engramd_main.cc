@@ -172,5 +172,12 @@ int main(int argc, char** argv) {
   // the heap, and trimming it only above 256 MB free, reuses those pages.
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  // Each arena keeps up to that much free memory, and glibc makes up to 8
+  // arenas a core for the 64 workers: an export built on one worker, the
+  // next on another, each left its peak behind (docs/testing.md, "Soak
+  // test"). A few arenas bound what stays; the threads' caches still serve
+  // small allocations without a lock, and after a large answer the worker
+  // trims the heap (server/guarded_http.cc).
+  mallopt(M_ARENA_MAX, 4);
   return engram::server::Run(std::vector<std::string>(argv + 1, argv + argc));
 }

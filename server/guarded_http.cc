@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <malloc.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -17,7 +18,46 @@
 
 #include "api/errors.h"
 
+// cpp-httplib last: its macros clash with Eigen (docs/design.md).
+#include <httplib.h>
+
 namespace engram::server {
+
+class Lingerer;
+
+class GuardedServer : public httplib::Server {
+ public:
+  GuardedServer(ConnectionLimits options, RefusalObserver on_refused);
+  ~GuardedServer() override;
+
+  /// To be called by the pre-routing handler once a request's head is
+  /// read: starts the body's deadline, and behind a trusted proxy counts
+  /// the forwarded client. Returns false when the request is refused; `res`
+  /// then holds the answer.
+  bool OnHeaders(const httplib::Request& req, httplib::Response& res);
+
+  /// Lets the kernel queue up to `backlog` connections not yet accepted
+  /// (httplib listens with a backlog of 5: a burst of connections beyond it
+  /// waits for SYN retries, seconds). @pre bound.
+  void SetBacklog(int backlog);
+
+  /// Closes the connection after the answer of the request being handled
+  /// on this thread.
+  static void CloseAfterThisRequest();
+
+ private:
+  bool process_and_close_socket(socket_t sock) override;
+  void Refuse(socket_t sock, int http_status, const Status& error,
+              const std::string& client);
+  bool IsTrustedProxy(const std::string& peer) const;
+
+  const ConnectionLimits options_;
+  const RefusalObserver on_refused_;
+  ConnectionPool* pool_ = nullptr;  // owned by httplib once made
+  ClientCounter clients_;
+  std::unique_ptr<Lingerer> lingerer_;
+};
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -31,6 +71,8 @@ constexpr size_t kMaxLingerBytes = size_t{256} << 10;
 // How long a connection must wait for a worker, and a keep-alive
 // connection must be idle, before the latter gives its worker up.
 constexpr std::chrono::milliseconds kGiveUpAfter{100};
+// An answer at least this large gives the memory it took back to the system.
+constexpr size_t kTrimAfterBytes = size_t{8} << 20;
 
 const char* ReasonPhrase(int status) {
   switch (status) {
@@ -260,7 +302,11 @@ class GuardedStream final : public httplib::Stream {
     head_bytes_left_ = options_.max_header_bytes;
     in_head_ = true;
     answer_started_ = false;
+    written_ = 0;
   }
+
+  // Bytes written for the request begun last.
+  size_t written() const { return written_; }
 
   // The head is read: the rest of the request has the request's deadline.
   void HeadersDone() {
@@ -310,6 +356,7 @@ class GuardedStream final : public httplib::Stream {
       failed_ = true;
       return -1;
     }
+    written_ += size;
     return static_cast<ssize_t>(size);
   }
 
@@ -331,6 +378,11 @@ class GuardedStream final : public httplib::Stream {
   // request's deadline; false at the end of the stream or on failure.
   bool Fill() {
     off_ = len_ = 0;
+    // A client that keeps the socket full is held to the deadline too.
+    if (Clock::now() >= deadline_) {
+      TimedOut();
+      return false;
+    }
     for (;;) {
       const ssize_t n = ::recv(fd_, buffer_, sizeof(buffer_), 0);
       if (n > 0) {
@@ -345,19 +397,22 @@ class GuardedStream final : public httplib::Stream {
       }
       if (!WaitFor(fd_, POLLIN, deadline_)) {
         if (Clock::now() >= deadline_) {
-          const auto limit =
-              in_head_ ? options_.header_timeout : options_.request_timeout;
-          Fail(408,
-               DeadlineExceededError(std::string("request: ") +
-                                     (in_head_ ? "head" : "request") +
-                                     " not received within " +
-                                     std::to_string(limit.count()) + " ms"));
+          TimedOut();
         } else {
           failed_ = true;
         }
         return false;
       }
     }
+  }
+
+  void TimedOut() {
+    const auto limit =
+        in_head_ ? options_.header_timeout : options_.request_timeout;
+    Fail(408, DeadlineExceededError(std::string("request: ") +
+                                    (in_head_ ? "head" : "request") +
+                                    " not received within " +
+                                    std::to_string(limit.count()) + " ms"));
   }
 
   // Answers `status` if no answer was begun, and ends the connection.
@@ -384,6 +439,7 @@ class GuardedStream final : public httplib::Stream {
   Clock::time_point deadline_ = Clock::time_point::max();
   Clock::time_point write_deadline_;
   size_t head_bytes_left_ = 0;
+  size_t written_ = 0;
   bool in_head_ = false;
   bool answer_started_ = false;
   bool failed_ = false;
@@ -502,6 +558,12 @@ bool GuardedServer::process_and_close_socket(socket_t sock) {
     ok = process_request(stream, /*close_connection=*/left == 1, closed,
                          nullptr);
     served_before = true;
+    if (stream.written() >= kTrimAfterBytes) {
+      // A large answer (an export) was built on this worker: glibc keeps
+      // the freed memory in the worker's arena, and with many workers each
+      // export would leave its peak behind in another arena.
+      ::malloc_trim(0);
+    }
     if (stream.failed() && stream.failed_status() != 0 && on_refused_) {
       on_refused_(
           stream.failed_status(),
@@ -517,7 +579,7 @@ bool GuardedServer::process_and_close_socket(socket_t sock) {
   current = nullptr;
   if (!connection.forwarded.empty()) clients_.Leave(connection.forwarded);
   if (!connection.behind_proxy) clients_.Leave(connection.peer);
-  if (stream.failed()) {
+  if (stream.failed() || connection.close_after) {
     // A limit cut the request short: the rest of it may be on its way.
     lingerer_->Add(sock);
   } else {
@@ -558,6 +620,25 @@ bool GuardedServer::OnHeaders(const httplib::Request& req,
 void GuardedServer::SetBacklog(int backlog) {
   const socket_t sock = svr_sock_;
   if (sock != INVALID_SOCKET) ::listen(sock, backlog);
+}
+
+GuardedHttp::GuardedHttp(ConnectionLimits limits, RefusalObserver on_refused)
+    : server_(std::make_unique<GuardedServer>(std::move(limits),
+                                              std::move(on_refused))) {}
+
+GuardedHttp::~GuardedHttp() = default;
+
+httplib::Server& GuardedHttp::server() { return *server_; }
+
+bool GuardedHttp::OnHeaders(const httplib::Request& req,
+                            httplib::Response& res) {
+  return server_->OnHeaders(req, res);
+}
+
+void GuardedHttp::SetBacklog(int backlog) { server_->SetBacklog(backlog); }
+
+void GuardedHttp::CloseAfterThisRequest() {
+  GuardedServer::CloseAfterThisRequest();
 }
 
 void GuardedServer::CloseAfterThisRequest() {

@@ -4,7 +4,8 @@
 // head with a per-read timeout only: a client that sends one header byte
 // every few seconds holds a worker forever, and a request line without an
 // end grows without bound. It also keeps an idle keep-alive connection's
-// worker while other connections wait. GuardedServer replaces the library's
+// worker while other connections wait. GuardedHttp's server replaces the
+// library's
 // per-connection loop (the one virtual it offers, process_and_close_socket)
 // and the socket stream under it, and keeps the library's request parser,
 // router and response writer:
@@ -23,21 +24,23 @@
 // already sent is drained briefly first, so that the answer is not lost to
 // a reset.
 //
-// Include last: httplib's macros clash with Eigen (docs/design.md).
+// The header keeps httplib out (its macros clash with Eigen,
+// docs/design.md): the server's class lives in guarded_http.cc.
 #ifndef ENGRAM_SERVER_GUARDED_HTTP_H_
 #define ENGRAM_SERVER_GUARDED_HTTP_H_
 
-#include <httplib.h>
-
-#include <chrono>
-#include <cstddef>
 #include <functional>
 #include <memory>
 #include <string>
-#include <vector>
 
 #include "common/status.h"
 #include "server/connection_pool.h"
+
+namespace httplib {
+class Server;
+struct Request;
+struct Response;
+}  // namespace httplib
 
 namespace engram::server {
 
@@ -46,13 +49,18 @@ namespace engram::server {
 using RefusalObserver = std::function<void(int http_status, const Status& error,
                                            const std::string& client)>;
 
-class Lingerer;
+class GuardedServer;
 
-class GuardedServer : public httplib::Server {
+class GuardedHttp {
  public:
   /// `on_refused` (may be empty) is called on the serving thread.
-  GuardedServer(ConnectionLimits options, RefusalObserver on_refused);
-  ~GuardedServer() override;
+  GuardedHttp(ConnectionLimits limits, RefusalObserver on_refused);
+  ~GuardedHttp();
+  GuardedHttp(const GuardedHttp&) = delete;
+  GuardedHttp& operator=(const GuardedHttp&) = delete;
+
+  /// The server to register routes on, bind and listen with.
+  httplib::Server& server();
 
   /// To be called by the pre-routing handler once a request's head is
   /// read: starts the body's deadline, and behind a trusted proxy counts
@@ -70,16 +78,7 @@ class GuardedServer : public httplib::Server {
   static void CloseAfterThisRequest();
 
  private:
-  bool process_and_close_socket(socket_t sock) override;
-  void Refuse(socket_t sock, int http_status, const Status& error,
-              const std::string& client);
-  bool IsTrustedProxy(const std::string& peer) const;
-
-  const ConnectionLimits options_;
-  const RefusalObserver on_refused_;
-  ConnectionPool* pool_ = nullptr;  // owned by httplib once made
-  ClientCounter clients_;
-  std::unique_ptr<Lingerer> lingerer_;
+  std::unique_ptr<GuardedServer> server_;
 };
 
 }  // namespace engram::server

@@ -13,11 +13,12 @@
 #include "api/routes.h"
 #include "common/check.h"
 #include "server/config.h"
+#include "server/guarded_http.h"
 #include "server/http_request.h"
 #include "server/routes.h"
 
 // cpp-httplib last: its macros clash with Eigen (docs/design.md section 13).
-#include "server/guarded_http.h"
+#include <httplib.h>
 
 namespace engram::server {
 namespace {
@@ -103,8 +104,8 @@ class HttpServer::Impl {
         log_(log),
         options_(std::move(options)),
         started_(Clock::now()),
-        server_(Limits(options_), [this](int status, const Status& error,
-                                         const std::string& client) {
+        http_(Limits(options_), [this](int status, const Status& error,
+                                       const std::string& client) {
           Refused(status, error, client);
         }) {
     server_.set_tcp_nodelay(true);
@@ -124,7 +125,7 @@ class HttpServer::Impl {
     // whole: only the routes with a body read it, under the limit (Add).
     server_.set_pre_routing_handler([this](const httplib::Request& req,
                                            httplib::Response& res) {
-      if (!server_.OnHeaders(req, res)) {
+      if (!http_.OnHeaders(req, res)) {
         return httplib::Server::HandlerResponse::Handled;
       }
       const bool takes_body =
@@ -133,7 +134,7 @@ class HttpServer::Impl {
                                                 "Content-Length") > 0)) {
         res.status = 400;
         res.set_header("Connection", "close");
-        GuardedServer::CloseAfterThisRequest();
+        GuardedHttp::CloseAfterThisRequest();
         res.set_content(
             api::ErrorBody(InvalidArgumentError("body: a " + req.method +
                                                 " request carries no body")),
@@ -214,7 +215,7 @@ class HttpServer::Impl {
       return UnavailableError("cannot listen on " + options_.host + ":" +
                               std::to_string(options_.port));
     }
-    server_.SetBacklog(kListenBacklog);
+    http_.SetBacklog(kListenBacklog);
     port_ = port;
     return port;
   }
@@ -300,15 +301,21 @@ class HttpServer::Impl {
         if (!IsChunked(req) && declared <= options_.max_body_bytes) {
           body->reserve(static_cast<size_t>(declared));
         }
+        // A compressed body is inflated as it is read: past the limit the
+        // rest would be inflated only to be dropped (a few KB of gzip can
+        // inflate to gigabytes), so reading stops there and the connection
+        // closes after the answer.
+        const bool compressed = req.has_header("Content-Encoding");
         const bool complete = read([&](const char* data, size_t n) {
           if (too_large || body->size() + n > options_.max_body_bytes) {
             too_large = true;
-            return true;
+            return !compressed;
           }
           body->append(data, n);
           return true;
         });
         if (too_large || res.status == 413) {
+          if (compressed) GuardedHttp::CloseAfterThisRequest();
           body->clear();
           body->shrink_to_fit();
           return ResourceExhaustedError(
@@ -482,7 +489,8 @@ class HttpServer::Impl {
   HttpOptions options_;
   Clock::time_point started_;
   Metrics metrics_;
-  GuardedServer server_;
+  GuardedHttp http_;
+  httplib::Server& server_ = http_.server();
   int port_ = 0;
   // Serve() and Stop() run on different threads (http_server.h).
   std::atomic<bool> serving_{false};

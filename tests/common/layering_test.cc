@@ -15,6 +15,7 @@
 //                 Eigen, nlohmann-json; cpp-httplib and Nettle only in .cc
 //   clients/cpp/  api, common; nlohmann-json; cpp-httplib only in .cc
 //   tools/        anything but tests/
+//   fuzz/         anything but tests/ (the libFuzzer targets)
 //   tests/, bench/  anything
 //
 // How the table reads where the tree asked:
@@ -112,6 +113,7 @@ LayerTable EngramLayers() {
       Restricted("clients/cpp", {"api", "common"}, {"nlohmann-json"},
                  {"cpp-httplib"}),
       Anything("tools", {"tests"}),
+      Anything("fuzz", {"tests"}),
       Anything("tests", {}),
       Anything("bench", {}),
   };

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <cstdio>
@@ -93,6 +94,105 @@ size_t PeakMemory(pid_t pid) {
     }
   }
   return 0;
+}
+
+// The CPU time process `pid` has used (all its threads), in seconds.
+double CpuSeconds(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string field;
+  double ticks = 0;
+  // utime and stime are the 14th and 15th fields; the 2nd, the command in
+  // parentheses, has no spaces for engramd.
+  for (int i = 1; i <= 15 && stat >> field; ++i) {
+    if (i >= 14) ticks += std::atof(field.c_str());
+  }
+  return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+// A gzip body of 256 MiB of zeros (about 256 KB on the wire) against a
+// 1 MiB limit: engramd inflated all of it to drop everything past the
+// limit, a quarter of a second of CPU for each such request (a few KB of
+// gzip inflate to gigabytes). Reading stops at the limit now.
+TEST(HostileClientsTest,
+     GzipBodyBeyondTheLimitIsRefusedWithoutInflatingTheRest) {
+  TempDir dir;
+  auto server =
+      EngramdProcess::Start(dir.File("k.db"), dir.path(),
+                            {"--no-auth", "--max-body-bytes", "1048576"});
+  ASSERT_OK(server);
+  FILE* gzip = popen("head -c 268435456 /dev/zero | gzip -c", "r");
+  ASSERT_NE(gzip, nullptr);
+  std::string bomb;
+  char buf[65536];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, gzip)) > 0) bomb.append(buf, n);
+  ASSERT_EQ(pclose(gzip), 0);
+  ASSERT_LT(bomb.size(), size_t{1} << 20);
+  const double cpu_before = CpuSeconds((*server)->pid());
+  const std::string answer = RawExchange(
+      (*server)->port(),
+      "POST /v1/recognize HTTP/1.1\r\nHost: localhost\r\nContent-Type: "
+      "application/json\r\nContent-Encoding: gzip\r\nContent-Length: " +
+          std::to_string(bomb.size()) + "\r\nConnection: close\r\n\r\n" + bomb);
+  const double cpu = CpuSeconds((*server)->pid()) - cpu_before;
+  EXPECT_THAT(answer, StartsWith("HTTP/1.1 413"));
+  EXPECT_THAT(answer,
+              HasSubstr("body: larger than the limit of 1048576 bytes"));
+  std::printf("a %zu-byte gzip body of 256 MiB: %.3f s of engramd's CPU\n",
+              bomb.size(), cpu);
+  // Inflating 1 MiB takes about a millisecond, 256 MiB a quarter second.
+  EXPECT_LT(cpu, 0.1) << "engramd inflated past the limit";
+  EXPECT_OK(ClientOn((*server)->port(), "").Health());
+}
+
+// The resident memory of process `pid` now (VmRSS), in bytes.
+size_t ResidentMemory(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmRSS:") {
+      size_t kb = 0;
+      status >> kb;
+      return kb * 1024;
+    }
+  }
+  return 0;
+}
+
+// Each GET /v1/export, served on whichever worker took its connection, left
+// the memory it built the bundle in behind in that worker's malloc arena:
+// 3,000 views (a 14 MB bundle), eight exports, 69 MB grew to 534 MB. A
+// worker now gives memory back after an answer of 8 MB or more, and engramd
+// keeps 4 arenas.
+TEST(HostileClientsTest, RepeatedExportsDoNotPileUpInWorkerArenas) {
+  TempDir dir;
+  auto server = EngramdProcess::Start(
+      dir.File("k.db"), dir.path(),
+      {"--tokens", WriteTokensFile(dir), "--synchronous", "off"});
+  ASSERT_OK(server);
+  client::Client teacher = ClientOn((*server)->port(), kTeacherToken);
+  for (int i = 0; i < 3000; ++i) {
+    api::TeachViewRequest teach;
+    teach.cloud = ToWire(SyntheticView("box", static_cast<uint64_t>(i), 300));
+    ASSERT_OK(teacher.TeachView("c" + std::to_string(i % 20), teach));
+  }
+  std::vector<size_t> resident;
+  for (int k = 0; k < 6; ++k) {
+    // A new connection each time, so that other workers serve them.
+    client::Client c = ClientOn((*server)->port(), kTeacherToken);
+    ASSERT_OK(c.Export());
+    // Answered on the same connection, so after whatever the worker does
+    // once the export's answer is written.
+    ASSERT_OK(c.Health());
+    resident.push_back(ResidentMemory((*server)->pid()));
+  }
+  std::printf("resident after each export (MB):");
+  for (size_t r : resident) std::printf(" %zu", r >> 20);
+  std::printf("\n");
+  // Measured in the Release build: 80 MB, at most 92 MB between; it was
+  // 125 to 406 MB, 56 MB more each time.
+  EXPECT_LT(resident.back(), resident.front() + (size_t{32} << 20))
+      << "the exports' memory stayed behind";
 }
 
 // 3 KB of binary_compressed PCD whose header declares 200 float fields for
