@@ -175,11 +175,25 @@ TEST(SlowClientsTest, FullServerAnswers503WithRetryAfter) {
   auto server = StartNoAuth(dir, {"--threads", "2", "--max-waiting", "0"});
   ASSERT_OK(server);
   const int port = (*server)->port();
-  // Two connections in the middle of a request: both workers are held.
+  // Two connections in the middle of a request: both workers are held. A
+  // worker may still be closing an earlier connection (the start's health
+  // check): until it is free, its connection is refused too, and tried again.
   std::vector<int> held;
   for (int i = 0; i < 2; ++i) {
-    held.push_back(ConnectLoopback(port));
-    ASSERT_THAT(AskKeepingOpen(held.back()), StartsWith("HTTP/1.1 200"));
+    const auto until =
+        std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    std::string answer;
+    do {
+      if (!held.empty() && answer.rfind("HTTP/1.1 503", 0) == 0) {
+        close(held.back());
+        held.pop_back();
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      held.push_back(ConnectLoopback(port));
+      answer = AskKeepingOpen(held.back());
+    } while (answer.rfind("HTTP/1.1 503", 0) == 0 &&
+             std::chrono::steady_clock::now() < until);
+    ASSERT_THAT(answer, StartsWith("HTTP/1.1 200"));
     ASSERT_TRUE(Send(held.back(), "GET /healthz HTTP/1.1\r\nHost: local"));
   }
   const std::string refused = Healthz(port);
