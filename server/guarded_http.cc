@@ -156,22 +156,15 @@ void Address(const sockaddr_storage& a, std::string* ip, int* port) {
   *ip = text;
 }
 
-void PeerAddress(int fd, std::string* ip, int* port) {
+// The address of socket `fd`'s other end (`peer`) or its own.
+void SocketAddress(int fd, bool peer, std::string* ip, int* port) {
   sockaddr_storage a{};
   socklen_t len = sizeof(a);
   *port = 0;
   ip->clear();
-  if (::getpeername(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0) {
-    Address(a, ip, port);
-  }
-}
-
-void LocalAddress(int fd, std::string* ip, int* port) {
-  sockaddr_storage a{};
-  socklen_t len = sizeof(a);
-  *port = 0;
-  ip->clear();
-  if (::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0) {
+  auto* addr = reinterpret_cast<sockaddr*>(&a);
+  if ((peer ? ::getpeername(fd, addr, &len) : ::getsockname(fd, addr, &len)) ==
+      0) {
     Address(a, ip, port);
   }
 }
@@ -361,10 +354,10 @@ class GuardedStream final : public httplib::Stream {
   }
 
   void get_remote_ip_and_port(std::string& ip, int& port) const override {
-    PeerAddress(fd_, &ip, &port);
+    SocketAddress(fd_, /*peer=*/true, &ip, &port);
   }
   void get_local_ip_and_port(std::string& ip, int& port) const override {
-    LocalAddress(fd_, &ip, &port);
+    SocketAddress(fd_, /*peer=*/false, &ip, &port);
   }
   socket_t socket() const override { return fd_; }
 
@@ -520,7 +513,7 @@ bool GuardedServer::process_and_close_socket(socket_t sock) {
   if (flags >= 0) ::fcntl(sock, F_SETFL, flags | O_NONBLOCK);
   Connection connection;
   int port = 0;
-  PeerAddress(sock, &connection.peer, &port);
+  SocketAddress(sock, /*peer=*/true, &connection.peer, &port);
   if (ConnectionPool::Refusing()) {
     Refuse(sock, 503,
            UnavailableError("server: every worker is busy and " +

@@ -223,6 +223,19 @@ inline int ConnectLoopback(int port) {
   return fd;
 }
 
+/// Sends all of `bytes` on `fd` (without SIGPIPE); false once the other end
+/// closed.
+inline bool SendAll(int fd, const std::string& bytes) {
+  size_t sent = 0;
+  while (sent < bytes.size()) {
+    const ssize_t n =
+        send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) return false;
+    sent += static_cast<size_t>(n);
+  }
+  return true;
+}
+
 /// Everything the server sends on `fd` until it closes the connection;
 /// closes `fd`.
 inline std::string ReadToClose(int fd) {

@@ -82,12 +82,12 @@ void SmallAsanQuarantineForChildren() {
   setenv("ASAN_OPTIONS", value.c_str(), 1);
 }
 
-// The peak resident memory of process `pid` (VmHWM), in bytes.
-size_t PeakMemory(pid_t pid) {
+// The value of `key` ("VmHWM:", "VmRSS:") in /proc/`pid`/status, in bytes.
+size_t StatusBytes(pid_t pid, const std::string& wanted) {
   std::ifstream status("/proc/" + std::to_string(pid) + "/status");
   std::string key;
   while (status >> key) {
-    if (key == "VmHWM:") {
+    if (key == wanted) {
       size_t kb = 0;
       status >> kb;
       return kb * 1024;
@@ -95,6 +95,9 @@ size_t PeakMemory(pid_t pid) {
   }
   return 0;
 }
+
+// The peak resident memory of process `pid` (VmHWM), in bytes.
+size_t PeakMemory(pid_t pid) { return StatusBytes(pid, "VmHWM:"); }
 
 // The CPU time process `pid` has used (all its threads), in seconds.
 double CpuSeconds(pid_t pid) {
@@ -146,18 +149,7 @@ TEST(HostileClientsTest,
 }
 
 // The resident memory of process `pid` now (VmRSS), in bytes.
-size_t ResidentMemory(pid_t pid) {
-  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmRSS:") {
-      size_t kb = 0;
-      status >> kb;
-      return kb * 1024;
-    }
-  }
-  return 0;
-}
+size_t ResidentMemory(pid_t pid) { return StatusBytes(pid, "VmRSS:"); }
 
 // Each GET /v1/export, served on whichever worker took its connection, left
 // the memory it built the bundle in behind in that worker's malloc arena:
@@ -232,16 +224,7 @@ TEST(HostileClientsTest, SmallPcdDeclaringAHugeBodyAllocatesNothing) {
 // stays open for writing: httplib answers nothing to a half-closed one.
 std::string SendChunked(int port, const std::string& head, size_t total) {
   const int fd = ConnectLoopback(port);
-  auto send_all = [fd](const std::string& bytes) {
-    size_t sent = 0;
-    while (sent < bytes.size()) {
-      const ssize_t n =
-          send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
-      if (n <= 0) return false;
-      sent += static_cast<size_t>(n);
-    }
-    return true;
-  };
+  auto send_all = [fd](const std::string& bytes) { return SendAll(fd, bytes); };
   bool open = send_all(head + "Transfer-Encoding: chunked\r\n\r\n");
   const std::string piece(64 << 10, '[');
   const std::string chunk = "10000\r\n" + piece + "\r\n";

@@ -68,10 +68,8 @@ int SlowConnection(int port, int host) {
     close(fd);
     return -1;
   }
-  const std::string half =
-      "POST /v1/recognize HTTP/1.1\r\nHost: localhost\r\nContent-Le";
-  if (send(fd, half.data(), half.size(), MSG_NOSIGNAL) !=
-      static_cast<ssize_t>(half.size())) {
+  if (!SendAll(
+          fd, "POST /v1/recognize HTTP/1.1\r\nHost: localhost\r\nContent-Le")) {
     close(fd);
     return -1;
   }

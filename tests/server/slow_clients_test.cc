@@ -22,18 +22,6 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-// Sends `data` without SIGPIPE; false once the server closed.
-bool Send(int fd, const std::string& data) {
-  size_t off = 0;
-  while (off < data.size()) {
-    const ssize_t n =
-        send(fd, data.data() + off, data.size() - off, MSG_NOSIGNAL);
-    if (n <= 0) return false;
-    off += static_cast<size_t>(n);
-  }
-  return true;
-}
-
 // A client that sends `head`, then one byte of `trickle` every `every`
 // until the server closes or `total` bytes went: on its own thread.
 class Trickler {
@@ -41,10 +29,10 @@ class Trickler {
   Trickler(int fd, std::string head, char trickle,
            std::chrono::milliseconds every, size_t total)
       : thread_([=] {
-          if (!Send(fd, head)) return;
+          if (!SendAll(fd, head)) return;
           for (size_t i = 0; i < total && !stop_; ++i) {
             std::this_thread::sleep_for(every);
-            if (!Send(fd, std::string(1, trickle))) return;
+            if (!SendAll(fd, std::string(1, trickle))) return;
           }
         }) {}
   ~Trickler() {
@@ -60,8 +48,8 @@ class Trickler {
 // One request on a connection that stays open; returns the answer's first
 // bytes (enough for the status line and headers of a small answer).
 std::string AskKeepingOpen(int fd, const std::string& extra_headers = "") {
-  KS_CHECK(Send(fd, "GET /healthz HTTP/1.1\r\nHost: localhost\r\n" +
-                        extra_headers + "\r\n"));
+  KS_CHECK(SendAll(fd, "GET /healthz HTTP/1.1\r\nHost: localhost\r\n" +
+                           extra_headers + "\r\n"));
   char buf[4096];
   const ssize_t n = read(fd, buf, sizeof buf);
   return n > 0 ? std::string(buf, static_cast<size_t>(n)) : "";
@@ -117,8 +105,8 @@ TEST(SlowClientsTest, EndlessRequestLineIsRefusedAtTheHeadLimit) {
   const int fd = ConnectLoopback((*server)->port());
   std::thread flood([fd] {
     const std::string block(size_t{1} << 16, 'a');
-    if (!Send(fd, "GET /")) return;
-    for (int i = 0; i < 1024 && Send(fd, block); ++i) {
+    if (!SendAll(fd, "GET /")) return;
+    for (int i = 0; i < 1024 && SendAll(fd, block); ++i) {
     }
   });
   const std::string answer = ReadToClose(fd);
@@ -194,7 +182,7 @@ TEST(SlowClientsTest, FullServerAnswers503WithRetryAfter) {
     } while (answer.rfind("HTTP/1.1 503", 0) == 0 &&
              std::chrono::steady_clock::now() < until);
     ASSERT_THAT(answer, StartsWith("HTTP/1.1 200"));
-    ASSERT_TRUE(Send(held.back(), "GET /healthz HTTP/1.1\r\nHost: local"));
+    ASSERT_TRUE(SendAll(held.back(), "GET /healthz HTTP/1.1\r\nHost: local"));
   }
   const std::string refused = Healthz(port);
   EXPECT_THAT(refused, StartsWith("HTTP/1.1 503"));
