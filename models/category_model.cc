@@ -80,9 +80,9 @@ CategoryModel::CategoryModel(CategoryModelParams params)
       << "invalid CategoryModelParams: " << ValidateParams(params_).ToString();
 }
 
-Status CategoryModel::Contribution(const std::vector<float>& descriptor,
-                                   size_t points_used,
-                                   std::vector<double>& out) const {
+Status CategoryModel::ContributionInto(const std::vector<float>& descriptor,
+                                       size_t points_used,
+                                       std::vector<double>& out) const {
   RETURN_IF_ERROR(CheckDescriptor(descriptor, length_));
   out.resize(descriptor.size());
   switch (params_.count_mode) {
@@ -113,6 +113,34 @@ Status CategoryModel::Contribution(const std::vector<float>& descriptor,
   return OkStatus();
 }
 
+StatusOr<std::vector<double>> CategoryModel::Contribution(
+    const std::vector<float>& descriptor, size_t points_used) const {
+  std::vector<double> x;
+  RETURN_IF_ERROR(ContributionInto(descriptor, points_used, x));
+  return x;
+}
+
+double CategoryModel::LeaveOutLogLikelihood(
+    std::string_view category, const std::vector<double>& x,
+    const std::vector<double>& removed) const {
+  auto it = row_of_.find(category);
+  KS_CHECK(it != row_of_.end()) << "unknown category " << category;
+  KS_CHECK(x.size() == length_ && removed.size() == length_);
+  const double* a = accumulators_.data() + it->second * length_;
+  double total = 0.0;
+  for (size_t i = 0; i < length_; ++i) {
+    total += std::max(a[i] - removed[i], 0.0) + 1.0;
+  }
+  const double log_total = std::log(total);
+  double sum = 0.0;
+  for (size_t i = 0; i < length_; ++i) {
+    if (x[i] == 0.0) continue;
+    sum +=
+        x[i] * (std::log(std::max(a[i] - removed[i], 0.0) + 1.0) - log_total);
+  }
+  return sum;
+}
+
 void CategoryModel::RefreshRow(size_t row) {
   const double* a = accumulators_.data() + row * length_;
   double* l = log_likelihood_.data() + row * length_;
@@ -129,7 +157,7 @@ Status CategoryModel::Teach(const std::string& category,
     return InvalidArgumentError("category name is empty");
   }
   std::vector<double> x;
-  RETURN_IF_ERROR(Contribution(descriptor, points_used, x));
+  RETURN_IF_ERROR(ContributionInto(descriptor, points_used, x));
   if (length_ == 0) length_ = descriptor.size();
   auto it = row_of_.find(category);
   size_t row;
@@ -157,7 +185,7 @@ StatusOr<Classification> CategoryModel::Classify(
     return FailedPreconditionError("no category has been taught");
   }
   std::vector<double> x;
-  RETURN_IF_ERROR(Contribution(descriptor, points_used, x));
+  RETURN_IF_ERROR(ContributionInto(descriptor, points_used, x));
   const size_t categories = names_.size();
   const Eigen::Map<const RowMatrix> log_likelihood(
       log_likelihood_.data(), static_cast<Eigen::Index>(categories),

@@ -97,6 +97,21 @@ class CategoryModel {
   StatusOr<Classification> Classify(const std::vector<float>& descriptor,
                                     size_t points_used) const;
 
+  /// What a view contributes to the accumulators (x'), per the count mode:
+  /// the vector Teach adds. InvalidArgument as Teach.
+  StatusOr<std::vector<double>> Contribution(
+      const std::vector<float>& descriptor, size_t points_used) const;
+
+  /// sum_i x_i log P(x_i | C_k) (no prior) under the row of `category` as it
+  /// would be without the contribution `removed` of one of its views (the
+  /// leave-one-out likelihood of the open-set rule): P = (a_ki - r_i + 1) /
+  /// sum_j (a_kj - r_j + 1). With `removed` all zeros it is the row's own
+  /// data likelihood. O(length) logarithms. @pre the category is known and
+  /// both vectors have descriptor_length() values.
+  double LeaveOutLogLikelihood(std::string_view category,
+                               const std::vector<double>& x,
+                               const std::vector<double>& removed) const;
+
   /// Removes the category and its views. NotFound if unknown.
   Status Forget(const std::string& category);
 
@@ -127,8 +142,8 @@ class CategoryModel {
 
  private:
   // What a view contributes (x'), per count mode.
-  Status Contribution(const std::vector<float>& descriptor, size_t points_used,
-                      std::vector<double>& out) const;
+  Status ContributionInto(const std::vector<float>& descriptor,
+                          size_t points_used, std::vector<double>& out) const;
   // Recomputes row `row` of the cached log-likelihoods from accumulators.
   void RefreshRow(size_t row);
 

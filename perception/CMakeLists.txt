@@ -1,5 +1,6 @@
 # PCL stays inside the .cc files listed with it; the headers use Eigen only.
-add_library(engram_perception point_cloud.cc good.cc cloud_io.cc ply_header.cc
+add_library(engram_perception point_cloud.cc good.cc colour_histogram.cc
+            cloud_io.cc ply_header.cc
             baselines.cc
             pose.cc normals.cc spin_image.cc)
 engram_target_options(engram_perception PCH std eigen)
