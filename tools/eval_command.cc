@@ -15,6 +15,7 @@
 #include "tools/eval/features.h"
 #include "tools/eval/http_learner.h"
 #include "tools/eval/learners.h"
+#include "tools/eval/open_set.h"
 #include "tools/eval/progress_bar.h"
 #include "tools/eval/report.h"
 #include "tools/eval/simulated_teacher.h"
@@ -29,7 +30,10 @@ constexpr const char* kEvalUsage =
     "usage: engram eval DATASET [--runs N] [--seed S] [--out DIR]\n"
     "         [--descriptors SPEC,...] [--learners SPEC,...] [--threads N]\n"
     "         [--cache DIR] [--initial-views N] [--threshold T]\n"
-    "         [--breakpoint N] [--task category|affordance]\n"
+    "         [--breakpoint N] [--task category|affordance|open-set]\n"
+    "         [--colour SPACE:BINS[:joint]] [--unknown-rule R]\n"
+    "         [--unknown-threshold T] [--teach-views N] [--test-views N]\n"
+    "         [--taught-fraction F]\n"
     "         [--server URL [--token T] [--timeout S] [--compare]]\n"
     "Runs the simulated teacher N times (--runs 10, seeds S..S+N-1)\n"
     "for every descriptor x learner pair and writes to DIR (default\n"
@@ -43,6 +47,21 @@ constexpr const char* kEvalUsage =
     "learners: nb (default count mode), nb-point_counts,\n"
     "  nb-scaled_mass[:MASS] (mass per projection),\n"
     "  nb-normalized, nn (nearest neighbour). Default: nb.\n"
+    "learners may end in +colour:MASS: the colour histogram of --colour\n"
+    "  (default hsv:8) joins the shape with that mass.\n"
+    "--open-set: the simulated teacher's open-set variant: naive Bayes\n"
+    "  answers Unknown by engramd's rule, and a view of each new category\n"
+    "  is asked about before it is introduced (the rate answered Unknown\n"
+    "  is reported beside the paper's columns).\n"
+    "--task open-set: per split (--runs) teaches --taught-fraction (0.5)\n"
+    "  of the categories, --teach-views (6) views each from 70% of their\n"
+    "  instances, asks --test-views (10) views per category of the other\n"
+    "  instances and of the untaught categories; --unknown-rule\n"
+    "  (relative_likelihood, nearest_view, none; several comma-separated)\n"
+    "  deciding by the confidence curves (--decide confidence) or at\n"
+    "  --unknown-threshold (--decide threshold). Writes open_set.md/.json,\n"
+    "  roc.svg and\n"
+    "  reliability_<learner>.svg.\n"
     "--task affordance: needs engram datagen ground truth; measures\n"
     "  table-frame GOOD nearest-neighbour distances and sweeps the Unknown\n"
     "  threshold (writes affordance.md / affordance.json).\n"
@@ -77,15 +96,128 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
+// The instance a view belongs to: its folder in the datagen / Washington
+// folder layout, or CATEGORY_INSTANCE of a flat file name.
+std::string InstanceOf(const std::string& path, const std::string& layout) {
+  const fs::path p(path);
+  if (layout == "folders") return p.parent_path().string();
+  std::string stem = p.stem().string();
+  for (int i = 0; i < 2; ++i) {
+    const size_t u = stem.rfind('_');
+    if (u != std::string::npos) stem = stem.substr(0, u);
+  }
+  return stem;
+}
+
+int RunOpenSetTask(const Flags& flags, const eval::ViewIndex& index,
+                   const eval::TeacherDataset& dataset,
+                   const std::vector<eval::DescriptorSpec>& descriptors,
+                   const std::vector<eval::LearnerSpec>& learners,
+                   const std::vector<eval::FeatureStore>& features,
+                   const eval::FeatureStore* colour, const fs::path& out,
+                   long seed, long runs,
+                   std::chrono::steady_clock::time_point start) {
+  eval::OpenSetParams base;
+  base.seed = static_cast<uint64_t>(seed);
+  base.splits = static_cast<int>(runs);
+  auto threshold = flags.GetDouble("unknown-threshold", base.threshold);
+  auto teach = flags.GetInt("teach-views", base.teach_views);
+  auto test = flags.GetInt("test-views", base.test_views);
+  auto fraction = flags.GetDouble("taught-fraction", base.taught_fraction);
+  if (!threshold.ok() || !teach.ok() || !test.ok() || !fraction.ok()) {
+    return Usage(
+        "--unknown-threshold, --teach-views, --test-views and "
+        "--taught-fraction take numbers");
+  }
+  base.threshold = *threshold;
+  base.teach_views = static_cast<int>(*teach);
+  base.test_views = static_cast<int>(*test);
+  base.taught_fraction = *fraction;
+  const std::string decide = flags.GetOr("decide", "confidence");
+  if (decide != "confidence" && decide != "threshold") {
+    return Usage("--decide must be confidence or threshold");
+  }
+  base.decide_by_confidence = decide == "confidence";
+  std::vector<models::CategoryRule> rules;
+  for (const auto& r : SplitCommaList(flags.GetOr(
+           "unknown-rule", std::string(models::CategoryRuleName(
+                               models::RecognizerParams{}.rule))))) {
+    auto rule = models::ParseCategoryRule(r);
+    if (!rule.ok()) return Usage(rule.status().message());
+    rules.push_back(*rule);
+  }
+  std::vector<std::string> instance_of;
+  for (const auto& p : index.paths) {
+    instance_of.push_back(InstanceOf(p, index.layout));
+  }
+  std::vector<eval::OpenSetResult> results;
+  ProgressBar bar("open set");
+  const long total =
+      static_cast<long>(descriptors.size() * learners.size() * rules.size());
+  long done = 0;
+  for (size_t d = 0; d < descriptors.size(); ++d) {
+    for (const auto& learner : learners) {
+      for (models::CategoryRule rule : rules) {
+        eval::OpenSetParams p = base;
+        p.rule = rule;
+        auto r = eval::RunOpenSetStudy(dataset, instance_of, learner,
+                                       features[d], colour, p);
+        if (!r.ok()) {
+          bar.Finish();
+          return Fail(r.status());
+        }
+        r->learner = descriptors[d].Label() + " + " + learner.name;
+        results.push_back(*std::move(r));
+        bar.Update(++done, total, results.back().learner);
+      }
+    }
+  }
+  bar.Finish();
+  const std::string md = eval::OpenSetMarkdown(results);
+  Status s = WriteText(out / "open_set.md", md);
+  if (s.ok()) s = WriteText(out / "open_set.json", eval::OpenSetJson(results));
+  if (s.ok()) {
+    s = WriteText(out / "roc.svg",
+                  eval::OpenSetRocSvg(results, "Unknown decision: ROC"));
+  }
+  for (size_t i = 0; i < results.size() && s.ok(); ++i) {
+    s = WriteText(out / ("reliability_" + std::to_string(i) + ".svg"),
+                  eval::OpenSetReliabilitySvg(
+                      results[i], "Reliability: " + results[i].learner));
+  }
+  if (!s.ok()) return Fail(s);
+  std::fputs(md.c_str(), stdout);
+  std::printf("\ntotal %.1f s; wrote %s\n", SecondsSince(start),
+              (out / "open_set.md").c_str());
+  return kExitOk;
+}
+
 }  // namespace
 
 int RunEval(const std::vector<std::string>& args) {
-  auto flags =
-      Flags::Parse(args,
-                   {"runs", "seed", "out", "descriptors", "learners", "threads",
-                    "cache", "initial-views", "threshold", "breakpoint", "task",
-                    "server", "token", "timeout"},
-                   {"help", "compare"});
+  auto flags = Flags::Parse(args,
+                            {"runs",
+                             "seed",
+                             "out",
+                             "descriptors",
+                             "learners",
+                             "threads",
+                             "cache",
+                             "initial-views",
+                             "threshold",
+                             "breakpoint",
+                             "task",
+                             "server",
+                             "token",
+                             "timeout",
+                             "colour",
+                             "unknown-rule",
+                             "unknown-threshold",
+                             "teach-views",
+                             "test-views",
+                             "taught-fraction",
+                             "decide"},
+                            {"help", "compare", "open-set"});
   if (!flags.ok()) return Usage(flags.status().message());
   if (flags->Has("help")) {
     std::fputs(kEvalUsage, stdout);
@@ -113,6 +245,7 @@ int RunEval(const std::vector<std::string>& args) {
   teacher.initial_views = static_cast<int>(*initial);
   teacher.threshold = *threshold;
   teacher.breakpoint = static_cast<int>(*breakpoint);
+  teacher.probe_new_categories = flags->Has("open-set");
   if (Status s = eval::ValidateParams(teacher); !s.ok()) {
     return Usage(s.message());
   }
@@ -129,6 +262,13 @@ int RunEval(const std::vector<std::string>& args) {
   for (const auto& l : SplitCommaList(flags->GetOr("learners", "nb"))) {
     auto spec = eval::ParseLearnerSpec(l);
     if (!spec.ok()) return Usage(spec.status().message());
+    if (flags->Has("open-set")) {
+      const models::RecognizerParams served;
+      spec->rule = served.rule;
+      spec->threshold = served.unknown_threshold;
+      spec->decide_by_confidence = served.decide_by_confidence;
+      spec->name += "+open_set";
+    }
     learners.push_back(*spec);
   }
   if (descriptors.empty() || learners.empty()) {
@@ -212,7 +352,18 @@ int RunEval(const std::vector<std::string>& args) {
                 (out / "affordance.md").c_str());
     return kExitOk;
   }
-  if (task != "category") return Usage("--task must be category or affordance");
+  if (task != "category" && task != "open-set") {
+    return Usage("--task must be category, affordance or open-set");
+  }
+  bool wants_colour = false;
+  for (const auto& l : learners)
+    wants_colour = wants_colour || l.colour_mass > 0;
+  if (wants_colour) {
+    auto colour =
+        eval::ParseDescriptorSpec("colour:" + flags->GetOr("colour", "hsv:8"));
+    if (!colour.ok()) return Usage(colour.status().message());
+    descriptors.push_back(*colour);
+  }
 
   auto index = eval::IndexViews(root);
   if (!index.ok()) return Fail(index.status());
@@ -262,9 +413,20 @@ int RunEval(const std::vector<std::string>& args) {
     }
   }
 
+  // The colour histogram, when a learner uses it, is the last store and
+  // not a descriptor of its own.
+  const eval::FeatureStore* colour_store = nullptr;
+  if (wants_colour) {
+    colour_store = &features->back();
+    descriptors.pop_back();
+  }
   std::vector<std::string> relative_paths;
   for (const auto& p : index->paths) {
     relative_paths.push_back(fs::path(p).lexically_relative(root).string());
+  }
+  if (task == "open-set") {
+    return RunOpenSetTask(*flags, *index, dataset, descriptors, learners,
+                          *features, colour_store, out, *seed, *runs, start);
   }
   std::vector<eval::ConfigResult> configs;
   const long total_runs =
@@ -290,7 +452,8 @@ int RunEval(const std::vector<std::string>& args) {
           http = h.get();
           learner = std::move(h);
         } else {
-          learner = eval::MakeLearner(learner_spec, (*features)[d]);
+          learner =
+              eval::MakeLearner(learner_spec, (*features)[d], colour_store);
         }
         auto result = eval::RunSimulatedTeacher(dataset, *learner, p);
         if (http != nullptr) {

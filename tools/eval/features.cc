@@ -1,5 +1,6 @@
 #include "tools/eval/features.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstring>
@@ -94,6 +95,11 @@ void WriteCached(const fs::path& file, const std::string& key,
 Features Compute(const perception::PointCloud& cloud,
                  const DescriptorSpec& spec) {
   Features f;
+  if (spec.kind == DescriptorKind::kColour) {
+    f.values = perception::ColourHistogram(cloud, spec.colour);
+    f.points_used = cloud.size();
+    return f;
+  }
   if (spec.kind == DescriptorKind::kGood) {
     auto good = perception::ComputeGood(cloud, spec.good);
     if (!good.ok()) {
@@ -124,6 +130,11 @@ std::string DescriptorSpec::Label() const {
       return "esf";
     case DescriptorKind::kVfh:
       return "vfh";
+    case DescriptorKind::kColour: {
+      std::string label = "colour-" + perception::ColourParamsName(colour);
+      std::replace(label.begin(), label.end(), ':', '-');
+      return label;
+    }
     case DescriptorKind::kGood:
       break;
   }
@@ -141,6 +152,16 @@ StatusOr<DescriptorSpec> ParseDescriptorSpec(const std::string& text) {
     spec.kind = DescriptorKind::kVfh;
     return spec;
   }
+  if (text.rfind("colour:", 0) == 0) {
+    auto colour = perception::ParseColourParams(text.substr(7));
+    if (!colour.ok()) {
+      return InvalidArgumentError("descriptor '" + text +
+                                  "': " + colour.status().message());
+    }
+    spec.kind = DescriptorKind::kColour;
+    spec.colour = *colour;
+    return spec;
+  }
   std::vector<std::string> parts;
   std::stringstream in(text);
   std::string part;
@@ -148,7 +169,8 @@ StatusOr<DescriptorSpec> ParseDescriptorSpec(const std::string& text) {
   if (parts.empty() || parts[0] != "good" || parts.size() > 3) {
     return InvalidArgumentError(
         "descriptor '" + text +
-        "': expected good[:BINS[:SIGN_RULE]], esf or vfh");
+        "': expected good[:BINS[:SIGN_RULE]], esf, vfh or "
+        "colour:SPACE:BINS[:joint]");
   }
   if (parts.size() >= 2) {
     char* end = nullptr;

@@ -17,22 +17,28 @@
 #include <vector>
 
 #include "common/status.h"
+#include "perception/colour_histogram.h"
 #include "perception/good.h"
 
 namespace engram::eval {
 
-enum class DescriptorKind { kGood, kEsf, kVfh };
+enum class DescriptorKind { kGood, kEsf, kVfh, kColour };
 
 struct DescriptorSpec {
   DescriptorKind kind = DescriptorKind::kGood;
   /// Used when kind == kGood.
   perception::GoodParams good;
-  /// "good15-third_moment", "esf", "vfh": a file-name-safe label.
+  /// Used when kind == kColour.
+  perception::ColourParams colour;
+  /// "good15-third_moment", "esf", "vfh", "colour-hsv8": a file-name-safe
+  /// label.
   std::string Label() const;
 };
 
 /// Parses "good" (15 bins, third-moment signs), "good:BINS",
-/// "good:BINS:SIGN_RULE", "esf" or "vfh". InvalidArgument otherwise.
+/// "good:BINS:SIGN_RULE", "esf", "vfh" or "colour:SPACE:BINS[:joint]" (a
+/// colour histogram, perception/colour_histogram.h; a view without colour
+/// gets an empty one, not an error). InvalidArgument otherwise.
 StatusOr<DescriptorSpec> ParseDescriptorSpec(const std::string& text);
 
 /// One view's descriptor, or why it has none (too few points, unreadable).

@@ -88,6 +88,11 @@ StatusOr<ServerConfiguration> CheckServerForEvaluation(client::Client& client) {
     out.learner.params.scaled_mass = m->get<double>();
   }
   out.learner.name = "nb-" + std::string(models::CountModeName(count_mode));
+  // engramd answers by its recognizer's open-set rule.
+  const models::RecognizerParams served;
+  out.learner.rule = served.rule;
+  out.learner.threshold = served.unknown_threshold;
+  out.learner.decide_by_confidence = served.decide_by_confidence;
   if (count_mode == models::CountMode::kScaledMass) {
     char mass[64];
     std::snprintf(mass, sizeof(mass), ":%g", out.learner.params.scaled_mass);

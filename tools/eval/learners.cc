@@ -24,21 +24,41 @@ Status CheckView(const FeatureStore& features, ViewId view) {
 }  // namespace
 
 NaiveBayesLearner::NaiveBayesLearner(const FeatureStore& features,
-                                     models::CategoryModelParams params)
-    : features_(features), model_(params) {}
+                                     models::RecognizerParams params,
+                                     const FeatureStore* colour)
+    : features_(features), colour_(colour), model_(params) {}
+
+models::ViewFeatures NaiveBayesLearner::FeaturesOf(ViewId view) const {
+  models::ViewFeatures f;
+  f.shape = features_[view].values;
+  f.points_used = features_[view].points_used;
+  if (colour_ != nullptr && view < colour_->size() &&
+      (*colour_)[view].status.ok()) {
+    f.colour = (*colour_)[view].values;
+  }
+  return f;
+}
 
 Status NaiveBayesLearner::Teach(ViewId view, const std::string& category) {
   RETURN_IF_ERROR(CheckView(features_, view));
-  return model_.Teach(category, features_[view].values,
-                      features_[view].points_used);
+  calibrated_ = false;
+  return model_.Teach(category, FeaturesOf(view));
+}
+
+StatusOr<models::CategoryAnswer> NaiveBayesLearner::Answer(ViewId view) {
+  RETURN_IF_ERROR(CheckView(features_, view));
+  // The closed-set protocol needs no statistics; they are refreshed once
+  // per batch of teaches, before the next question.
+  if (!calibrated_ && model_.params().rule != models::CategoryRule::kNone) {
+    model_.UpdateCalibration();
+  }
+  calibrated_ = true;
+  return model_.Classify(FeaturesOf(view));
 }
 
 StatusOr<std::string> NaiveBayesLearner::Ask(ViewId view) {
-  RETURN_IF_ERROR(CheckView(features_, view));
-  ASSIGN_OR_RETURN(
-      models::Classification c,
-      model_.Classify(features_[view].values, features_[view].points_used));
-  return c.category;
+  ASSIGN_OR_RETURN(models::CategoryAnswer a, Answer(view));
+  return a.category;
 }
 
 NearestNeighbourLearner::NearestNeighbourLearner(const FeatureStore& features)
@@ -101,7 +121,23 @@ StatusOr<LearnerSpec> ParseLearnerSpec(const std::string& text) {
         "nb-" + std::string(models::CountModeName(spec.params.count_mode));
     return spec;
   }
-  if (text.rfind("nb-", 0) == 0) {
+  std::string base = text;
+  if (const size_t plus = text.find("+colour:"); plus != std::string::npos) {
+    const std::string mass = text.substr(plus + 8);
+    char* end = nullptr;
+    const double m = std::strtod(mass.c_str(), &end);
+    if (mass.empty() || *end != '\0' || !(m > 0) || !std::isfinite(m) ||
+        text.rfind("nb", 0) != 0) {
+      return InvalidArgumentError(
+          "learner '" + text +
+          "': +colour:MASS takes a positive number, after an nb learner");
+    }
+    ASSIGN_OR_RETURN(spec, ParseLearnerSpec(text.substr(0, plus)));
+    spec.colour_mass = m;
+    spec.name += "+colour:" + mass;
+    return spec;
+  }
+  if (base.rfind("nb-", 0) == 0) {
     std::string mode_name = text.substr(3);
     const size_t colon = mode_name.find(':');
     std::string mass;
@@ -135,11 +171,18 @@ StatusOr<LearnerSpec> ParseLearnerSpec(const std::string& text) {
 }
 
 std::unique_ptr<Learner> MakeLearner(const LearnerSpec& spec,
-                                     const FeatureStore& features) {
+                                     const FeatureStore& features,
+                                     const FeatureStore* colour) {
   if (spec.nearest_neighbour) {
     return std::make_unique<NearestNeighbourLearner>(features);
   }
-  return std::make_unique<NaiveBayesLearner>(features, spec.params);
+  models::RecognizerParams params;
+  params.shape = spec.params;
+  params.colour_mass = spec.colour_mass;
+  params.rule = spec.rule;
+  params.unknown_threshold = spec.threshold;
+  params.decide_by_confidence = spec.decide_by_confidence;
+  return std::make_unique<NaiveBayesLearner>(features, params, colour);
 }
 
 }  // namespace engram::eval

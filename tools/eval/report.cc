@@ -84,19 +84,19 @@ double NiceStep(double max, int ticks) {
 
 void Axes(std::ostringstream& svg, const Frame& f, const std::string& title,
           const std::string& x_label, const std::string& y_label, double y_step,
-          int y_digits) {
+          int y_digits, int x_digits = 0) {
   svg << "<rect width=\"" << f.width << "\" height=\"" << f.height
       << "\" fill=\"white\"/>\n";
   svg << "<text x=\"" << f.width / 2 << "\" y=\"18\" text-anchor=\"middle\" "
       << "font-size=\"14\">" << Escape(title) << "</text>\n";
-  const double x_step = NiceStep(f.x_max, 8);
+  const double x_step = NiceStep(f.x_max, x_digits > 0 ? 5 : 8);
   for (double x = 0; x <= f.x_max + 1e-9; x += x_step) {
     svg << "<line x1=\"" << Fixed(f.X(x), 1) << "\" y1=\"" << Fixed(f.Y(0), 1)
         << "\" x2=\"" << Fixed(f.X(x), 1) << "\" y2=\"" << Fixed(f.Y(0) + 4, 1)
         << "\" stroke=\"black\"/>\n"
         << "<text x=\"" << Fixed(f.X(x), 1) << "\" y=\""
-        << Fixed(f.Y(0) + 16, 1) << "\" text-anchor=\"middle\">" << Fixed(x, 0)
-        << "</text>\n";
+        << Fixed(f.Y(0) + 16, 1) << "\" text-anchor=\"middle\">"
+        << Fixed(x, x_digits) << "</text>\n";
   }
   for (double y = 0; y <= f.y_max + 1e-9; y += y_step) {
     svg << "<line x1=\"" << f.left << "\" y1=\"" << Fixed(f.Y(y), 1)
@@ -187,6 +187,14 @@ std::string SummaryMarkdown(const std::vector<ConfigResult>& configs) {
        << PlusMinus(s.apa, 3) << " | " << StopText(s) << " | " << s.all_learned
        << "/" << s.runs << " | " << Fixed(c.protocol_seconds, 2) << " |\n";
   }
+  for (const auto& c : configs) {
+    const ExperimentSummary s = Summarize(c.runs);
+    if (s.probes == 0) continue;
+    md << "\n"
+       << c.descriptor << " + " << c.learner
+       << ": new categories answered Unknown before their introduction: "
+       << Fixed(s.probe_unknown_rate, 3) << " (" << s.probes << " probes)\n";
+  }
   return md.str();
 }
 
@@ -208,6 +216,8 @@ std::string SummaryJson(const std::vector<ConfigResult>& configs) {
                    {"lack_of_data", s.lack_of_data},
                    {"breakpoint", s.breakpoint},
                    {"all_learned", s.all_learned},
+                   {"probes", s.probes},
+                   {"probe_unknown_rate", s.probe_unknown_rate},
                    {"protocol_seconds", c.protocol_seconds}});
   }
   return out.dump(2) + "\n";
@@ -290,6 +300,53 @@ std::string LearnedCategoriesPlotSvg(const std::vector<ExperimentResult>& runs,
         << f.top + 12 + 14 * static_cast<double>(r) << "\" fill=\"" << color
         << "\">seed " << runs[r].seed << ": " << StopReasonName(runs[r].stop)
         << "</text>\n";
+  }
+  svg << "</svg>\n";
+  return svg.str();
+}
+
+std::string XyPlotSvg(const std::vector<PlotSeries>& series,
+                      const std::string& title, const std::string& x_label,
+                      const std::string& y_label, bool diagonal) {
+  Frame f;
+  f.width = 560;
+  f.height = 420;
+  f.right = 200;
+  std::ostringstream svg;
+  svg << Header(f);
+  Axes(svg, f, title, x_label, y_label, 0.2, 1, 1);
+  if (diagonal) {
+    svg << "<line x1=\"" << Fixed(f.X(0), 1) << "\" y1=\"" << Fixed(f.Y(0), 1)
+        << "\" x2=\"" << Fixed(f.X(1), 1) << "\" y2=\"" << Fixed(f.Y(1), 1)
+        << "\" stroke=\"#999\" stroke-dasharray=\"4,3\"/>\n";
+  }
+  for (size_t s = 0; s < series.size(); ++s) {
+    const char* color = kPalette[s % 10];
+    const auto& pts = series[s].points;
+    if (series[s].markers) {
+      for (const auto& [x, y] : pts) {
+        svg << "<circle cx=\"" << Fixed(f.X(x), 1) << "\" cy=\""
+            << Fixed(f.Y(y), 1) << "\" r=\"3.5\" fill=\"" << color << "\"/>\n";
+      }
+      svg << "<polyline fill=\"none\" stroke=\"" << color
+          << "\" stroke-width=\"0.8\" points=\"";
+    } else {
+      svg << "<polyline fill=\"none\" stroke=\"" << color
+          << "\" stroke-width=\"1.5\" points=\"";
+    }
+    const size_t stride = Stride(pts.size());
+    for (size_t i = 0; i < pts.size(); i += stride) {
+      svg << Fixed(f.X(pts[i].first), 1) << "," << Fixed(f.Y(pts[i].second), 1)
+          << " ";
+    }
+    if (!pts.empty()) {
+      svg << Fixed(f.X(pts.back().first), 1) << ","
+          << Fixed(f.Y(pts.back().second), 1);
+    }
+    svg << "\"/>\n";
+    svg << "<text x=\"" << f.width - f.right + 8 << "\" y=\""
+        << f.top + 12 + 14 * static_cast<double>(s) << "\" fill=\"" << color
+        << "\">" << Escape(series[s].name) << "</text>\n";
   }
   svg << "</svg>\n";
   return svg.str();

@@ -8,6 +8,7 @@
 #define ENGRAM_TOOLS_EVAL_REPORT_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tools/eval/simulated_teacher.h"
@@ -44,6 +45,20 @@ std::string AccuracyPlotSvg(const ExperimentResult& run,
 /// Categories learned against iterations, one line per run.
 std::string LearnedCategoriesPlotSvg(const std::vector<ExperimentResult>& runs,
                                      const std::string& title);
+
+/// One line of XyPlotSvg.
+struct PlotSeries {
+  std::string name;
+  std::vector<std::pair<double, double>> points;
+  /// Marks instead of a line.
+  bool markers = false;
+};
+
+/// Lines on the unit square [0, 1] x [0, 1] (ROC curves, reliability
+/// diagrams), the diagonal dashed when `diagonal`, with a legend.
+std::string XyPlotSvg(const std::vector<PlotSeries>& series,
+                      const std::string& title, const std::string& x_label,
+                      const std::string& y_label, bool diagonal);
 
 }  // namespace engram::eval
 

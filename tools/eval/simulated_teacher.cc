@@ -70,6 +70,17 @@ StatusOr<ExperimentResult> RunSimulatedTeacher(const TeacherDataset& dataset,
     intro.after_asks = result.qci;
     intro.category = dataset.categories[category];
     intro.known_categories = static_cast<int>(known.size());
+    if (params.probe_new_categories && known.size() > 1 &&
+        next_view[category] < views[category].size()) {
+      // The open-set probe: what does the learner say about a view of a
+      // category it has never been taught? The view is then taught as usual.
+      ASSIGN_OR_RETURN(std::string answer,
+                       learner.Ask(views[category][next_view[category]]));
+      intro.probed = true;
+      intro.probe_unknown = answer == kUnknownAnswer;
+      ++result.probes;
+      result.probes_unknown += intro.probe_unknown ? 1 : 0;
+    }
     while (intro.views_taught < params.initial_views &&
            next_view[category] < views[category].size()) {
       const ViewId v = views[category][next_view[category]++];
@@ -184,6 +195,7 @@ MeanStd ComputeMeanStd(const std::vector<double>& values) {
 }
 
 ExperimentSummary Summarize(const std::vector<ExperimentResult>& results) {
+  int probes_unknown = 0;
   ExperimentSummary s;
   s.runs = static_cast<int>(results.size());
   std::vector<double> qci, tlc, aic, gca, apa;
@@ -196,12 +208,16 @@ ExperimentSummary Summarize(const std::vector<ExperimentResult>& results) {
     if (r.stop == StopReason::kLackOfData) ++s.lack_of_data;
     if (r.stop == StopReason::kBreakpoint) ++s.breakpoint;
     if (r.all_learned) ++s.all_learned;
+    s.probes += r.probes;
+    probes_unknown += r.probes_unknown;
   }
   s.qci = ComputeMeanStd(qci);
   s.tlc = ComputeMeanStd(tlc);
   s.aic = ComputeMeanStd(aic);
   s.gca = ComputeMeanStd(gca);
   s.apa = ComputeMeanStd(apa);
+  s.probe_unknown_rate =
+      s.probes > 0 ? static_cast<double>(probes_unknown) / s.probes : 0.0;
   return s;
 }
 

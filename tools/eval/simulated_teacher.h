@@ -66,7 +66,14 @@ struct TeacherParams {
   /// Stop after this many asks without the accuracy above tau (once more
   /// than window_factor * n asks were made since the last introduction).
   int breakpoint = 100;
+  /// The open-set variant: before each category after the first is
+  /// introduced, ask about its first view and record whether the answer is
+  /// kUnknownAnswer (not counted in QCI, GCA or APA).
+  bool probe_new_categories = false;
 };
+
+/// The answer of a learner that knows the object is none of its categories.
+inline constexpr const char* kUnknownAnswer = "Unknown";
 
 /// OK, or InvalidArgument naming the field.
 Status ValidateParams(const TeacherParams& params);
@@ -98,6 +105,10 @@ struct Introduction {
   int known_categories = 0;
   /// Views taught (initial_views, fewer if the category has fewer).
   int views_taught = 0;
+  /// TeacherParams::probe_new_categories: whether it was probed, and
+  /// answered Unknown.
+  bool probed = false;
+  bool probe_unknown = false;
 };
 
 struct ExperimentResult {
@@ -128,6 +139,9 @@ struct ExperimentResult {
   double gca = 0;
   /// APA = mean of recorded_accuracies (0 if none).
   double apa = 0;
+  /// Open-set probes made and answered Unknown.
+  int probes = 0;
+  int probes_unknown = 0;
 };
 
 /// Runs one experiment of the protocol against `learner` (which must start
@@ -153,6 +167,9 @@ struct ExperimentSummary {
   int breakpoint = 0;
   /// Runs with every category learned.
   int all_learned = 0;
+  /// Over all runs: probes answered Unknown / probes (0 without probes).
+  double probe_unknown_rate = 0;
+  int probes = 0;
 };
 ExperimentSummary Summarize(const std::vector<ExperimentResult>& results);
 
