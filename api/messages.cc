@@ -329,14 +329,19 @@ Json ToJson(const RecognizeResponse& r) {
                       {"posterior", s.posterior},
                       {"log_likelihood", s.log_likelihood}});
   }
-  Json out = {{"category", r.category ? Json(*r.category) : Json(nullptr)},
-              {"scores", std::move(scores)},
-              {"affordance", ToJson(r.affordance)},
-              {"object",
-               {{"box_center", Vec(r.object.box_center)},
-                {"box_dimensions", Vec(r.object.box_dimensions)},
-                {"points", r.object.points}}},
-              {"frame", r.frame}};
+  Json out = {
+      {"category", r.category ? Json(*r.category) : Json(nullptr)},
+      {"known", r.known},
+      {"nearest", r.nearest ? Json(*r.nearest) : Json(nullptr)},
+      {"confidence", r.confidence ? Json(*r.confidence) : Json(nullptr)},
+      {"novelty", r.novelty ? Json(*r.novelty) : Json(nullptr)},
+      {"scores", std::move(scores)},
+      {"affordance", ToJson(r.affordance)},
+      {"object",
+       {{"box_center", Vec(r.object.box_center)},
+        {"box_dimensions", Vec(r.object.box_dimensions)},
+        {"points", r.object.points}}},
+      {"frame", r.frame}};
   if (!r.reason.empty()) out["reason"] = r.reason;
   return out;
 }
@@ -347,6 +352,12 @@ StatusOr<RecognizeResponse> ParseRecognizeResponse(const Json& v) {
   ASSIGN_OR_RETURN(std::optional<std::string> reason,
                    GetOptionalString(v, "reason", ""));
   r.reason = reason.value_or("");
+  // Absent from servers without the open-set answer.
+  ASSIGN_OR_RETURN(std::optional<bool> known, GetOptionalBool(v, "known", ""));
+  r.known = known.value_or(r.category.has_value());
+  ASSIGN_OR_RETURN(r.nearest, GetOptionalString(v, "nearest", ""));
+  ASSIGN_OR_RETURN(r.confidence, GetOptionalNumber(v, "confidence", ""));
+  ASSIGN_OR_RETURN(r.novelty, GetOptionalNumber(v, "novelty", ""));
   const Json* scores = Find(v, "scores");
   if (scores == nullptr || !scores->is_array()) {
     return FieldError("/scores", "expected an array");

@@ -159,10 +159,20 @@ struct ObjectWire {
 };
 
 struct RecognizeResponse {
-  /// The recognised category; absent when nothing has been taught yet.
+  /// The recognised category, or "Unknown" for none of the taught ones;
+  /// absent when nothing has been taught yet.
   std::optional<std::string> category;
   /// Why there is no category (empty otherwise).
   std::string reason;
+  /// Whether `category` is a taught one (false for Unknown and before
+  /// anything is taught).
+  bool known = false;
+  /// The best category, also when Unknown.
+  std::optional<std::string> nearest;
+  /// The probability that `category` is right.
+  std::optional<double> confidence;
+  /// The open-set rule's score (Unknown above its threshold).
+  std::optional<double> novelty;
   /// The top categories, posterior descending.
   std::vector<ScoreWire> scores;
   AffordanceWire affordance;

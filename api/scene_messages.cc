@@ -384,7 +384,10 @@ Json ToJson(const SceneObjectWire& o) {
                       o.box.orientation[2], o.box.orientation[3]})}}},
       {"points", o.points},
       {"category", o.category ? Json(*o.category) : Json(nullptr)},
+      {"known", o.known ? Json(*o.known) : Json(nullptr)},
+      {"nearest", o.nearest ? Json(*o.nearest) : Json(nullptr)},
       {"confidence", o.confidence ? Json(*o.confidence) : Json(nullptr)},
+      {"posterior", o.posterior ? Json(*o.posterior) : Json(nullptr)},
       {"scores", std::move(scores)},
       {"affordance", o.affordance ? Json(*o.affordance) : Json(nullptr)},
       {"first_frame", o.first_frame},
@@ -409,7 +412,10 @@ StatusOr<SceneObjectWire> ParseSceneObject(const Json& v,
                    GetInt(v, "points", pointer, 0, INT64_MAX));
   o.points = static_cast<uint64_t>(points);
   ASSIGN_OR_RETURN(o.category, GetOptionalString(v, "category", pointer));
+  ASSIGN_OR_RETURN(o.known, GetOptionalBool(v, "known", pointer));
+  ASSIGN_OR_RETURN(o.nearest, GetOptionalString(v, "nearest", pointer));
   ASSIGN_OR_RETURN(o.confidence, GetOptionalNumber(v, "confidence", pointer));
+  ASSIGN_OR_RETURN(o.posterior, GetOptionalNumber(v, "posterior", pointer));
   ASSIGN_OR_RETURN(o.scores, ParseScores(v, pointer));
   ASSIGN_OR_RETURN(o.affordance, GetOptionalString(v, "affordance", pointer));
   ASSIGN_OR_RETURN(o.first_frame,

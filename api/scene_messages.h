@@ -87,9 +87,15 @@ struct SceneObjectWire {
   int64_t track_id = 0;
   BoxWire box;
   uint64_t points = 0;
-  /// Latest recognition; absent before anything is taught.
+  /// Latest recognition ("Unknown" for none of the taught categories);
+  /// absent before anything is taught.
   std::optional<std::string> category;
+  std::optional<bool> known;
+  std::optional<std::string> nearest;
+  /// The probability that `category` is right.
   std::optional<double> confidence;
+  /// The naive Bayes posterior of `nearest` (not a calibrated probability).
+  std::optional<double> posterior;
   std::vector<ScoreWire> scores;
   /// The affordance, "Unknown", or absent when not recognised.
   std::optional<std::string> affordance;

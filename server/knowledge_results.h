@@ -41,10 +41,20 @@ struct AffordanceResult {
 
 /// ask-category: KnowledgeService::Recognize.
 struct Recognition {
-  /// The most probable category; absent when nothing has been taught yet,
-  /// and then `reason` says why.
+  /// The category, or models::kUnknownCategory when the object is none of
+  /// the taught ones; absent when nothing has been taught yet, and then
+  /// `reason` says why.
   std::optional<std::string> category;
   std::string reason;
+  /// False for Unknown (and before anything is taught).
+  bool known = false;
+  /// The best category even when Unknown.
+  std::optional<std::string> nearest;
+  /// The probability that `category` is right (models::CategoryAnswer).
+  std::optional<double> confidence;
+  /// The open-set rule's score (grows with novelty; Unknown above the
+  /// rule's threshold).
+  std::optional<double> novelty;
   /// The `top` best categories, posterior descending.
   std::vector<models::CategoryScore> scores;
   AffordanceResult affordance;

@@ -64,13 +64,22 @@ StatusOr<models::GraspTemplate> MakeTemplate(
   return t;
 }
 
+// The recognizer of a knowledge base: its naive Bayes settings, the
+// open-set rule and confidence of models::RecognizerParams' defaults.
+models::RecognizerParams RecognizerParamsOf(
+    const models::CategoryModelParams& shape) {
+  models::RecognizerParams p;
+  p.shape = shape;
+  return p;
+}
+
 }  // namespace
 
 KnowledgeService::KnowledgeService(storage::KnowledgeStore* store,
                                    ServiceOptions options)
     : store_(store),
       options_(std::move(options)),
-      categories_(options_.category),
+      categories_(RecognizerParamsOf(options_.category)),
       affordances_(options_.affordance) {}
 
 namespace {
@@ -144,7 +153,7 @@ Status KnowledgeService::Rebuild() {
   ASSIGN_OR_RETURN(std::vector<storage::ViewRecord> views,
                    store_->LoadViews(/*with_clouds=*/false));
   for (const storage::ViewRecord& v : views) {
-    Status s = categories_.Teach(v.category, v.descriptor, v.points_used);
+    Status s = categories_.Teach(v.category, {v.descriptor, v.points_used, {}});
     if (!s.ok()) {
       return DataLossError("stored view " + std::to_string(v.id) + ": " +
                            s.message());
@@ -154,6 +163,7 @@ Status KnowledgeService::Rebuild() {
       ++total_corrections_;
     }
   }
+  categories_.UpdateCalibration();
   ASSIGN_OR_RETURN(std::vector<storage::AffordanceRecord> instances,
                    store_->LoadAffordanceInstances(/*with_clouds=*/false));
   for (const storage::AffordanceRecord& a : instances) {
@@ -201,9 +211,11 @@ StatusOr<TeachViewResult> KnowledgeService::TeachView(
   TeachViewResult r;
   {
     std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
-    const Status s = categories_.Teach(category, d.histogram, d.points_used);
+    const Status s =
+        categories_.Teach(category, {d.histogram, d.points_used, {}});
     KS_CHECK(s.ok()) << "committed view rejected by the model: "
                      << s.ToString();
+    categories_.UpdateCalibration();
     if (correction) {
       ++corrections_[category];
       ++total_corrections_;
@@ -235,9 +247,13 @@ StatusOr<Recognition> KnowledgeService::Recognize(
   if (categories_.TotalViews() == 0) {
     r.reason = "no category has been taught yet";
   } else {
-    ASSIGN_OR_RETURN(models::Classification c,
-                     categories_.Classify(d.histogram, d.points_used));
+    ASSIGN_OR_RETURN(models::CategoryAnswer c,
+                     categories_.Classify({d.histogram, d.points_used, {}}));
     r.category = std::move(c.category);
+    r.known = c.known;
+    r.nearest = std::move(c.nearest);
+    r.confidence = c.confidence;
+    r.novelty = c.novelty;
     const size_t n = std::min(c.scores.size(), static_cast<size_t>(top));
     c.scores.resize(n);
     r.scores = std::move(c.scores);
@@ -323,6 +339,7 @@ StatusOr<size_t> KnowledgeService::DeleteCategory(const std::string& name,
   std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
   const Status s = categories_.Forget(name);
   KS_CHECK(s.ok()) << "deleted category unknown to the model: " << s.ToString();
+  categories_.UpdateCalibration();
   auto it = corrections_.find(name);
   if (it != corrections_.end()) {
     total_corrections_ -= it->second;
@@ -530,13 +547,15 @@ StatusOr<ImportCounts> KnowledgeService::CommitImport(
   size_t new_categories = 0;
   for (const storage::NewView& v : batch.views) {
     if (categories_.ViewCount(v.category) == 0) ++new_categories;
-    const Status s = categories_.Teach(v.category, v.descriptor, v.points_used);
+    const Status s =
+        categories_.Teach(v.category, {v.descriptor, v.points_used, {}});
     KS_CHECK(s.ok()) << "imported view rejected by the model: " << s.ToString();
     if (v.correction) {
       ++corrections_[v.category];
       ++total_corrections_;
     }
   }
+  categories_.UpdateCalibration();
   for (size_t i = 0; i < batch.affordance_instances.size(); ++i) {
     const Status s =
         affordances_.Teach(ids.affordance_instance_ids[i],

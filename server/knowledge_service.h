@@ -46,6 +46,7 @@
 #include "common/writer_preferring_shared_mutex.h"
 #include "models/affordance_memory.h"
 #include "models/category_model.h"
+#include "models/category_recognizer.h"
 #include "models/grasp_memory.h"
 #include "perception/good.h"
 #include "perception/point_cloud.h"
@@ -210,7 +211,7 @@ class KnowledgeService {
   // that a steady stream of recognitions and plans cannot keep a teach out
   // (common/writer_preferring_shared_mutex.h).
   mutable WriterPreferringSharedMutex mu_;
-  models::CategoryModel categories_;
+  models::CategoryRecognizer categories_;
   models::AffordanceMemory affordances_;
   models::GraspMemory grasps_;
   std::map<std::string, size_t> corrections_;

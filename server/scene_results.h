@@ -41,11 +41,16 @@ struct ObjectSnapshot {
   /// The object's upright box in the frame of the robot's scene.
   perception::OrientedBox box;
   size_t points = 0;
-  /// The cached recognition: the category (absent before anything is
-  /// taught) with its posterior, the best scores, and the affordance
-  /// (absent when the object was never recognised).
+  /// The cached recognition: the category ("Unknown" for none of the
+  /// taught ones; absent before anything is taught) with whether it is
+  /// known, the nearest category, the calibrated confidence and the raw
+  /// posterior of the nearest, the best scores, and the affordance (absent
+  /// when the object was never recognised).
   std::optional<std::string> category;
+  std::optional<bool> known;
+  std::optional<std::string> nearest;
   std::optional<double> confidence;
+  std::optional<double> posterior;
   std::vector<models::CategoryScore> scores;
   std::optional<std::string> affordance;
   int64_t first_frame = 0;

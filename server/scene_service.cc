@@ -137,8 +137,13 @@ ObjectSnapshot SceneService::Snapshot(const TrackedObject& o, bool indices) {
   w.points = o.view.size();
   if (o.recognition) {
     w.category = o.recognition->category;
-    if (w.category && !o.recognition->scores.empty()) {
-      w.confidence = o.recognition->scores.front().posterior;
+    if (w.category) {
+      w.known = o.recognition->known;
+      w.nearest = o.recognition->nearest;
+      w.confidence = o.recognition->confidence;
+      if (!o.recognition->scores.empty()) {
+        w.posterior = o.recognition->scores.front().posterior;
+      }
     }
     w.scores = o.recognition->scores;
     w.affordance = o.recognition->affordance.name;

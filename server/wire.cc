@@ -150,6 +150,11 @@ StatusOr<TeachViewInput> DecodeTeachView(const HttpRequest& request,
   in.category = request.param(0);
   ASSIGN_OR_RETURN(in.view, View(r.cloud, std::nullopt, limits));
   in.correction = r.correction;
+  if (in.category == api::kUnknown) {
+    return api::FieldError("/name",
+                           "\"Unknown\" is the answer for an object of no "
+                           "taught category, not a category");
+  }
   return in;
 }
 

@@ -72,6 +72,10 @@ api::RecognizeResponse ToWire(const Recognition& r) {
   api::RecognizeResponse w;
   w.category = r.category;
   w.reason = r.reason;
+  w.known = r.known;
+  w.nearest = r.nearest;
+  w.confidence = r.confidence;
+  w.novelty = r.novelty;
   w.scores = ToWire(r.scores);
   w.affordance = ToWire(r.affordance);
   w.object.box_center = ToVec3(r.box_center);

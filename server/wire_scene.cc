@@ -231,7 +231,10 @@ api::SceneObjectWire ToWire(const ObjectSnapshot& o) {
       perception::QuaternionXyzw(Eigen::Quaterniond(o.box.pose.linear()));
   w.points = o.points;
   w.category = o.category;
+  w.known = o.known;
+  w.nearest = o.nearest;
   w.confidence = o.confidence;
+  w.posterior = o.posterior;
   w.scores = ToWire(o.scores);
   w.affordance = o.affordance;
   w.first_frame = o.first_frame;

@@ -73,8 +73,9 @@ class ExamplesTest(unittest.TestCase):
             # An answer for the held-out view (which one is the model's
             # business, tested in tests/models).
             self.assertRegex(run.stdout, re.escape(asks[0]) +
-                             r": (mug|bowl|can) \(posterior [0-9.]+\); "
-                             r"affordance ")
+                             r": ((mug|bowl|can) \(|Unknown \(nearest "
+                             r"(mug|bowl|can), )confidence [0-9.]+, "
+                             r"posterior [0-9.]+\); affordance ")
         counts = Client(self.server.url, TEACHER).info()["counts"]
         taught = sum(1 for v in self.views if f"_1{os.sep}" in v)
         self.assertEqual(counts["views"], taught)

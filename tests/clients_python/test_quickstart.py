@@ -107,7 +107,8 @@ class QuickstartTest(unittest.TestCase):
         out = self.run_blocks("cli")
         self.assertIn("var/mug1.pcd: taught mug (view 1; mug has 1 views; "
                       "new category)", out)
-        self.assertIn("var/mug3.pcd: mug (posterior 1.000); affordance "
+        self.assertIn("var/mug3.pcd: mug (confidence 1.000, posterior 1.000); "
+                      "affordance "
                       "Unknown\n  top: mug 1.000 box 0.000", out)
 
 

@@ -109,9 +109,9 @@ TEST_F(EvalOverHttpTest, SameSeedSameResultsAsInProcess) {
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     TeacherParams p;
     p.seed = seed;
-    NaiveBayesLearner local(*features, config->learner.params);
+    std::unique_ptr<Learner> local = MakeLearner(config->learner, *features);
     StatusOr<ExperimentResult> in_process =
-        RunSimulatedTeacher(dataset, local, p);
+        RunSimulatedTeacher(dataset, *local, p);
     ASSERT_OK(in_process);
     HttpLearner remote(&client, index_->paths);
     StatusOr<ExperimentResult> over_http =
@@ -159,9 +159,9 @@ TEST_F(EvalOverHttpTest, TheServersCountModeIsTheOneCompared) {
   const TeacherDataset dataset = Dataset(*features);
   TeacherParams p;
   p.seed = 5;
-  NaiveBayesLearner local(*features, config->learner.params);
+  std::unique_ptr<Learner> local = MakeLearner(config->learner, *features);
   HttpLearner remote(&client, index_->paths);
-  StatusOr<ExperimentResult> a = RunSimulatedTeacher(dataset, local, p);
+  StatusOr<ExperimentResult> a = RunSimulatedTeacher(dataset, *local, p);
   StatusOr<ExperimentResult> b = RunSimulatedTeacher(dataset, remote, p);
   ASSERT_OK(a);
   ASSERT_OK(b);

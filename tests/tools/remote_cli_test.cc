@@ -87,7 +87,9 @@ TEST_F(RemoteCliTest, TeachAskCorrectAndLookAsAUserWould) {
   CliRun asked =
       As(kRobotToken, "ask " + File("ask_box.pcd") + " --top 2 --frame camera");
   ASSERT_EQ(asked.exit_code, 0) << asked.err;
-  EXPECT_THAT(asked.out, HasSubstr("ask_box.pcd: box (posterior "));
+  EXPECT_THAT(asked.out, ::testing::ContainsRegex(
+                             "ask_box.pcd: (box|Unknown \\(nearest box,) "
+                             "\\(?confidence [0-9.]+, posterior "));
   EXPECT_THAT(asked.out, HasSubstr("; affordance Unknown"));
   EXPECT_THAT(asked.out, HasSubstr("  top: box "));
 
@@ -96,10 +98,11 @@ TEST_F(RemoteCliTest, TeachAskCorrectAndLookAsAUserWould) {
   const Json answers = Json::parse(json.out);
   ASSERT_EQ(answers.size(), 1u);
   EXPECT_EQ(answers[0]["file"], File("ask_box.pcd"));
-  EXPECT_EQ(answers[0]["response"]["category"], "box");
+  // One view per category: the answer may be Unknown, the nearest is box.
+  EXPECT_EQ(answers[0]["response"]["nearest"], "box");
   // --json may also follow the command.
   EXPECT_EQ(Json::parse(As(kRobotToken, "ask --json " + File("ask_box.pcd"))
-                            .out)[0]["response"]["category"],
+                            .out)[0]["response"]["nearest"],
             "box");
 
   CliRun fixed =

@@ -11,7 +11,9 @@ namespace {
 constexpr const char* kAskUsage =
     "usage: engram --server URL ask FILE... [--table-normal x,y,z] [--top N]\n"
     "       [--frame F]\n"
-    "ask-category: the category (posterior, the N best) and the affordance\n"
+    "ask-category: the category (or Unknown with the nearest one), its\n"
+    "confidence (the probability that the answer is right) and posterior,\n"
+    "the N best, and the affordance\n"
     "of each view (POST /v1/recognize).\n";
 
 constexpr const char* kTeachUsage =
@@ -106,7 +108,10 @@ int Ask(Context& ctx, const Args& args) {
         if (r.category) {
           const double posterior =
               r.scores.empty() ? 0.0 : r.scores[0].posterior;
-          line += *r.category + " (posterior " + Fixed(posterior) + ")";
+          line += *r.category + " (";
+          if (!r.known && r.nearest) line += "nearest " + *r.nearest + ", ";
+          if (r.confidence) line += "confidence " + Fixed(*r.confidence) + ", ";
+          line += "posterior " + Fixed(posterior) + ")";
         } else {
           line += "no category (" + r.reason + ")";
         }

@@ -54,8 +54,13 @@ int main(int argc, char** argv) {
       std::printf("%s: no category (%s)\n", path.c_str(), r->reason.c_str());
       continue;
     }
-    std::printf("%s: %s (posterior %.3f); affordance %s\n", path.c_str(),
-                r->category->c_str(), r->scores.at(0).posterior,
+    // "Unknown" when the object is of no taught category; the confidence is
+    // the probability that the answer is right.
+    const std::string nearest =
+        r->known || !r->nearest ? "" : "nearest " + *r->nearest + ", ";
+    std::printf("%s: %s (%sconfidence %.3f, posterior %.3f); affordance %s\n",
+                path.c_str(), r->category->c_str(), nearest.c_str(),
+                r->confidence.value_or(0.0), r->scores.at(0).posterior,
                 r->affordance.name.c_str());
   }
   return 0;

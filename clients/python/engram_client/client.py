@@ -153,11 +153,14 @@ class Client:
                   top: int = 5, frame: str = "world") -> Json:
         """ask-category (``POST /v1/recognize``).
 
-        Returns ``{"category", "scores": [{"category", "posterior",
-        "log_likelihood"}], "affordance": {"name", "known", "distance"},
-        "object": {"box_center", "box_dimensions", "points"}, "frame"}``;
-        with nothing taught yet ``category`` is absent and ``reason`` says
-        why.
+        Returns ``{"category", "known", "nearest", "confidence",
+        "novelty", "scores": [{"category", "posterior", "log_likelihood"}],
+        "affordance": {"name", "known", "distance"}, "object":
+        {"box_center", "box_dimensions", "points"}, "frame"}``:
+        ``category`` is ``"Unknown"`` (``known`` false) for an object of no
+        taught category, ``nearest`` the best category all the same, and
+        ``confidence`` the probability that the answer is right. With
+        nothing taught yet ``category`` is null and ``reason`` says why.
 
         Args:
             cloud: the object's points (see :func:`as_cloud`).

@@ -60,7 +60,12 @@ def main(argv: List[str]) -> int:
                 print(f"{path}: no category ({answer.get('reason', '')})")
                 continue
             best = answer["scores"][0]
-            print(f"{path}: {answer['category']} (posterior "
+            # "Unknown" for an object of no taught category; confidence is
+            # the probability that the answer is right.
+            nearest = ("" if answer.get("known", True)
+                       else f"nearest {answer['nearest']}, ")
+            print(f"{path}: {answer['category']} ({nearest}confidence "
+                  f"{answer.get('confidence') or 0:.3f}, posterior "
                   f"{best['posterior']:.3f}); affordance "
                   f"{answer['affordance']['name']}")
     except EngramError as e:
