@@ -2,7 +2,8 @@
 # perception value types only.
 find_package(SQLite3 REQUIRED)
 find_package(ZLIB REQUIRED)
-add_library(engram_storage cloud_blob.cc sqlite_statement.cc sqlite_store.cc)
+add_library(engram_storage cloud_blob.cc store_common.cc sqlite_statement.cc
+            sqlite_store.cc)
 engram_target_options(engram_storage PCH std eigen)
 target_link_libraries(engram_storage
   PUBLIC engram_common engram_perception Eigen3::Eigen

@@ -10,24 +10,25 @@
 #include <limits>
 #include <memory>
 #include <mutex>
-#include <nlohmann/json.hpp>
-#include <sstream>
 #include <utility>
 
 #include "common/clock.h"
 #include "migrations/migrations.h"
 #include "storage/cloud_blob.h"
 #include "storage/sqlite_statement.h"
+#include "storage/store_common.h"
 
 namespace engram::storage {
 namespace {
 
+using internal::AuditRow;
+using internal::DecodeHook;
 using internal::Exec;
 using internal::QueryInt;
 using internal::SqliteError;
 using internal::Statement;
 using internal::Transaction;
-using nlohmann::json;
+using internal::Who;
 
 const char* SynchronousPragma(Synchronous s) {
   switch (s) {
@@ -41,27 +42,10 @@ const char* SynchronousPragma(Synchronous s) {
   return "PRAGMA synchronous=FULL";
 }
 
-Eigen::Vector3d ReadVec3(const Statement& st, int col) {
-  return Eigen::Vector3d(st.Double(col), st.Double(col + 1),
-                         st.Double(col + 2));
-}
-
-using DecodeHook = std::function<void(const char*, int64_t)>;
-
-StatusOr<perception::PointCloud> DecodeStored(const char* table, int64_t id,
-                                              const std::string& blob,
-                                              const DecodeHook& hook) {
-  if (hook) hook(table, id);
-  return DecodeCloudBlob(blob);
-}
-
 // The columns ReadViews reads, followed by `rest` (WHERE, ORDER BY).
 std::string SelectViews(const char* rest) {
-  return std::string(
-             "SELECT v.id, c.name, v.cloud, v.point_count, v.descriptor, "
-             "v.points_used, v.frame, v.correction, v.taught_by, v.taught_at "
-             "FROM views v JOIN categories c ON c.id = v.category_id ") +
-         rest;
+  return std::string("SELECT ") + internal::kViewColumns +
+         " FROM views v JOIN categories c ON c.id = v.category_id " + rest;
 }
 
 // Every row of `st`, a SelectViews query.
@@ -71,18 +55,8 @@ StatusOr<std::vector<ViewRecord>> ReadViews(Statement& st, bool with_clouds,
   while (true) {
     ASSIGN_OR_RETURN(const bool row, st.Step("load views"));
     if (!row) break;
-    ViewRecord r;
-    r.id = st.Int(0);
-    r.category = st.Text(1);
-    if (with_clouds) {
-      ASSIGN_OR_RETURN(r.cloud, DecodeStored("views", r.id, st.Blob(2), hook));
-    }
-    r.point_count = static_cast<size_t>(st.Int(3));
-    ASSIGN_OR_RETURN(r.descriptor, DecodeFloatBlob(st.Blob(4)));
-    r.points_used = static_cast<size_t>(st.Int(5));
-    r.frame = st.Text(6);
-    r.correction = st.Int(7) != 0;
-    r.provenance = {st.Text(8), st.Text(9)};
+    ASSIGN_OR_RETURN(ViewRecord r,
+                     internal::ViewFromRow(st, with_clouds, hook));
     out.push_back(std::move(r));
   }
   return out;
@@ -90,26 +64,15 @@ StatusOr<std::vector<ViewRecord>> ReadViews(Statement& st, bool with_clouds,
 
 StatusOr<std::vector<AffordanceRecord>> ReadAffordances(
     sqlite3* db, bool with_clouds, const DecodeHook& hook) {
-  Statement st(db,
-               "SELECT id, affordance, cloud, point_count, table_normal_x, "
-               "table_normal_y, table_normal_z, descriptor, frame, "
-               "taught_by, taught_at FROM affordance_instances ORDER BY id");
+  Statement st(db, (std::string("SELECT ") + internal::kAffordanceColumns +
+                    " FROM affordance_instances ORDER BY id")
+                       .c_str());
   std::vector<AffordanceRecord> out;
   while (true) {
     ASSIGN_OR_RETURN(const bool row, st.Step("load affordance instances"));
     if (!row) break;
-    AffordanceRecord r;
-    r.id = st.Int(0);
-    r.affordance = st.Text(1);
-    if (with_clouds) {
-      ASSIGN_OR_RETURN(r.cloud, DecodeStored("affordance_instances", r.id,
-                                             st.Blob(2), hook));
-    }
-    r.point_count = static_cast<size_t>(st.Int(3));
-    r.table_normal = ReadVec3(st, 4);
-    ASSIGN_OR_RETURN(r.descriptor, DecodeFloatBlob(st.Blob(7)));
-    r.frame = st.Text(8);
-    r.provenance = {st.Text(9), st.Text(10)};
+    ASSIGN_OR_RETURN(AffordanceRecord r,
+                     internal::AffordanceFromRow(st, with_clouds, hook));
     out.push_back(std::move(r));
   }
   return out;
@@ -117,30 +80,27 @@ StatusOr<std::vector<AffordanceRecord>> ReadAffordances(
 
 StatusOr<std::vector<GraspRecord>> ReadGrasps(sqlite3* db, bool with_clouds,
                                               const DecodeHook& hook) {
-  Statement st(db,
-               "SELECT id, affordance, cloud, point_count, table_normal_x, "
-               "table_normal_y, table_normal_z, x, y, z, qx, qy, qz, qw, "
-               "frame, taught_by, taught_at FROM grasp_templates "
-               "ORDER BY id");
+  Statement st(db, (std::string("SELECT ") + internal::kGraspColumns +
+                    " FROM grasp_templates ORDER BY id")
+                       .c_str());
   std::vector<GraspRecord> out;
   while (true) {
     ASSIGN_OR_RETURN(const bool row, st.Step("load grasp templates"));
     if (!row) break;
-    GraspRecord r;
-    r.id = st.Int(0);
-    r.affordance = st.Text(1);
-    if (with_clouds) {
-      ASSIGN_OR_RETURN(r.cloud,
-                       DecodeStored("grasp_templates", r.id, st.Blob(2), hook));
-    }
-    r.point_count = static_cast<size_t>(st.Int(3));
-    r.table_normal = ReadVec3(st, 4);
-    r.p_WG = ReadVec3(st, 7);
-    r.R_WG = Eigen::Quaterniond(st.Double(13), st.Double(10), st.Double(11),
-                                st.Double(12));
-    r.frame = st.Text(14);
-    r.provenance = {st.Text(15), st.Text(16)};
+    ASSIGN_OR_RETURN(GraspRecord r,
+                     internal::GraspFromRow(st, with_clouds, hook));
     out.push_back(std::move(r));
+  }
+  return out;
+}
+
+// Every row of `st`, a query of kAuditColumns.
+StatusOr<std::vector<AuditEntry>> ReadAudit(Statement& st) {
+  std::vector<AuditEntry> out;
+  while (true) {
+    ASSIGN_OR_RETURN(const bool row, st.Step("load audit"));
+    if (!row) break;
+    out.push_back(internal::AuditFromRow(st));
   }
   return out;
 }
@@ -177,12 +137,7 @@ class SqliteStore final : public KnowledgeStore {
     Transaction tx(db_);
     RETURN_IF_ERROR(tx.Begin());
     ASSIGN_OR_RETURN(AddViewResult result, InsertView(view, actor));
-    RETURN_IF_ERROR(Audit(actor, "teach_view", view.category,
-                          json{{"view_id", result.view_id},
-                               {"correction", view.correction},
-                               {"points", view.cloud.size()},
-                               {"frame", view.frame},
-                               {"created_category", result.created_category}}));
+    RETURN_IF_ERROR(Audit(actor, internal::TeachViewAudit(view, result)));
     RETURN_IF_ERROR(tx.Commit());
     return result;
   }
@@ -195,7 +150,7 @@ class SqliteStore final : public KnowledgeStore {
     Statement find(db_, "SELECT id FROM categories WHERE name = ?1");
     find.Bind(1, name);
     ASSIGN_OR_RETURN(const bool found, find.Step("find category"));
-    if (!found) return NotFoundError("no category named '" + name + "'");
+    if (!found) return internal::NoSuchCategory(name);
     const int64_t id = find.Int(0);
     Statement count(db_, "SELECT count(*) FROM views WHERE category_id = ?1");
     count.Bind(1, id);
@@ -204,8 +159,7 @@ class SqliteStore final : public KnowledgeStore {
     Statement del(db_, "DELETE FROM categories WHERE id = ?1");
     del.Bind(1, id);
     RETURN_IF_ERROR(del.Run("delete category"));
-    RETURN_IF_ERROR(
-        Audit(actor, "delete_category", name, json{{"views_removed", views}}));
+    RETURN_IF_ERROR(Audit(actor, internal::DeleteCategoryAudit(name, views)));
     RETURN_IF_ERROR(tx.Commit());
     return views;
   }
@@ -216,10 +170,7 @@ class SqliteStore final : public KnowledgeStore {
     Transaction tx(db_);
     RETURN_IF_ERROR(tx.Begin());
     ASSIGN_OR_RETURN(const int64_t id, InsertAffordance(instance, actor));
-    RETURN_IF_ERROR(Audit(actor, "teach_affordance", instance.affordance,
-                          json{{"instance_id", id},
-                               {"points", instance.cloud.size()},
-                               {"frame", instance.frame}}));
+    RETURN_IF_ERROR(Audit(actor, internal::TeachAffordanceAudit(instance, id)));
     RETURN_IF_ERROR(tx.Commit());
     return id;
   }
@@ -230,12 +181,7 @@ class SqliteStore final : public KnowledgeStore {
     Transaction tx(db_);
     RETURN_IF_ERROR(tx.Begin());
     ASSIGN_OR_RETURN(const int64_t id, InsertGrasp(grasp, actor));
-    RETURN_IF_ERROR(Audit(
-        actor, "teach_grasp", grasp.affordance,
-        json{{"template_id", id},
-             {"points", grasp.cloud.size()},
-             {"frame", grasp.frame},
-             {"p_WG", {grasp.p_WG.x(), grasp.p_WG.y(), grasp.p_WG.z()}}}));
+    RETURN_IF_ERROR(Audit(actor, internal::TeachGraspAudit(grasp, id)));
     RETURN_IF_ERROR(tx.Commit());
     return id;
   }
@@ -245,27 +191,18 @@ class SqliteStore final : public KnowledgeStore {
     std::lock_guard<std::mutex> lock(mu_);
     Transaction tx(db_);
     RETURN_IF_ERROR(tx.Begin());
-    ImportIds ids;
     size_t new_categories = 0;
-    for (const NewView& v : batch.views) {
-      ASSIGN_OR_RETURN(const AddViewResult r, InsertView(v, actor));
-      ids.view_ids.push_back(r.view_id);
-      if (r.created_category) ++new_categories;
-    }
-    for (const NewAffordanceInstance& a : batch.affordance_instances) {
-      ASSIGN_OR_RETURN(const int64_t id, InsertAffordance(a, actor));
-      ids.affordance_instance_ids.push_back(id);
-    }
-    for (const NewGraspTemplate& g : batch.grasp_templates) {
-      ASSIGN_OR_RETURN(const int64_t id, InsertGrasp(g, actor));
-      ids.grasp_template_ids.push_back(id);
-    }
-    RETURN_IF_ERROR(
-        Audit(actor, "import", "knowledge",
-              json{{"views", batch.views.size()},
-                   {"new_categories", new_categories},
-                   {"affordance_instances", batch.affordance_instances.size()},
-                   {"grasp_templates", batch.grasp_templates.size()}}));
+    ASSIGN_OR_RETURN(
+        ImportIds ids,
+        internal::InsertBatch(
+            batch,
+            {[&](const NewView& v) { return InsertView(v, actor); },
+             [&](const NewAffordanceInstance& a) {
+               return InsertAffordance(a, actor);
+             },
+             [&](const NewGraspTemplate& g) { return InsertGrasp(g, actor); }},
+            &new_categories));
+    RETURN_IF_ERROR(Audit(actor, internal::ImportAudit(batch, new_categories)));
     RETURN_IF_ERROR(tx.Commit());
     return ids;
   }
@@ -352,11 +289,7 @@ class SqliteStore final : public KnowledgeStore {
                         "WHERE token_sha256 = ?1");
       revoked.Bind(1, token.token_sha256);
       ASSIGN_OR_RETURN(const bool row, revoked.Step("check revoked tokens"));
-      if (row) {
-        return FailedPreconditionError("token '" + token.name +
-                                       "': its secret was revoked (token '" +
-                                       revoked.Text(0) + "')");
-      }
+      if (row) return internal::RevokedSecret(token.name, revoked.Text(0));
     }
     // Replacing a token revokes the secret it had.
     RETURN_IF_ERROR(Revoke(token.name, actor, token.token_sha256));
@@ -371,16 +304,11 @@ class SqliteStore final : public KnowledgeStore {
     st.Bind(1, token.name);
     st.Bind(2, token.role);
     st.Bind(3, token.token_sha256);
-    st.Bind(4, token.created_at.empty() ? options_.clock() : token.created_at);
-    st.Bind(5, token.created_by.empty() ? actor : token.created_by);
-    std::string robots;
-    for (const std::string& r : token.robots) {
-      robots += (robots.empty() ? "" : ",") + r;
-    }
-    st.Bind(6, robots);
+    st.Bind(4, Stamp(token.created_at));
+    st.Bind(5, Who(token.created_by, actor));
+    st.Bind(6, internal::JoinRobots(token.robots));
     RETURN_IF_ERROR(st.Run("put token"));
-    RETURN_IF_ERROR(
-        Audit(actor, "put_token", token.name, json{{"role", token.role}}));
+    RETURN_IF_ERROR(Audit(actor, internal::PutTokenAudit(token)));
     return tx.Commit();
   }
 
@@ -393,29 +321,21 @@ class SqliteStore final : public KnowledgeStore {
     Statement st(db_, "DELETE FROM tokens WHERE name = ?1");
     st.Bind(1, name);
     RETURN_IF_ERROR(st.Run("delete token"));
-    if (sqlite3_changes(db_) == 0) {
-      return NotFoundError("no token named '" + name + "'");
-    }
-    RETURN_IF_ERROR(Audit(actor, "delete_token", name, json::object()));
+    if (sqlite3_changes(db_) == 0) return internal::NoSuchToken(name);
+    RETURN_IF_ERROR(Audit(actor, internal::DeleteTokenAudit(name)));
     return tx.Commit();
   }
 
   StatusOr<std::vector<TokenRecord>> LoadTokens() const override {
     std::lock_guard<std::mutex> lock(mu_);
-    Statement st(db_,
-                 "SELECT name, role, token_sha256, created_at, created_by, "
-                 "robots FROM tokens ORDER BY name");
+    Statement st(db_, (std::string("SELECT ") + internal::kTokenColumns +
+                       " FROM tokens ORDER BY name")
+                          .c_str());
     std::vector<TokenRecord> out;
     while (true) {
       ASSIGN_OR_RETURN(const bool row, st.Step("load tokens"));
       if (!row) break;
-      TokenRecord t{st.Text(0), st.Text(1), st.Text(2),
-                    st.Text(3), st.Text(4), {}};
-      std::stringstream robots(st.Text(5));
-      for (std::string r; std::getline(robots, r, ',');) {
-        if (!r.empty()) t.robots.push_back(r);
-      }
-      out.push_back(std::move(t));
+      out.push_back(internal::TokenFromRow(st));
     }
     return out;
   }
@@ -449,44 +369,31 @@ class SqliteStore final : public KnowledgeStore {
     st.Bind(1, key);
     st.Bind(2, value);
     RETURN_IF_ERROR(st.Run("put setting"));
-    RETURN_IF_ERROR(Audit(actor, "put_setting", key, json{{"value", value}}));
+    RETURN_IF_ERROR(Audit(actor, internal::PutSettingAudit(key, value)));
     return tx.Commit();
   }
 
   StatusOr<std::vector<AuditEntry>> LoadAudit(int64_t after_id,
                                               size_t limit) const override {
     std::lock_guard<std::mutex> lock(mu_);
-    Statement st(db_,
-                 "SELECT id, at, actor, action, subject, detail FROM "
-                 "audit_log WHERE id > ?1 ORDER BY id LIMIT ?2");
+    Statement st(db_, (std::string("SELECT ") + internal::kAuditColumns +
+                       " FROM audit_log WHERE id > ?1 ORDER BY id LIMIT ?2")
+                          .c_str());
     st.Bind(1, after_id);
     st.Bind(2, static_cast<int64_t>(limit));
-    std::vector<AuditEntry> out;
-    while (true) {
-      ASSIGN_OR_RETURN(const bool row, st.Step("load audit"));
-      if (!row) break;
-      out.push_back({st.Int(0), st.Text(1), st.Text(2), st.Text(3), st.Text(4),
-                     st.Text(5)});
-    }
-    return out;
+    return ReadAudit(st);
   }
 
   StatusOr<std::vector<AuditEntry>> LoadAuditNewest(
       std::optional<int64_t> before_id, size_t limit) const override {
     std::lock_guard<std::mutex> lock(mu_);
     Statement st(db_,
-                 "SELECT id, at, actor, action, subject, detail FROM "
-                 "audit_log WHERE id < ?1 ORDER BY id DESC LIMIT ?2");
+                 (std::string("SELECT ") + internal::kAuditColumns +
+                  " FROM audit_log WHERE id < ?1 ORDER BY id DESC LIMIT ?2")
+                     .c_str());
     st.Bind(1, before_id ? *before_id : std::numeric_limits<int64_t>::max());
     st.Bind(2, static_cast<int64_t>(limit));
-    std::vector<AuditEntry> out;
-    while (true) {
-      ASSIGN_OR_RETURN(const bool row, st.Step("load audit"));
-      if (!row) break;
-      out.push_back({st.Int(0), st.Text(1), st.Text(2), st.Text(3), st.Text(4),
-                     st.Text(5)});
-    }
-    return out;
+    return ReadAudit(st);
   }
 
   StatusOr<KnowledgeCounts> Counts() const override {
@@ -527,10 +434,7 @@ class SqliteStore final : public KnowledgeStore {
 
  private:
   std::string Stamp(const std::string& given) const {
-    return given.empty() ? options_.clock() : given;
-  }
-  std::string Who(const std::string& given, const std::string& actor) const {
-    return given.empty() ? actor : given;
+    return internal::Stamp(given, options_.clock);
   }
 
   // Inside a transaction.
@@ -624,16 +528,15 @@ class SqliteStore final : public KnowledgeStore {
     return static_cast<int64_t>(sqlite3_last_insert_rowid(db_));
   }
 
-  Status Audit(const std::string& actor, const std::string& action,
-               const std::string& subject, const json& detail) {
+  Status Audit(const std::string& actor, const AuditRow& row) {
     Statement st(db_,
                  "INSERT INTO audit_log (at, actor, action, subject, detail) "
                  "VALUES (?1, ?2, ?3, ?4, ?5)");
     st.Bind(1, options_.clock());
     st.Bind(2, actor);
-    st.Bind(3, action);
-    st.Bind(4, subject);
-    st.Bind(5, detail.dump(-1, ' ', false, json::error_handler_t::replace));
+    st.Bind(3, row.action);
+    st.Bind(4, row.subject);
+    st.Bind(5, row.detail);
     return st.Run("insert audit entry");
   }
 
