@@ -1,5 +1,14 @@
 # Turns the numbered migrations into a .cc file (run by CMake at build time).
-# Inputs: INPUTS (the .sql files, "|"-separated), OUTPUT (the .cc to write).
+# Inputs: INPUTS (the .sql files, "|"-separated), OUTPUT (the .cc to write),
+# and optionally FUNCTION (the function that returns the list, default All)
+# and SOURCE (the files as the generated comment names them, default
+# migrations/*.sql).
+if(NOT FUNCTION)
+  set(FUNCTION All)
+endif()
+if(NOT SOURCE)
+  set(SOURCE "migrations/*.sql")
+endif()
 string(REPLACE "|" ";" files "${INPUTS}")
 list(SORT files)
 set(body "")
@@ -21,12 +30,12 @@ foreach(file ${files})
   endif()
   string(APPEND body "      {${version}, \"${name}\", R\"engram_sql(${sql})engram_sql\"},\n")
 endforeach()
-set(content "// Generated from migrations/*.sql by embed_migrations.cmake. Do not edit.
+set(content "// Generated from ${SOURCE} by embed_migrations.cmake. Do not edit.
 #include \"migrations/migrations.h\"
 
 namespace engram::migrations {
 
-const std::vector<Migration>& All() {
+const std::vector<Migration>& ${FUNCTION}() {
   static const std::vector<Migration> all = {
 ${body}  };
   return all;
