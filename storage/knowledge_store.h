@@ -9,7 +9,8 @@
 //
 // Every mutating call is one transaction that also writes its audit row, and
 // is durable when it returns OK (the SQLite store commits with
-// synchronous=FULL by default). A failed call changes nothing.
+// synchronous=FULL by default, the PostgreSQL store with synchronous_commit
+// on). A failed call changes nothing.
 //
 // Thread-safety: implementations are thread-safe (calls are serialised
 // inside); the server still serialises its writes so that the database and
@@ -212,7 +213,7 @@ class KnowledgeStore {
 
   /// The `limit` newest views of `category` (newest first, with clouds)
   /// and how many it has. A store that can reads and decodes only those
-  /// (the SQLite store does); this default loads all the category's views.
+  /// (both stores do); this default loads all the category's views.
   /// DataLoss as LoadViews. @pre limit > 0.
   virtual StatusOr<NewestViews> LoadNewestViews(const std::string& category,
                                                 size_t limit) const {
@@ -230,7 +231,9 @@ class KnowledgeStore {
   /// writes: a change committed while it reads is not in it and is not
   /// delayed by it (the SQLite store reads a file database through a
   /// connection of its own, in one read transaction; an in-memory one,
-  /// which has no other connection, holds writes until done). Stores that
+  /// which has no other connection, holds writes until done; the
+  /// PostgreSQL store reads through a connection of its own in one
+  /// REPEATABLE READ transaction). Stores that
   /// cannot answer Unimplemented: the caller then reads with the Load
   /// calls above while it keeps writes out itself. DataLoss as LoadViews.
   virtual StatusOr<KnowledgeContents> LoadContents() const {
@@ -274,7 +277,9 @@ class KnowledgeStore {
     return UnimplementedError("this store cannot page the audit log");
   }
   virtual StatusOr<KnowledgeCounts> Counts() const = 0;
-  /// "ok", or what PRAGMA integrity_check found.
+  /// "ok", or what the check found: SQLite's PRAGMA integrity_check; for
+  /// PostgreSQL, the schema version and a read of every table
+  /// (storage/postgres_store.h).
   virtual StatusOr<std::string> IntegrityCheck() const = 0;
 };
 

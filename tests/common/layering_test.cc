@@ -8,7 +8,7 @@
 //   perception/   common; Eigen; PCL only in .cc files
 //   models/       common, perception; Eigen
 //   storage/      common, models, perception, migrations; Eigen; SQLite,
-//                 nlohmann-json and zlib only in .cc files
+//                 libpq, nlohmann-json and zlib only in .cc files
 //   migrations/   nothing
 //   api/          common; nlohmann-json (no Eigen, no PCL)
 //   server/       common, perception, models, storage, migrations, api;
@@ -27,14 +27,14 @@
 //  - storage/ may use Eigen anywhere: its records carry poses
 //    (storage/knowledge_store.h) and the perception headers it stores
 //    (perception/point_cloud.h) are Eigen types.
-//  - storage/ keeps its own libraries private: nlohmann-json (the metadata
-//    column, storage/sqlite_store.cc) and zlib (storage/cloud_blob.cc) only
-//    in .cc files, like SQLite.
+//  - storage/ keeps its own libraries private: nlohmann-json (the audit
+//    details, storage/store_common.cc) and zlib (storage/cloud_blob.cc) only
+//    in .cc files, like SQLite and libpq.
 //  - server/ may use what the folders below it show in their headers (Eigen
 //    from perception/ and models/, nlohmann-json from api/ and its own
-//    server/log.h), not what they keep in .cc files (PCL, SQLite, zlib):
-//    those stay behind perception/ and storage/. Nettle (the token hash,
-//    server/auth.cc) only in .cc files, like cpp-httplib.
+//    server/log.h), not what they keep in .cc files (PCL, SQLite, libpq,
+//    zlib): those stay behind perception/ and storage/. Nettle (the token
+//    hash, server/auth.cc) only in .cc files, like cpp-httplib.
 //  - clients/cpp/ may use nlohmann-json anywhere: the api/ headers it builds
 //    on (api/json_fields.h, api/messages.h) carry it.
 //  - A file in no folder of the table, an angled include of a library the
@@ -93,6 +93,8 @@ LayerTable EngramLayers() {
       {"Eigen", {"Eigen/"}},
       {"PCL", {"pcl/"}},
       {"SQLite", {"sqlite3.h"}},
+      // PostgreSQL's client library.
+      {"libpq", {"libpq-fe.h"}},
       {"cpp-httplib", {"httplib.h"}},
       {"nlohmann-json", {"nlohmann/"}},
       {"zlib", {"zlib.h"}},
@@ -103,7 +105,7 @@ LayerTable EngramLayers() {
       Restricted("perception", {"common"}, {"Eigen"}, {"PCL"}),
       Restricted("models", {"common", "perception"}, {"Eigen"}, {}),
       Restricted("storage", {"common", "models", "perception", "migrations"},
-                 {"Eigen"}, {"SQLite", "nlohmann-json", "zlib"}),
+                 {"Eigen"}, {"SQLite", "libpq", "nlohmann-json", "zlib"}),
       Restricted("migrations", {}, {}, {}),
       Restricted("api", {"common"}, {"nlohmann-json"}, {}),
       Restricted(

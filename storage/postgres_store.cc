@@ -1,0 +1,707 @@
+#include "storage/postgres_store.h"
+
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <utility>
+#include <vector>
+
+#include "common/clock.h"
+#include "migrations/migrations.h"
+#include "storage/cloud_blob.h"
+#include "storage/postgres_connection.h"
+#include "storage/store_common.h"
+
+namespace engram::storage {
+namespace {
+
+using internal::AuditRow;
+using internal::DecodeHook;
+using internal::PgConnectInfo;
+using internal::PgConnection;
+using internal::PgParams;
+using internal::PgResult;
+using internal::PgTransaction;
+using internal::Who;
+using Kind = internal::PgTransaction::Kind;
+
+// The key of the advisory lock the migration holds: "engram\0\1".
+constexpr int64_t kMigrationLock = 0x656e6772616d0001;
+
+std::string Select(const char* columns, const char* rest) {
+  return std::string("SELECT ") + columns + " " + rest;
+}
+
+// The views of a query of kViewColumns.
+std::string SelectViews(const char* rest) {
+  return Select(internal::kViewColumns,
+                "FROM views v JOIN categories c ON c.id = v.category_id ") +
+         rest;
+}
+
+// Every row of `result` as a record, with `from_row` (one of the *FromRow
+// of store_common.h).
+template <typename Record, typename FromRow>
+StatusOr<std::vector<Record>> Records(const PgResult& result,
+                                      FromRow from_row) {
+  std::vector<Record> out;
+  out.reserve(static_cast<size_t>(result.rows()));
+  for (int i = 0; i < result.rows(); ++i) {
+    ASSIGN_OR_RETURN(Record r, from_row(result.row(i)));
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+StatusOr<std::vector<ViewRecord>> ReadViews(PgConnection& conn,
+                                            const std::string& sql,
+                                            const PgParams& params,
+                                            bool with_clouds,
+                                            const DecodeHook& hook) {
+  ASSIGN_OR_RETURN(const PgResult result, conn.Exec(sql, params, "load views"));
+  return Records<ViewRecord>(result, [&](const internal::PgRow& row) {
+    return internal::ViewFromRow(row, with_clouds, hook);
+  });
+}
+
+StatusOr<std::vector<AffordanceRecord>> ReadAffordances(
+    PgConnection& conn, bool with_clouds, const DecodeHook& hook) {
+  ASSIGN_OR_RETURN(const PgResult result,
+                   conn.Exec(Select(internal::kAffordanceColumns,
+                                    "FROM affordance_instances ORDER BY id"),
+                             "load affordance instances"));
+  return Records<AffordanceRecord>(result, [&](const internal::PgRow& row) {
+    return internal::AffordanceFromRow(row, with_clouds, hook);
+  });
+}
+
+StatusOr<std::vector<GraspRecord>> ReadGrasps(PgConnection& conn,
+                                              bool with_clouds,
+                                              const DecodeHook& hook) {
+  ASSIGN_OR_RETURN(const PgResult result,
+                   conn.Exec(Select(internal::kGraspColumns,
+                                    "FROM grasp_templates ORDER BY id"),
+                             "load grasp templates"));
+  return Records<GraspRecord>(result, [&](const internal::PgRow& row) {
+    return internal::GraspFromRow(row, with_clouds, hook);
+  });
+}
+
+StatusOr<std::vector<AuditEntry>> ReadAudit(PgConnection& conn,
+                                            const char* rest,
+                                            const PgParams& params) {
+  ASSIGN_OR_RETURN(
+      const PgResult result,
+      conn.Exec(Select(internal::kAuditColumns, rest), params, "load audit"));
+  return Records<AuditEntry>(
+      result, [](const internal::PgRow& row) -> StatusOr<AuditEntry> {
+        return internal::AuditFromRow(row);
+      });
+}
+
+// The first column of the only row of `sql`; DataLoss if there is no row.
+StatusOr<int64_t> QueryInt(PgConnection& conn, const std::string& sql,
+                           const PgParams& params, const std::string& what) {
+  ASSIGN_OR_RETURN(const PgResult result, conn.Exec(sql, params, what));
+  if (result.rows() != 1) {
+    return DataLossError("postgresql: " + what + ": no row");
+  }
+  return result.row(0).Int(0);
+}
+
+// The schema version (0 for an empty schema), inside the migration's
+// transaction. DataLoss for another program's tables.
+StatusOr<int64_t> SchemaVersion(PgConnection& conn) {
+  ASSIGN_OR_RETURN(
+      const int64_t has_table,
+      QueryInt(conn, "SELECT to_regclass('schema_version') IS NOT NULL", {},
+               "read schema version"));
+  if (has_table == 0) {
+    ASSIGN_OR_RETURN(const int64_t tables,
+                     QueryInt(conn,
+                              "SELECT count(*) FROM pg_catalog.pg_tables "
+                              "WHERE schemaname = current_schema()",
+                              {}, "read schema"));
+    if (tables > 0) {
+      return DataLossError(
+          "a PostgreSQL database, but not an engram knowledge base (its "
+          "schema has tables and no engram schema_version)");
+    }
+    return 0;
+  }
+  return QueryInt(conn, "SELECT version FROM schema_version WHERE id = 1", {},
+                  "read schema version");
+}
+
+// Applies the migrations the database lacks, together in one transaction
+// under an advisory lock: a second process opening the database at the
+// same time waits, then finds it migrated.
+Status Migrate(PgConnection& conn) {
+  PgTransaction tx(&conn);
+  RETURN_IF_ERROR(tx.Begin(Kind::kWrite));
+  RETURN_IF_ERROR(conn.Exec("SELECT pg_advisory_xact_lock($1)",
+                            PgParams().Int(kMigrationLock),
+                            "lock the schema for migration")
+                      .status());
+  ASSIGN_OR_RETURN(const int64_t version, SchemaVersion(conn));
+  const std::vector<migrations::Migration>& all = migrations::PostgresAll();
+  const int latest = all.back().version;
+  if (version > latest) {
+    return FailedPreconditionError(
+        "the database has schema version " + std::to_string(version) +
+        ", newer than this engramd's " + std::to_string(latest) +
+        "; run a newer engramd (the database is left untouched)");
+  }
+  if (version == latest) return tx.Commit();
+  for (const migrations::Migration& m : all) {
+    if (m.version <= version) continue;
+    RETURN_IF_ERROR(conn.ExecScript(std::string(m.sql),
+                                    "migration " + std::string(m.name)));
+  }
+  RETURN_IF_ERROR(conn.Exec("UPDATE schema_version SET version = $1 "
+                            "WHERE id = 1",
+                            PgParams().Int(latest), "set schema version")
+                      .status());
+  return tx.Commit();
+}
+
+class PostgresStore final : public KnowledgeStore {
+ public:
+  PostgresStore(std::unique_ptr<PgConnection> conn, PgConnectInfo info,
+                PostgresStoreOptions options)
+      : conn_(std::move(conn)),
+        info_(std::move(info)),
+        options_(std::move(options)) {
+    if (!options_.clock) options_.clock = UtcNowIso8601;
+  }
+
+  StatusOr<AddViewResult> AddView(const NewView& view,
+                                  const std::string& actor) override {
+    return Write([&]() -> StatusOr<AddViewResult> {
+      ASSIGN_OR_RETURN(const AddViewResult result, InsertView(view, actor));
+      RETURN_IF_ERROR(Audit(actor, internal::TeachViewAudit(view, result)));
+      return result;
+    });
+  }
+
+  StatusOr<size_t> DeleteCategory(const std::string& name,
+                                  const std::string& actor) override {
+    return Write([&]() -> StatusOr<size_t> {
+      // FOR UPDATE: a view another process adds to it waits, then fails.
+      ASSIGN_OR_RETURN(
+          const PgResult found,
+          conn_->Exec("SELECT id FROM categories WHERE name = $1 FOR UPDATE",
+                      PgParams().Text(name), "find category"));
+      if (found.rows() == 0) return internal::NoSuchCategory(name);
+      const int64_t id = found.row(0).Int(0);
+      ASSIGN_OR_RETURN(const int64_t views,
+                       QueryInt(*conn_,
+                                "SELECT count(*) FROM views "
+                                "WHERE category_id = $1",
+                                PgParams().Int(id), "count views"));
+      RETURN_IF_ERROR(conn_
+                          ->Exec("DELETE FROM categories WHERE id = $1",
+                                 PgParams().Int(id), "delete category")
+                          .status());
+      RETURN_IF_ERROR(Audit(actor, internal::DeleteCategoryAudit(
+                                       name, static_cast<size_t>(views))));
+      return static_cast<size_t>(views);
+    });
+  }
+
+  StatusOr<int64_t> AddAffordanceInstance(const NewAffordanceInstance& instance,
+                                          const std::string& actor) override {
+    return Write([&]() -> StatusOr<int64_t> {
+      ASSIGN_OR_RETURN(const int64_t id, InsertAffordance(instance, actor));
+      RETURN_IF_ERROR(
+          Audit(actor, internal::TeachAffordanceAudit(instance, id)));
+      return id;
+    });
+  }
+
+  StatusOr<int64_t> AddGraspTemplate(const NewGraspTemplate& grasp,
+                                     const std::string& actor) override {
+    return Write([&]() -> StatusOr<int64_t> {
+      ASSIGN_OR_RETURN(const int64_t id, InsertGrasp(grasp, actor));
+      RETURN_IF_ERROR(Audit(actor, internal::TeachGraspAudit(grasp, id)));
+      return id;
+    });
+  }
+
+  StatusOr<ImportIds> Import(const ImportBatch& batch,
+                             const std::string& actor) override {
+    return Write([&]() -> StatusOr<ImportIds> {
+      size_t new_categories = 0;
+      ASSIGN_OR_RETURN(
+          ImportIds ids,
+          internal::InsertBatch(
+              batch,
+              {[&](const NewView& v) { return InsertView(v, actor); },
+               [&](const NewAffordanceInstance& a) {
+                 return InsertAffordance(a, actor);
+               },
+               [&](const NewGraspTemplate& g) {
+                 return InsertGrasp(g, actor);
+               }},
+              &new_categories));
+      RETURN_IF_ERROR(
+          Audit(actor, internal::ImportAudit(batch, new_categories)));
+      return ids;
+    });
+  }
+
+  StatusOr<std::vector<ViewRecord>> LoadViews(
+      bool with_clouds,
+      const std::optional<std::string>& category) const override {
+    return Read([&]() {
+      PgParams params;
+      if (category) {
+        params.Text(*category);
+      } else {
+        params.NullText();
+      }
+      return ReadViews(*conn_,
+                       SelectViews("WHERE $1::text IS NULL OR c.name = $1 "
+                                   "ORDER BY v.id"),
+                       params, with_clouds, options_.on_cloud_decode);
+    });
+  }
+
+  StatusOr<NewestViews> LoadNewestViews(const std::string& category,
+                                        size_t limit) const override {
+    return Read([&]() -> StatusOr<NewestViews> {
+      // One snapshot: the count and the page agree.
+      PgTransaction tx(conn_.get());
+      RETURN_IF_ERROR(tx.Begin(Kind::kSnapshot));
+      NewestViews page;
+      ASSIGN_OR_RETURN(const int64_t total,
+                       QueryInt(*conn_,
+                                "SELECT count(*) FROM views v JOIN categories "
+                                "c ON c.id = v.category_id WHERE c.name = $1",
+                                PgParams().Text(category), "count views"));
+      page.total = static_cast<size_t>(total);
+      // The newest first by the primary key, reading only `limit` rows.
+      ASSIGN_OR_RETURN(
+          page.views,
+          ReadViews(*conn_,
+                    SelectViews("WHERE c.name = $1 ORDER BY v.id DESC "
+                                "LIMIT $2"),
+                    PgParams().Text(category).Int(static_cast<int64_t>(limit)),
+                    /*with_clouds=*/true, options_.on_cloud_decode));
+      RETURN_IF_ERROR(tx.Commit());
+      return page;
+    });
+  }
+
+  StatusOr<std::vector<AffordanceRecord>> LoadAffordanceInstances(
+      bool with_clouds) const override {
+    return Read([&]() {
+      return ReadAffordances(*conn_, with_clouds, options_.on_cloud_decode);
+    });
+  }
+
+  StatusOr<std::vector<GraspRecord>> LoadGraspTemplates(
+      bool with_clouds) const override {
+    return Read([&]() {
+      return ReadGrasps(*conn_, with_clouds, options_.on_cloud_decode);
+    });
+  }
+
+  StatusOr<KnowledgeContents> LoadContents() const override {
+    // A connection of its own, so that mu_ is not held while the contents
+    // are read and decoded, and one REPEATABLE READ transaction on it: every
+    // table as of its first query, whatever commits meanwhile.
+    ASSIGN_OR_RETURN(std::unique_ptr<PgConnection> reader,
+                     PgConnection::Connect(info_));
+    PgTransaction tx(reader.get());
+    RETURN_IF_ERROR(tx.Begin(Kind::kSnapshot));
+    const DecodeHook& hook = options_.on_cloud_decode;
+    KnowledgeContents out;
+    ASSIGN_OR_RETURN(out.views,
+                     ReadViews(*reader, SelectViews("ORDER BY v.id"), {},
+                               /*with_clouds=*/true, hook));
+    ASSIGN_OR_RETURN(out.affordance_instances,
+                     ReadAffordances(*reader, /*with_clouds=*/true, hook));
+    ASSIGN_OR_RETURN(out.grasp_templates,
+                     ReadGrasps(*reader, /*with_clouds=*/true, hook));
+    RETURN_IF_ERROR(tx.Commit());
+    return out;
+  }
+
+  Status PutToken(const TokenRecord& token, const std::string& actor) override {
+    return Write([&]() -> Status {
+      ASSIGN_OR_RETURN(const PgResult revoked,
+                       conn_->Exec("SELECT name FROM revoked_tokens "
+                                   "WHERE token_sha256 = $1",
+                                   PgParams().Text(token.token_sha256),
+                                   "check revoked tokens"));
+      if (revoked.rows() > 0) {
+        return internal::RevokedSecret(token.name, revoked.row(0).Text(0));
+      }
+      // Replacing a token revokes the secret it had.
+      RETURN_IF_ERROR(Revoke(token.name, actor, token.token_sha256));
+      RETURN_IF_ERROR(
+          conn_
+              ->Exec("INSERT INTO tokens (name, role, token_sha256, "
+                     "created_at, created_by, robots) VALUES ($1, $2, $3, $4, "
+                     "$5, $6) ON CONFLICT (name) DO UPDATE SET role = "
+                     "excluded.role, token_sha256 = excluded.token_sha256, "
+                     "created_at = excluded.created_at, created_by = "
+                     "excluded.created_by, robots = excluded.robots",
+                     PgParams()
+                         .Text(token.name)
+                         .Text(token.role)
+                         .Text(token.token_sha256)
+                         .Text(Stamp(token.created_at))
+                         .Text(Who(token.created_by, actor))
+                         .Text(internal::JoinRobots(token.robots)),
+                     "put token")
+              .status());
+      return Audit(actor, internal::PutTokenAudit(token));
+    });
+  }
+
+  Status DeleteToken(const std::string& name,
+                     const std::string& actor) override {
+    return Write([&]() -> Status {
+      RETURN_IF_ERROR(Revoke(name, actor, ""));
+      ASSIGN_OR_RETURN(const PgResult deleted,
+                       conn_->Exec("DELETE FROM tokens WHERE name = $1",
+                                   PgParams().Text(name), "delete token"));
+      if (deleted.affected() == 0) return internal::NoSuchToken(name);
+      return Audit(actor, internal::DeleteTokenAudit(name));
+    });
+  }
+
+  StatusOr<std::vector<TokenRecord>> LoadTokens() const override {
+    return Read([&]() -> StatusOr<std::vector<TokenRecord>> {
+      ASSIGN_OR_RETURN(const PgResult result,
+                       conn_->Exec(Select(internal::kTokenColumns,
+                                          "FROM tokens ORDER BY name"),
+                                   "load tokens"));
+      std::vector<TokenRecord> out;
+      for (int i = 0; i < result.rows(); ++i) {
+        out.push_back(internal::TokenFromRow(result.row(i)));
+      }
+      return out;
+    });
+  }
+
+  StatusOr<int64_t> TokensGeneration() const override {
+    return Read([&]() {
+      return QueryInt(*conn_,
+                      "SELECT generation FROM tokens_generation WHERE id = 1",
+                      {}, "read the tokens generation");
+    });
+  }
+
+  StatusOr<std::optional<std::string>> GetSetting(
+      const std::string& key) const override {
+    return Read([&]() -> StatusOr<std::optional<std::string>> {
+      ASSIGN_OR_RETURN(const PgResult result,
+                       conn_->Exec("SELECT value FROM settings WHERE key = $1",
+                                   PgParams().Text(key), "get setting"));
+      if (result.rows() == 0) return std::optional<std::string>();
+      return std::optional<std::string>(result.row(0).Text(0));
+    });
+  }
+
+  Status PutSetting(const std::string& key, const std::string& value,
+                    const std::string& actor) override {
+    return Write([&]() -> Status {
+      RETURN_IF_ERROR(
+          conn_
+              ->Exec("INSERT INTO settings (key, value) VALUES ($1, $2) "
+                     "ON CONFLICT (key) DO UPDATE SET value = excluded.value",
+                     PgParams().Text(key).Text(value), "put setting")
+              .status());
+      return Audit(actor, internal::PutSettingAudit(key, value));
+    });
+  }
+
+  StatusOr<std::vector<AuditEntry>> LoadAudit(int64_t after_id,
+                                              size_t limit) const override {
+    return Read([&]() {
+      return ReadAudit(
+          *conn_, "FROM audit_log WHERE id > $1 ORDER BY id LIMIT $2",
+          PgParams().Int(after_id).Int(static_cast<int64_t>(limit)));
+    });
+  }
+
+  StatusOr<std::vector<AuditEntry>> LoadAuditNewest(
+      std::optional<int64_t> before_id, size_t limit) const override {
+    return Read([&]() {
+      return ReadAudit(
+          *conn_, "FROM audit_log WHERE id < $1 ORDER BY id DESC LIMIT $2",
+          PgParams()
+              .Int(before_id ? *before_id : std::numeric_limits<int64_t>::max())
+              .Int(static_cast<int64_t>(limit)));
+    });
+  }
+
+  StatusOr<KnowledgeCounts> Counts() const override {
+    return Read([&]() -> StatusOr<KnowledgeCounts> {
+      ASSIGN_OR_RETURN(
+          const PgResult result,
+          conn_->Exec("SELECT (SELECT count(*) FROM categories), "
+                      "(SELECT count(*) FROM views), "
+                      "(SELECT count(*) FROM views WHERE correction), "
+                      "(SELECT count(*) FROM affordance_instances), "
+                      "(SELECT count(*) FROM grasp_templates), "
+                      "(SELECT count(*) FROM tokens), "
+                      "(SELECT count(*) FROM audit_log)",
+                      "counts"));
+      if (result.rows() != 1)
+        return InternalError("postgresql: counts: no row");
+      const internal::PgRow row = result.row(0);
+      KnowledgeCounts c;
+      c.categories = static_cast<size_t>(row.Int(0));
+      c.views = static_cast<size_t>(row.Int(1));
+      c.corrections = static_cast<size_t>(row.Int(2));
+      c.affordance_instances = static_cast<size_t>(row.Int(3));
+      c.grasp_templates = static_cast<size_t>(row.Int(4));
+      c.tokens = static_cast<size_t>(row.Int(5));
+      c.audit_entries = static_cast<size_t>(row.Int(6));
+      return c;
+    });
+  }
+
+  // What it checks: storage/postgres_store.h.
+  StatusOr<std::string> IntegrityCheck() const override {
+    return Read([&]() -> StatusOr<std::string> {
+      PgTransaction tx(conn_.get());
+      RETURN_IF_ERROR(tx.Begin(Kind::kSnapshot));
+      ASSIGN_OR_RETURN(const int64_t version, SchemaVersion(*conn_));
+      const int latest = migrations::PostgresAll().back().version;
+      if (version != latest) {
+        return "schema version " + std::to_string(version) + ", expected " +
+               std::to_string(latest);
+      }
+      for (const char* table :
+           {"settings", "categories", "views", "affordance_instances",
+            "grasp_templates", "tokens", "audit_log", "revoked_tokens",
+            "tokens_generation"}) {
+        // A table name of this list, not a value: no parameter can name it.
+        RETURN_IF_ERROR(conn_
+                            ->Exec(std::string("SELECT count(*) FROM ") + table,
+                                   std::string("read ") + table)
+                            .status());
+      }
+      ASSIGN_OR_RETURN(
+          const int64_t generations,
+          QueryInt(*conn_, "SELECT count(*) FROM tokens_generation", {},
+                   "read tokens_generation"));
+      if (generations != 1) {
+        return "tokens_generation has " + std::to_string(generations) +
+               " rows, expected 1";
+      }
+      RETURN_IF_ERROR(tx.Commit());
+      return std::string("ok");
+    });
+  }
+
+ private:
+  std::string Stamp(const std::string& given) const {
+    return internal::Stamp(given, options_.clock);
+  }
+
+  // Runs `body` with mu_ held on a live connection: one lost before the
+  // call is reconnected (once), and one lost during `body` before a COMMIT
+  // was sent is reconnected and `body` run again (once), since the server
+  // rolled back what it had done.
+  template <typename Body>
+  auto Call(Body&& body) const -> decltype(body()) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (conn_->lost()) RETURN_IF_ERROR(conn_->Reconnect());
+    conn_->ClearCommitInDoubt();
+    auto result = body();
+    if (!result.ok() && conn_->lost() && !conn_->commit_in_doubt() &&
+        conn_->Reconnect().ok()) {
+      result = body();
+    }
+    return result;
+  }
+
+  template <typename Body>
+  auto Read(Body&& body) const -> decltype(body()) {
+    return Call(std::forward<Body>(body));
+  }
+
+  // `body` inside one write transaction, committed when it succeeds.
+  template <typename Body>
+  auto Write(Body&& body) -> decltype(body()) {
+    return Call([&]() -> decltype(body()) {
+      PgTransaction tx(conn_.get());
+      RETURN_IF_ERROR(tx.Begin(Kind::kWrite));
+      auto result = body();
+      if (!result.ok()) return result;
+      RETURN_IF_ERROR(tx.Commit());
+      return result;
+    });
+  }
+
+  // Inside a transaction.
+  StatusOr<AddViewResult> InsertView(const NewView& view,
+                                     const std::string& actor) {
+    ASSIGN_OR_RETURN(std::string blob, EncodeCloudBlob(view.cloud));
+    AddViewResult result;
+    ASSIGN_OR_RETURN(
+        PgResult found,
+        conn_->Exec("SELECT id FROM categories WHERE name = $1",
+                    PgParams().Text(view.category), "find category"));
+    if (found.rows() == 0) {
+      // Another process may make it meanwhile: then this one finds it.
+      ASSIGN_OR_RETURN(
+          found, conn_->Exec("INSERT INTO categories (name, created_at, "
+                             "created_by) VALUES ($1, $2, $3) "
+                             "ON CONFLICT (name) DO NOTHING RETURNING id",
+                             PgParams()
+                                 .Text(view.category)
+                                 .Text(Stamp(view.provenance.taught_at))
+                                 .Text(Who(view.provenance.taught_by, actor)),
+                             "insert category"));
+      result.created_category = found.rows() == 1;
+      if (found.rows() == 0) {
+        ASSIGN_OR_RETURN(
+            found,
+            conn_->Exec("SELECT id FROM categories WHERE name = $1",
+                        PgParams().Text(view.category), "find category"));
+      }
+    }
+    if (found.rows() != 1) {
+      return InternalError("postgresql: category '" + view.category +
+                           "' is neither there nor made");
+    }
+    ASSIGN_OR_RETURN(
+        const PgResult inserted,
+        conn_->Exec("INSERT INTO views (category_id, cloud, point_count, "
+                    "descriptor, points_used, frame, correction, taught_by, "
+                    "taught_at) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9) "
+                    "RETURNING id",
+                    PgParams()
+                        .Int(found.row(0).Int(0))
+                        .Bytes(std::move(blob))
+                        .Int(static_cast<int64_t>(view.cloud.size()))
+                        .Bytes(EncodeFloatBlob(view.descriptor))
+                        .Int(static_cast<int64_t>(view.points_used))
+                        .Text(view.frame)
+                        .Bool(view.correction)
+                        .Text(Who(view.provenance.taught_by, actor))
+                        .Text(Stamp(view.provenance.taught_at)),
+                    "insert view"));
+    result.view_id = inserted.row(0).Int(0);
+    return result;
+  }
+
+  StatusOr<int64_t> InsertAffordance(const NewAffordanceInstance& a,
+                                     const std::string& actor) {
+    ASSIGN_OR_RETURN(std::string blob, EncodeCloudBlob(a.cloud));
+    return QueryInt(*conn_,
+                    "INSERT INTO affordance_instances (affordance, cloud, "
+                    "point_count, table_normal_x, table_normal_y, "
+                    "table_normal_z, descriptor, frame, taught_by, taught_at) "
+                    "VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10) "
+                    "RETURNING id",
+                    PgParams()
+                        .Text(a.affordance)
+                        .Bytes(std::move(blob))
+                        .Int(static_cast<int64_t>(a.cloud.size()))
+                        .Double(a.table_normal.x())
+                        .Double(a.table_normal.y())
+                        .Double(a.table_normal.z())
+                        .Bytes(EncodeFloatBlob(a.descriptor))
+                        .Text(a.frame)
+                        .Text(Who(a.provenance.taught_by, actor))
+                        .Text(Stamp(a.provenance.taught_at)),
+                    "insert affordance instance");
+  }
+
+  StatusOr<int64_t> InsertGrasp(const NewGraspTemplate& g,
+                                const std::string& actor) {
+    ASSIGN_OR_RETURN(std::string blob, EncodeCloudBlob(g.cloud));
+    return QueryInt(
+        *conn_,
+        "INSERT INTO grasp_templates (affordance, cloud, point_count, "
+        "table_normal_x, table_normal_y, table_normal_z, x, y, z, qx, qy, "
+        "qz, qw, frame, taught_by, taught_at) VALUES ($1, $2, $3, $4, $5, "
+        "$6, $7, $8, $9, $10, $11, $12, $13, $14, $15, $16) RETURNING id",
+        PgParams()
+            .Text(g.affordance)
+            .Bytes(std::move(blob))
+            .Int(static_cast<int64_t>(g.cloud.size()))
+            .Double(g.table_normal.x())
+            .Double(g.table_normal.y())
+            .Double(g.table_normal.z())
+            .Double(g.p_WG.x())
+            .Double(g.p_WG.y())
+            .Double(g.p_WG.z())
+            .Double(g.R_WG.x())
+            .Double(g.R_WG.y())
+            .Double(g.R_WG.z())
+            .Double(g.R_WG.w())
+            .Text(g.frame)
+            .Text(Who(g.provenance.taught_by, actor))
+            .Text(Stamp(g.provenance.taught_at)),
+        "insert grasp template");
+  }
+
+  Status Audit(const std::string& actor, const AuditRow& row) {
+    return conn_
+        ->Exec(
+            "INSERT INTO audit_log (at, actor, action, subject, detail) "
+            "VALUES ($1, $2, $3, $4, $5)",
+            PgParams()
+                .Text(options_.clock())
+                .Text(actor)
+                .Text(row.action)
+                .Text(row.subject)
+                .Text(row.detail),
+            "insert audit entry")
+        .status();
+  }
+
+  // Records the secret of token `name` as revoked, unless it is `keep` (a
+  // token put again with its own secret). Inside the caller's transaction.
+  Status Revoke(const std::string& name, const std::string& actor,
+                const std::string& keep) {
+    return conn_
+        ->Exec(
+            "INSERT INTO revoked_tokens (token_sha256, name, revoked_at, "
+            "revoked_by) SELECT token_sha256, name, $2, $3 FROM tokens "
+            "WHERE name = $1 AND token_sha256 <> $4 ON CONFLICT DO NOTHING",
+            PgParams().Text(name).Text(options_.clock()).Text(actor).Text(keep),
+            "revoke token")
+        .status();
+  }
+
+  // The write connection; every call but LoadContents uses it, under mu_.
+  std::unique_ptr<PgConnection> conn_;
+  // What LoadContents connects with.
+  const PgConnectInfo info_;
+  PostgresStoreOptions options_;
+  mutable std::mutex mu_;
+};
+
+}  // namespace
+
+bool IsPostgresUri(const std::string& db) {
+  return db.rfind("postgresql://", 0) == 0 || db.rfind("postgres://", 0) == 0;
+}
+
+std::string RedactedPostgresUri(const std::string& uri) {
+  return internal::RedactPostgresUri(uri);
+}
+
+StatusOr<std::unique_ptr<KnowledgeStore>> OpenPostgresStore(
+    const std::string& uri, const PostgresStoreOptions& options) {
+  ASSIGN_OR_RETURN(PgConnectInfo info,
+                   internal::ParsePostgresUri(uri, options.connect_timeout_s,
+                                              options.lock_timeout_ms));
+  ASSIGN_OR_RETURN(std::unique_ptr<PgConnection> conn,
+                   PgConnection::Connect(info));
+  RETURN_IF_ERROR(Migrate(*conn).WithContext(info.redacted));
+  return std::unique_ptr<KnowledgeStore>(
+      new PostgresStore(std::move(conn), std::move(info), options));
+}
+
+}  // namespace engram::storage
