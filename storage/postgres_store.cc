@@ -39,11 +39,13 @@ std::string SelectViews(const char* rest) {
          rest;
 }
 
-// Every row of `result` as a record, with `from_row` (one of the *FromRow
+// Every row of `sql` as a record, made by `from_row` (one of the *FromRow
 // of store_common.h).
 template <typename Record, typename FromRow>
-StatusOr<std::vector<Record>> Records(const PgResult& result,
-                                      FromRow from_row) {
+StatusOr<std::vector<Record>> Query(PgConnection& conn, const std::string& sql,
+                                    const PgParams& params,
+                                    const std::string& what, FromRow from_row) {
+  ASSIGN_OR_RETURN(const PgResult result, conn.Exec(sql, params, what));
   std::vector<Record> out;
   out.reserve(static_cast<size_t>(result.rows()));
   for (int i = 0; i < result.rows(); ++i) {
@@ -58,43 +60,39 @@ StatusOr<std::vector<ViewRecord>> ReadViews(PgConnection& conn,
                                             const PgParams& params,
                                             bool with_clouds,
                                             const DecodeHook& hook) {
-  ASSIGN_OR_RETURN(const PgResult result, conn.Exec(sql, params, "load views"));
-  return Records<ViewRecord>(result, [&](const internal::PgRow& row) {
-    return internal::ViewFromRow(row, with_clouds, hook);
-  });
+  return Query<ViewRecord>(
+      conn, sql, params, "load views", [&](const internal::PgRow& row) {
+        return internal::ViewFromRow(row, with_clouds, hook);
+      });
 }
 
 StatusOr<std::vector<AffordanceRecord>> ReadAffordances(
     PgConnection& conn, bool with_clouds, const DecodeHook& hook) {
-  ASSIGN_OR_RETURN(const PgResult result,
-                   conn.Exec(Select(internal::kAffordanceColumns,
-                                    "FROM affordance_instances ORDER BY id"),
-                             "load affordance instances"));
-  return Records<AffordanceRecord>(result, [&](const internal::PgRow& row) {
-    return internal::AffordanceFromRow(row, with_clouds, hook);
-  });
+  return Query<AffordanceRecord>(
+      conn,
+      Select(internal::kAffordanceColumns,
+             "FROM affordance_instances ORDER BY id"),
+      {}, "load affordance instances", [&](const internal::PgRow& row) {
+        return internal::AffordanceFromRow(row, with_clouds, hook);
+      });
 }
 
 StatusOr<std::vector<GraspRecord>> ReadGrasps(PgConnection& conn,
                                               bool with_clouds,
                                               const DecodeHook& hook) {
-  ASSIGN_OR_RETURN(const PgResult result,
-                   conn.Exec(Select(internal::kGraspColumns,
-                                    "FROM grasp_templates ORDER BY id"),
-                             "load grasp templates"));
-  return Records<GraspRecord>(result, [&](const internal::PgRow& row) {
-    return internal::GraspFromRow(row, with_clouds, hook);
-  });
+  return Query<GraspRecord>(
+      conn, Select(internal::kGraspColumns, "FROM grasp_templates ORDER BY id"),
+      {}, "load grasp templates", [&](const internal::PgRow& row) {
+        return internal::GraspFromRow(row, with_clouds, hook);
+      });
 }
 
 StatusOr<std::vector<AuditEntry>> ReadAudit(PgConnection& conn,
                                             const char* rest,
                                             const PgParams& params) {
-  ASSIGN_OR_RETURN(
-      const PgResult result,
-      conn.Exec(Select(internal::kAuditColumns, rest), params, "load audit"));
-  return Records<AuditEntry>(
-      result, [](const internal::PgRow& row) -> StatusOr<AuditEntry> {
+  return Query<AuditEntry>(
+      conn, Select(internal::kAuditColumns, rest), params, "load audit",
+      [](const internal::PgRow& row) -> StatusOr<AuditEntry> {
         return internal::AuditFromRow(row);
       });
 }
@@ -443,26 +441,11 @@ class PostgresStore final : public KnowledgeStore {
     return Read([&]() -> StatusOr<KnowledgeCounts> {
       ASSIGN_OR_RETURN(
           const PgResult result,
-          conn_->Exec("SELECT (SELECT count(*) FROM categories), "
-                      "(SELECT count(*) FROM views), "
-                      "(SELECT count(*) FROM views WHERE correction), "
-                      "(SELECT count(*) FROM affordance_instances), "
-                      "(SELECT count(*) FROM grasp_templates), "
-                      "(SELECT count(*) FROM tokens), "
-                      "(SELECT count(*) FROM audit_log)",
-                      "counts"));
-      if (result.rows() != 1)
+          conn_->Exec(internal::CountsQuery("correction"), "counts"));
+      if (result.rows() != 1) {
         return InternalError("postgresql: counts: no row");
-      const internal::PgRow row = result.row(0);
-      KnowledgeCounts c;
-      c.categories = static_cast<size_t>(row.Int(0));
-      c.views = static_cast<size_t>(row.Int(1));
-      c.corrections = static_cast<size_t>(row.Int(2));
-      c.affordance_instances = static_cast<size_t>(row.Int(3));
-      c.grasp_templates = static_cast<size_t>(row.Int(4));
-      c.tokens = static_cast<size_t>(row.Int(5));
-      c.audit_entries = static_cast<size_t>(row.Int(6));
-      return c;
+      }
+      return internal::CountsFromRow(result.row(0));
     });
   }
 

@@ -398,25 +398,10 @@ class SqliteStore final : public KnowledgeStore {
 
   StatusOr<KnowledgeCounts> Counts() const override {
     std::lock_guard<std::mutex> lock(mu_);
-    Statement st(db_,
-                 "SELECT (SELECT count(*) FROM categories), "
-                 "(SELECT count(*) FROM views), "
-                 "(SELECT count(*) FROM views WHERE correction = 1), "
-                 "(SELECT count(*) FROM affordance_instances), "
-                 "(SELECT count(*) FROM grasp_templates), "
-                 "(SELECT count(*) FROM tokens), "
-                 "(SELECT count(*) FROM audit_log)");
+    Statement st(db_, internal::CountsQuery("correction = 1").c_str());
     ASSIGN_OR_RETURN(const bool row, st.Step("counts"));
     if (!row) return InternalError("sqlite: counts: no row");
-    KnowledgeCounts c;
-    c.categories = static_cast<size_t>(st.Int(0));
-    c.views = static_cast<size_t>(st.Int(1));
-    c.corrections = static_cast<size_t>(st.Int(2));
-    c.affordance_instances = static_cast<size_t>(st.Int(3));
-    c.grasp_templates = static_cast<size_t>(st.Int(4));
-    c.tokens = static_cast<size_t>(st.Int(5));
-    c.audit_entries = static_cast<size_t>(st.Int(6));
-    return c;
+    return internal::CountsFromRow(st);
   }
 
   StatusOr<std::string> IntegrityCheck() const override {

@@ -38,6 +38,18 @@ std::vector<std::string> SplitRobots(const std::string& stored) {
   return out;
 }
 
+std::string CountsQuery(const char* is_correction) {
+  return std::string(
+             "SELECT (SELECT count(*) FROM categories), "
+             "(SELECT count(*) FROM views), "
+             "(SELECT count(*) FROM views WHERE ") +
+         is_correction +
+         "), (SELECT count(*) FROM affordance_instances), "
+         "(SELECT count(*) FROM grasp_templates), "
+         "(SELECT count(*) FROM tokens), "
+         "(SELECT count(*) FROM audit_log)";
+}
+
 AuditRow TeachViewAudit(const NewView& view, const AddViewResult& result) {
   return Row("teach_view", view.category,
              json{{"view_id", result.view_id},

@@ -144,6 +144,24 @@ AuditEntry AuditFromRow(const Row& row) {
           row.Text(3), row.Text(4), row.Text(5)};
 }
 
+/// The query of Counts: one row of the counts CountsFromRow reads.
+/// `is_correction` is the dialect's test of views.correction ("correction = 1"
+/// in SQLite).
+std::string CountsQuery(const char* is_correction);
+
+template <typename Row>
+KnowledgeCounts CountsFromRow(const Row& row) {
+  KnowledgeCounts c;
+  c.categories = static_cast<size_t>(row.Int(0));
+  c.views = static_cast<size_t>(row.Int(1));
+  c.corrections = static_cast<size_t>(row.Int(2));
+  c.affordance_instances = static_cast<size_t>(row.Int(3));
+  c.grasp_templates = static_cast<size_t>(row.Int(4));
+  c.tokens = static_cast<size_t>(row.Int(5));
+  c.audit_entries = static_cast<size_t>(row.Int(6));
+  return c;
+}
+
 /// The audit row of one change: AuditEntry less its id, time and actor.
 struct AuditRow {
   std::string action;
