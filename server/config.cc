@@ -15,7 +15,7 @@
 namespace engram::server {
 
 std::string ServerUsage() {
-  return "usage: engramd [--db PATH] [--listen HOST:PORT] [--tokens FILE]\n"
+  return "usage: engramd [--db PATH|URI] [--listen HOST:PORT] [--tokens FILE]\n"
          "               [--port-file FILE] [--no-auth] [--robots-may-teach]\n"
          "               [--threads N] [--max-body-bytes N] [--max-points N]\n"
          "               [--synchronous full|normal|off] [--bins N]\n"
@@ -28,6 +28,8 @@ std::string ServerUsage() {
          "[--request-timeout S]\n"
          "               [--max-connections-per-client N] [--max-waiting N]\n"
          "               [--trusted-proxy ADDR[,ADDR...]]\n"
+         "--db: a SQLite file, or a PostgreSQL database as a libpq URI\n"
+         "      (postgresql://USER[:PASSWORD]@HOST[:PORT]/DATABASE)\n"
          "defaults: --db var/engram.db --listen 127.0.0.1:8080 --threads 64\n"
          "          --max-body-bytes 33554432 --max-points 500000\n"
          "          --synchronous full --bins 15 --keep-alive-max 10000\n"
@@ -182,6 +184,7 @@ StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
   ServerConfig c;
   c.db_path = flags.GetOr("db", c.db_path);
   if (c.db_path.empty()) return InvalidArgumentError("--db: empty path");
+  const bool postgres = storage::IsPostgresUri(c.db_path);
   if (auto listen = flags.Get("listen")) {
     const size_t colon = listen->rfind(':');
     if (colon == std::string::npos || colon == 0) {
@@ -251,6 +254,11 @@ StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
   if (auto sync = flags.Get("synchronous")) {
     StatusOr<storage::Synchronous> s = storage::ParseSynchronous(*sync);
     if (!s.ok()) return s.status().WithContext("--synchronous");
+    if (postgres && *s != storage::Synchronous::kFull) {
+      return InvalidArgumentError(
+          "--synchronous: a PostgreSQL database always commits with "
+          "synchronous_commit on; only 'full' applies");
+    }
     c.synchronous = *s;
   }
   RETURN_IF_ERROR(ApplyLearnerFlags(flags, &c.service));

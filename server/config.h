@@ -1,6 +1,7 @@
 // engramd's configuration: command-line flags with documented defaults.
 //
-//   --db PATH              knowledge base file (default var/engram.db)
+//   --db PATH|URI          knowledge base: a SQLite file (default
+//                          var/engram.db) or a postgresql:// URI
 //   --listen HOST:PORT     address to serve on (default 127.0.0.1:8080;
 //                          port 0 picks a free one)
 //   --port-file FILE       write the bound port there once listening
@@ -12,7 +13,8 @@
 //                          connection holds one while it is open
 //   --max-body-bytes N     request body limit (default 33554432, 32 MiB)
 //   --max-points N         point limit of one cloud (default 500000)
-//   --synchronous MODE     full (default), normal or off
+//   --synchronous MODE     full (default), normal or off (SQLite; a
+//                          PostgreSQL database takes full only)
 //   --bins N               GOOD bins for a new knowledge base (default 15)
 //   --count-mode MODE      category model counts (default scaled_mass)
 //   --scaled-mass X        mass per projection in scaled_mass mode (3000)
@@ -46,11 +48,12 @@
 #include "server/connection_pool.h"
 #include "server/knowledge_service.h"
 #include "server/scene_service.h"
-#include "storage/sqlite_store.h"
+#include "storage/open_store.h"
 
 namespace engram::server {
 
 struct ServerConfig {
+  /// A SQLite path or a PostgreSQL URI (storage::OpenStore).
   std::string db_path = "var/engram.db";
   std::string host = "127.0.0.1";
   int port = 8080;

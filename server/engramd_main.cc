@@ -1,7 +1,8 @@
 // engramd: the knowledge server. `engramd --help` lists the flags;
 // server/config.h documents them and docs/api.md the API.
 //
-// Start: open (and migrate) the database, rebuild the learners from it,
+// Start: open (and migrate) the database (a SQLite file or a PostgreSQL
+// URI, storage/open_store.h), rebuild the learners from it,
 // load the tokens file, bind, write the port file, serve. SIGTERM or SIGINT:
 // stop accepting, finish in-flight requests, close the database, exit 0.
 #include <malloc.h>
@@ -20,7 +21,7 @@
 #include "server/http_server.h"
 #include "server/knowledge_service.h"
 #include "server/log.h"
-#include "storage/sqlite_store.h"
+#include "storage/open_store.h"
 
 namespace engram::server {
 namespace {
@@ -77,10 +78,10 @@ int Run(const std::vector<std::string>& args) {
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   signal(SIGPIPE, SIG_IGN);
 
-  storage::SqliteStoreOptions store_options;
-  store_options.synchronous = config->synchronous;
+  storage::StoreOptions store_options;
+  store_options.sqlite.synchronous = config->synchronous;
   StatusOr<std::unique_ptr<storage::KnowledgeStore>> store =
-      storage::OpenSqliteStore(config->db_path, store_options);
+      storage::OpenStore(config->db_path, store_options);
   if (!store.ok()) return fail("open_database", store.status());
   StatusOr<std::unique_ptr<KnowledgeService>> service =
       KnowledgeService::Open(store->get(), config->service);
@@ -123,7 +124,8 @@ int Run(const std::vector<std::string>& args) {
   http.no_auth = config->no_auth;
   http.robots_may_teach = config->robots_may_teach;
   http.access_log = config->access_log;
-  http.db_path = config->db_path;
+  // Shown by GET /v1/info and the log: a URI without its password.
+  http.db_path = storage::DisplayedDb(config->db_path);
   http.web_root = config->web_root;
   SceneService scenes(service->get(), config->scenes);
   HttpServer server(service->get(), &scenes, tokens->get(), &log, http);
@@ -136,7 +138,7 @@ int Run(const std::vector<std::string>& args) {
   const KnowledgeSummary k = (*service)->Summary();
   log.Info("listening",
            {{"url", "http://" + config->host + ":" + std::to_string(*port)},
-            {"database", config->db_path},
+            {"database", http.db_path},
             {"auth", config->no_auth ? "none" : "bearer"},
             {"threads", config->threads},
             {"categories", k.categories},

@@ -9,7 +9,7 @@
 #include "server/knowledge_bundle.h"
 #include "server/wire.h"
 #include "server/wire_knowledge.h"
-#include "storage/sqlite_store.h"
+#include "storage/open_store.h"
 
 namespace engram::tools {
 namespace {
@@ -44,14 +44,17 @@ server::HttpRequest Request(const api::Json& body,
 StatusOr<std::unique_ptr<LocalKnowledge>> LocalKnowledge::Open(
     const std::string& path, bool must_exist,
     const server::ServiceOptions& options) {
+  // A PostgreSQL database exists or the connection fails: only a file can
+  // be made by mistake.
+  const bool postgres = storage::IsPostgresUri(path);
   struct stat st;
-  if (must_exist && ::stat(path.c_str(), &st) != 0) {
+  if (must_exist && !postgres && ::stat(path.c_str(), &st) != 0) {
     return NotFoundError(path + ": no knowledge base (teach something first)");
   }
   StatusOr<std::unique_ptr<storage::KnowledgeStore>> store =
-      storage::OpenSqliteStore(path);
+      storage::OpenStore(path);
   if (!store.ok()) {
-    if (store.status().code() == StatusCode::kDataLoss) {
+    if (store.status().code() == StatusCode::kDataLoss && !postgres) {
       return DataLossError(store.status().message() +
                            " (--knowledge names an engram knowledge base, "
                            "a SQLite database such as k.db; the file is "
@@ -61,7 +64,9 @@ StatusOr<std::unique_ptr<LocalKnowledge>> LocalKnowledge::Open(
   }
   StatusOr<std::unique_ptr<server::KnowledgeService>> service =
       server::KnowledgeService::Open(store->get(), options);
-  if (!service.ok()) return service.status().WithContext(path);
+  if (!service.ok()) {
+    return service.status().WithContext(storage::DisplayedDb(path));
+  }
   return std::unique_ptr<LocalKnowledge>(
       new LocalKnowledge(*std::move(store), *std::move(service)));
 }

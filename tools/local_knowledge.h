@@ -1,8 +1,8 @@
 // The knowledge server's use cases in this process, for the commands of
-// `engram` on a local knowledge base (`--knowledge k.db`,
-// tools/knowledge_command.cc): server::KnowledgeService on the same SQLite
-// database engramd serves, opened and migrated the same way
-// (storage::OpenSqliteStore).
+// `engram` on a local knowledge base (`--knowledge k.db`, or a PostgreSQL
+// database as `--knowledge postgresql://...`; tools/knowledge_command.cc):
+// server::KnowledgeService on the same database engramd serves, opened and
+// migrated the same way (storage::OpenStore).
 //
 // A request goes the way it goes to engramd, less the socket: the command
 // builds the api/ request the C++ client would send (clouds as the client
@@ -31,12 +31,13 @@ namespace engram::tools {
 class LocalKnowledge {
  public:
   /// Opens (creating and migrating as engramd does) the knowledge base at
-  /// `path` and rebuilds the learners with `options` (whose GOOD counts only
-  /// for a new knowledge base). `must_exist`: NotFound when there is no
-  /// file, for the commands that only look or take away, so that a mistyped
-  /// path does not create an empty knowledge base. DataLoss for a file that
-  /// is not an engram knowledge base (left untouched); otherwise the errors
-  /// of storage::OpenSqliteStore and server::KnowledgeService::Open.
+  /// `path` (a SQLite file or a PostgreSQL URI) and rebuilds the learners
+  /// with `options` (whose GOOD counts only for a new knowledge base).
+  /// `must_exist`: NotFound when there is no file, for the commands that
+  /// only look or take away, so that a mistyped path does not create an
+  /// empty knowledge base. DataLoss for a database that is not an engram
+  /// knowledge base (left untouched); otherwise the errors of
+  /// storage::OpenStore and server::KnowledgeService::Open.
   static StatusOr<std::unique_ptr<LocalKnowledge>> Open(
       const std::string& path, bool must_exist,
       const server::ServiceOptions& options);
