@@ -9,6 +9,16 @@ target_compile_definitions(engram_test_paths PRIVATE
     ENGRAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ENGRAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
+# A private PostgreSQL server for the tests of the PostgreSQL store
+# (tests/testing/postgres_cluster.h), with libpq to set databases up.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ENGRAM_TEST_LIBPQ REQUIRED IMPORTED_TARGET libpq)
+add_library(engram_test_postgres STATIC testing/postgres_cluster.cc)
+engram_target_options(engram_test_postgres PCH none)
+target_link_libraries(engram_test_postgres PUBLIC engram_common
+                      engram_test_paths PkgConfig::ENGRAM_TEST_LIBPQ
+                      GTest::gtest)
+
 # One test binary per folder of the tree: tests/<folder>/CMakeLists.txt calls
 # engram_test().
 function(engram_test name)

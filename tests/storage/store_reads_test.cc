@@ -1,7 +1,7 @@
-// The SQLite store's reads that others must not wait for: a page of a
-// category's views decodes only the page, and LoadContents reads one point
-// in time while writes go on. Decodes are counted through
-// SqliteStoreOptions::on_cloud_decode.
+// The stores' reads that others must not wait for, checked against both
+// (tests/storage/store_backends.h): a page of a category's views decodes
+// only the page, and LoadContents reads one point in time while writes go
+// on. Decodes are counted through the stores' on_cloud_decode option.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -11,13 +11,12 @@
 #include <vector>
 
 #include "storage/sqlite_store.h"
+#include "tests/storage/store_backends.h"
 #include "tests/testing/status_matchers.h"
 #include "tests/testing/temp_dir.h"
 
 namespace engram::storage {
 namespace {
-
-using ::engram::testing::TempDir;
 
 NewView View(const std::string& category, int points) {
   NewView v;
@@ -31,13 +30,15 @@ NewView View(const std::string& category, int points) {
   return v;
 }
 
-TEST(SqliteReadsTest, NewestViewsAreOnePageOfOneCategoryNewestFirst) {
+using StoreReadsTest = StoreTest;
+
+TEST_P(StoreReadsTest, NewestViewsAreOnePageOfOneCategoryNewestFirst) {
   std::vector<std::string> decoded;
-  SqliteStoreOptions options;
-  options.on_cloud_decode = [&decoded](const char* table, int64_t id) {
+  StoreHooks hooks;
+  hooks.on_cloud_decode = [&decoded](const char* table, int64_t id) {
     decoded.push_back(std::string(table) + "/" + std::to_string(id));
   };
-  auto store = OpenSqliteStore(":memory:", options);
+  auto store = TryOpen(hooks);
   ASSERT_OK(store);
   // Ids 1..8: a, b, a, b, ...
   for (int i = 0; i < 8; ++i) {
@@ -65,16 +66,14 @@ TEST(SqliteReadsTest, NewestViewsAreOnePageOfOneCategoryNewestFirst) {
   EXPECT_TRUE(page->views.empty());
 }
 
-TEST(SqliteReadsTest, ContentsAreOnePointInTimeWhileTheStoreWrites) {
-  TempDir dir;
+TEST_P(StoreReadsTest, ContentsAreOnePointInTimeWhileTheStoreWrites) {
   KnowledgeStore* writer = nullptr;
   std::function<void()> at_first_decode;
-  SqliteStoreOptions options;
-  options.synchronous = Synchronous::kNormal;
-  options.on_cloud_decode = [&at_first_decode](const char*, int64_t) {
+  StoreHooks hooks;
+  hooks.on_cloud_decode = [&at_first_decode](const char*, int64_t) {
     if (at_first_decode) std::exchange(at_first_decode, nullptr)();
   };
-  auto store = OpenSqliteStore(dir.File("k.db"), options);
+  auto store = TryOpen(hooks);
   ASSERT_OK(store);
   writer = store->get();
   for (int i = 0; i < 5; ++i) ASSERT_OK(writer->AddView(View("a", 4), "t"));
@@ -107,6 +106,11 @@ TEST(SqliteReadsTest, ContentsAreOnePointInTimeWhileTheStoreWrites) {
   EXPECT_EQ(contents->views.size(), 6u);
   EXPECT_EQ(contents->affordance_instances.size(), 2u);
 }
+
+INSTANTIATE_TEST_SUITE_P(Stores, StoreReadsTest,
+                         ::testing::Values(Backend::kSqlite,
+                                           Backend::kPostgres),
+                         BackendName);
 
 TEST(SqliteReadsTest, ContentsOfAnInMemoryStoreAreAllOfIt) {
   auto store = OpenSqliteStore(":memory:");
