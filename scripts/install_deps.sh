@@ -9,6 +9,7 @@ PACKAGES=(
   clang libclang-rt-14-dev
   libpcl-dev libeigen3-dev
   libsqlite3-dev
+  libpq-dev postgresql-15
   libcpp-httplib-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   zlib1g-dev
@@ -39,5 +40,14 @@ echo "engram: installing ${#missing[@]} Debian packages: ${missing[*]}"
 SUDO=""
 if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
+# postgresql-15 is installed for its binaries only: the tests start private
+# servers of their own (tests/testing/postgres_cluster.h). Without this,
+# Debian's package would create the system's "main" cluster and start it as
+# a service.
+if [[ " ${missing[*]} " == *" postgresql-15 "* ]]; then
+  $SUDO mkdir -p /etc/postgresql-common/createcluster.d
+  echo "create_main_cluster = off" |
+    $SUDO tee /etc/postgresql-common/createcluster.d/engram.conf >/dev/null
+fi
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
