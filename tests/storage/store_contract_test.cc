@@ -9,6 +9,8 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <thread>
+#include <vector>
 
 #include "common/random.h"
 #include "tests/storage/store_backends.h"
@@ -308,6 +310,42 @@ TEST_P(StoreContractTest, StoredBytesThatDoNotDecodeAreDataLoss) {
   StatusOr<std::vector<ViewRecord>> without = store->LoadViews(false);
   ASSERT_OK(without);
   EXPECT_EQ(without->size(), 1u);
+}
+
+// Calls from several threads at once are serialised inside the store:
+// every write lands once, with its audit row, and reads see whole rows.
+TEST_P(StoreContractTest, ConcurrentCallsAreSerialised) {
+  auto store = Open();
+  constexpr int kThreads = 4;
+  constexpr int kViews = 10;
+  std::vector<std::thread> threads;
+  std::vector<Status> failures(kThreads, OkStatus());
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < kViews; ++i) {
+        const std::string category = "c" + std::to_string(i % 3);
+        Status s =
+            store->AddView(MakeView(category, 100 * t + i), "t").status();
+        if (s.ok()) s = store->LoadViews(false, category).status();
+        if (s.ok() && i % 5 == 0) s = store->LoadContents().status();
+        if (!s.ok()) {
+          failures[static_cast<size_t>(t)] = s;
+          return;
+        }
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (const Status& s : failures) EXPECT_OK(s);
+  StatusOr<KnowledgeCounts> counts = store->Counts();
+  ASSERT_OK(counts);
+  EXPECT_EQ(counts->categories, 3u);
+  EXPECT_EQ(counts->views, static_cast<size_t>(kThreads * kViews));
+  EXPECT_EQ(counts->audit_entries, static_cast<size_t>(kThreads * kViews));
+  StatusOr<std::vector<ViewRecord>> views = store->LoadViews(true);
+  ASSERT_OK(views);
+  ASSERT_EQ(views->size(), static_cast<size_t>(kThreads * kViews));
+  for (const ViewRecord& v : *views) EXPECT_EQ(v.cloud.size(), 300u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Stores, StoreContractTest,
