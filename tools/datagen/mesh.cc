@@ -19,12 +19,27 @@ void AddQuad(TriangleMesh& m, uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
 }  // namespace
 
 void Append(TriangleMesh& mesh, const TriangleMesh& part) {
+  if (mesh.has_colors() || part.has_colors()) {
+    mesh.colors.resize(mesh.triangles.size(), kUnpaintedColour);
+    if (part.has_colors()) {
+      mesh.colors.insert(mesh.colors.end(), part.colors.begin(),
+                         part.colors.end());
+    } else {
+      mesh.colors.resize(mesh.triangles.size() + part.triangles.size(),
+                         kUnpaintedColour);
+    }
+  }
   const uint32_t base = Index(mesh.vertices.size());
   mesh.vertices.insert(mesh.vertices.end(), part.vertices.begin(),
                        part.vertices.end());
   for (const auto& t : part.triangles) {
     mesh.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
   }
+}
+
+perception::Rgb TriangleColour(const TriangleMesh& mesh, size_t t) {
+  KS_CHECK(t < mesh.triangles.size());
+  return mesh.has_colors() ? mesh.colors[t] : kUnpaintedColour;
 }
 
 TriangleMesh Transformed(const TriangleMesh& mesh, const Eigen::Isometry3d& X) {

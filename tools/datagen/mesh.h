@@ -4,7 +4,9 @@
 // constructive primitives the household catalogue is built from: surfaces of
 // revolution (lathe), boxes, ellipsoids, swept tubes and extruded convex
 // polygons. Meshes need not be closed or manifold: the ray caster only needs
-// triangles. Value type; all functions are pure and thread-safe.
+// triangles. Each triangle may carry a colour (the surface's albedo, sRGB),
+// which the primitives leave unset and the catalogue paints per part.
+// Value type; all functions are pure and thread-safe.
 #ifndef ENGRAM_TOOLS_DATAGEN_MESH_H_
 #define ENGRAM_TOOLS_DATAGEN_MESH_H_
 
@@ -14,19 +16,32 @@
 #include <cstdint>
 #include <vector>
 
+#include "perception/point_cloud.h"
+
 namespace engram::datagen {
+
+/// The colour of a triangle that was never painted: a mid grey.
+inline constexpr perception::Rgb kUnpaintedColour = {128, 128, 128};
 
 struct TriangleMesh {
   std::vector<Eigen::Vector3d> vertices;
   /// Indices into `vertices`, counter-clockwise seen from outside where the
   /// primitive has an outside.
   std::vector<std::array<uint32_t, 3>> triangles;
+  /// Empty (unpainted), or one surface colour per triangle.
+  std::vector<perception::Rgb> colors;
 
   bool empty() const { return triangles.empty(); }
+  bool has_colors() const { return !colors.empty(); }
 };
 
-/// Appends `part` to `mesh` (indices re-based).
+/// Appends `part` to `mesh` (indices re-based). If either is painted, the
+/// result is, the unpainted one's triangles in kUnpaintedColour.
 void Append(TriangleMesh& mesh, const TriangleMesh& part);
+
+/// The colour of triangle `t`: colors[t], or kUnpaintedColour when the mesh
+/// is unpainted. @pre t < triangles.size().
+perception::Rgb TriangleColour(const TriangleMesh& mesh, size_t t);
 
 /// p -> X * p for every vertex.
 TriangleMesh Transformed(const TriangleMesh& mesh, const Eigen::Isometry3d& X);

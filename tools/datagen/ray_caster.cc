@@ -12,8 +12,10 @@ struct RayCaster::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   bool committed = false;
-  // Embree's geometry id -> the caller's mesh id.
+  // Embree's geometry id -> the caller's mesh id, and its triangle colours
+  // (empty for an unpainted mesh).
   std::vector<uint32_t> mesh_ids;
+  std::vector<std::vector<perception::Rgb>> colours;
 
   ~Impl() {
     if (scene != nullptr) rtcReleaseScene(scene);
@@ -49,6 +51,11 @@ Status RayCaster::AddMesh(const TriangleMesh& mesh, uint32_t mesh_id) {
       return InvalidArgumentError("mesh: non-finite vertex");
     }
   }
+  if (mesh.has_colors() && mesh.colors.size() != mesh.triangles.size()) {
+    return InvalidArgumentError(
+        "mesh: " + std::to_string(mesh.colors.size()) + " colours for " +
+        std::to_string(mesh.triangles.size()) + " triangles");
+  }
   for (const auto& t : mesh.triangles) {
     for (uint32_t i : t) {
       if (i >= mesh.vertices.size()) {
@@ -81,8 +88,12 @@ Status RayCaster::AddMesh(const TriangleMesh& mesh, uint32_t mesh_id) {
   rtcCommitGeometry(geometry);
   const unsigned id = rtcAttachGeometry(impl_->scene, geometry);
   rtcReleaseGeometry(geometry);
-  if (impl_->mesh_ids.size() <= id) impl_->mesh_ids.resize(id + 1);
+  if (impl_->mesh_ids.size() <= id) {
+    impl_->mesh_ids.resize(id + 1);
+    impl_->colours.resize(id + 1);
+  }
   impl_->mesh_ids[id] = mesh_id;
+  impl_->colours[id] = mesh.colors;
   return OkStatus();
 }
 
@@ -122,6 +133,11 @@ std::optional<RayHit> RayCaster::Cast(const Eigen::Vector3d& origin,
   RayHit hit;
   hit.t = rh.ray.tfar;
   hit.mesh_id = impl_->mesh_ids[rh.hit.geomID];
+  hit.triangle = rh.hit.primID;
+  hit.u = rh.hit.u;
+  hit.v = rh.hit.v;
+  const std::vector<perception::Rgb>& colours = impl_->colours[rh.hit.geomID];
+  if (!colours.empty()) hit.colour = colours[rh.hit.primID];
   const Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
   const double norm = n.norm();
   if (norm > 0) hit.normal = n / norm;

@@ -26,6 +26,14 @@ struct RayHit {
   uint32_t mesh_id = 0;
   /// Unit geometric normal of the hit triangle (either side).
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  /// The hit triangle (an index into the mesh's triangles) and the
+  /// barycentric coordinates of the hit in it: the point is
+  /// (1 - u - v) a + u b + v c for the triangle's corners a, b, c.
+  uint32_t triangle = 0;
+  double u = 0;
+  double v = 0;
+  /// The hit triangle's surface colour (TriangleColour of its mesh).
+  perception::Rgb colour = kUnpaintedColour;
 };
 
 class RayCaster {
@@ -36,9 +44,10 @@ class RayCaster {
   RayCaster(const RayCaster&) = delete;
   RayCaster& operator=(const RayCaster&) = delete;
 
-  /// Adds `mesh` (vertices in the scene's frame) under `mesh_id`.
-  /// InvalidArgument for an empty mesh, an index out of range or a
-  /// non-finite vertex; FailedPrecondition after Commit.
+  /// Adds `mesh` (vertices in the scene's frame, and its triangle colours)
+  /// under `mesh_id`. InvalidArgument for an empty mesh, an index out of
+  /// range, a non-finite vertex or a colour count other than 0 or the
+  /// triangle count; FailedPrecondition after Commit.
   Status AddMesh(const TriangleMesh& mesh, uint32_t mesh_id);
 
   /// Builds the acceleration structure. Internal error if Embree fails.
