@@ -5,6 +5,8 @@
 #include <functional>
 #include <map>
 
+#include "tools/datagen/object_parts.h"
+
 namespace engram::datagen {
 namespace {
 
@@ -79,6 +81,23 @@ TriangleMesh LoopHandle(double r, double z0, double z1, double reach,
   return TubeMesh(path, radii, 10, true);
 }
 
+// The lathe of Container(outer, wall) as part "body", its inner wall and
+// floor as part "inside". Lathe emits the triangles of consecutive profile
+// points in order, so the outer wall and the rim are the triangles of the
+// profile up to the first inner point.
+void AddContainer(ObjectModel& m, const Profile& outer, double wall) {
+  const Profile p = Container(outer, wall);
+  const size_t first = m.mesh.triangles.size();
+  AddPart(m, "body", Lathe(p, kSegments));
+  const auto outer_points = static_cast<size_t>(
+      std::count_if(outer.begin(), outer.end(),
+                    [](const Eigen::Vector2d& q) { return q.x() > 0; }));
+  const Profile rim(p.begin(), p.begin() + static_cast<std::ptrdiff_t>(std::min(
+                                               p.size(), outer_points + 2)));
+  MarkTriangles(m, "inside", first + Lathe(rim, kSegments).triangles.size(),
+                m.mesh.triangles.size());
+}
+
 Eigen::AlignedBox3d Box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   return Eigen::AlignedBox3d(lo, hi);
 }
@@ -89,8 +108,13 @@ ObjectModel Can(Rng& rng) {
   const double r = draw("radius", 0.026, 0.05);
   const double h = r * draw("height_over_radius", 2.2, 3.8);
   const double c = 0.006;
-  m.mesh = Lathe({{0, 0}, {r - c, 0}, {r, c}, {r, h - c}, {r - c, h}, {0, h}},
-                 kSegments);
+  AddPart(m, "ends",
+          Lathe({{0, 0}, {r - c, 0}, {r, c}, {r, h - c}, {r - c, h}, {0, h}},
+                kSegments));
+  // The label wraps the straight side wall.
+  MarkPart(m, "label", [](const Eigen::Vector3d&, const Eigen::Vector3d& n) {
+    return std::abs(n.z()) < 0.3;
+  });
   m.poses = {{"upright", kIdentity, kSideWrap},
              {"toppled", Toppled(), kTopAcross}};
   m.grasp_region_O = Bounds(m.mesh);
@@ -114,7 +138,17 @@ ObjectModel Bottle(Rng& rng) {
   const double top = body + shoulder + neck;
   p.emplace_back(neck_r, top);
   p.emplace_back(0, top);
-  m.mesh = Lathe(p, kSegments);
+  AddPart(m, "body", Lathe(p, kSegments));
+  MarkPart(m, "label",
+           [body](const Eigen::Vector3d& at, const Eigen::Vector3d& n) {
+             return std::abs(n.z()) < 0.3 && at.z() < body;
+           });
+  // The cap covers the neck.
+  MarkPart(m, "cap",
+           [cap = body + shoulder](const Eigen::Vector3d& at,
+                                   const Eigen::Vector3d&) {
+             return at.z() > cap + 1e-9;
+           });
   m.poses = {{"upright", kIdentity, kSideWrap},
              {"toppled", Toppled(), kTopAcross}};
   m.grasp_region_O = Box({-r, -r, 0}, {r, r, body});
@@ -127,7 +161,7 @@ ObjectModel Glass(Rng& rng) {
   const double r = draw("rim_radius", 0.03, 0.045);
   const double rb = r * draw("base_over_rim", 0.7, 0.9);
   const double h = r * draw("height_over_radius", 2.2, 3.5);
-  m.mesh = Lathe(Container({{rb, 0}, {r, h}}, 0.003), kSegments);
+  AddPart(m, "body", Lathe(Container({{rb, 0}, {r, h}}, 0.003), kSegments));
   m.poses = {{"upright", kIdentity, kSideWrap},
              {"upside_down", UpsideDown(), kSideWrap},
              {"toppled", Toppled(), kTopAcross}};
@@ -143,12 +177,12 @@ ObjectModel HandledCup(Rng& rng, double h_lo, double h_hi, double taper_lo,
   const double h = r * draw("height_over_radius", h_lo, h_hi);
   const double rb = r * draw("base_over_rim", taper_lo, taper_hi);
   const double wall = 0.004;
-  m.mesh = Lathe(Container(RoundedWall(rb, r, h, 4), wall), kSegments);
+  AddContainer(m, RoundedWall(rb, r, h, 4), wall);
   // The wall at the handle's height is between rb and r; attach at r.
   const double reach = r * draw("handle_reach_over_radius", reach_lo, reach_hi);
   const double t = draw("handle_thickness", 0.005, 0.008);
   const double z0 = h * 0.22, z1 = h * 0.82;
-  Append(m.mesh, LoopHandle(r - 0.002, z0, z1, reach, t));
+  AddPart(m, "handle", LoopHandle(r - 0.002, z0, z1, reach, t));
   m.poses = {{"upright", kIdentity, kHandle},
              {"upside_down", UpsideDown(), kHandle},
              {"toppled", HandleUp(), kTopAcross}};
@@ -171,7 +205,7 @@ ObjectModel RoundContainer(Rng& rng, double r_lo, double r_hi, double h_lo,
   const double r = draw("rim_radius", r_lo, r_hi);
   const double h = r * draw("height_over_radius", h_lo, h_hi);
   const double foot = r * draw("foot_over_radius", foot_lo, foot_hi);
-  m.mesh = Lathe(Container(RoundedWall(foot, r, h), wall), kSegments);
+  AddContainer(m, RoundedWall(foot, r, h), wall);
   m.poses = {{"upright", kIdentity, kRimPinch},
              {"upside_down", UpsideDown(), kRimPinch}};
   m.grasp_region_O = Box({-r, -r, 0.7 * h}, {r, r, h});
@@ -194,15 +228,25 @@ ObjectModel Jar(Rng& rng) {
   const double lid_h = draw("lid_height", 0.012, 0.022);
   const double lid_r = neck_r + 0.003;
   const double c = 0.008;
-  m.mesh = Lathe({{0, 0},
-                  {r - c, 0},
-                  {r, c},
-                  {r, body},
-                  {neck_r, body + 0.6 * (r - neck_r) + 0.004},
-                  {lid_r, body + 0.6 * (r - neck_r) + 0.004},
-                  {lid_r, body + 0.6 * (r - neck_r) + 0.004 + lid_h},
-                  {0, body + 0.6 * (r - neck_r) + 0.004 + lid_h}},
-                 kSegments);
+  AddPart(m, "body",
+          Lathe({{0, 0},
+                 {r - c, 0},
+                 {r, c},
+                 {r, body},
+                 {neck_r, body + 0.6 * (r - neck_r) + 0.004},
+                 {lid_r, body + 0.6 * (r - neck_r) + 0.004},
+                 {lid_r, body + 0.6 * (r - neck_r) + 0.004 + lid_h},
+                 {0, body + 0.6 * (r - neck_r) + 0.004 + lid_h}},
+                kSegments));
+  MarkPart(m, "label",
+           [body](const Eigen::Vector3d& at, const Eigen::Vector3d& n) {
+             return std::abs(n.z()) < 0.3 && at.z() < body;
+           });
+  MarkPart(m, "lid",
+           [lid = body + 0.6 * (r - neck_r) + 0.004](const Eigen::Vector3d& at,
+                                                     const Eigen::Vector3d&) {
+             return at.z() > lid - 1e-9;
+           });
   m.poses = {{"upright", kIdentity, kSideWrap},
              {"toppled", Toppled(), kTopAcross}};
   m.grasp_region_O = Box({-r, -r, 0}, {r, r, body});
@@ -232,7 +276,7 @@ ObjectModel WineGlass(Rng& rng) {
     p.emplace_back(q.x() - 0.002, q.y());
   }
   p.emplace_back(0, stem + 0.004);
-  m.mesh = Lathe(p, kSegments);
+  AddPart(m, "body", Lathe(p, kSegments));
   m.poses = {{"upright", kIdentity, kSideWrap},
              {"toppled", Toppled(), kTopAcross}};
   m.grasp_region_O = Box({-0.006, -0.006, 0.01}, {0.006, 0.006, stem});
@@ -252,16 +296,18 @@ ObjectModel Teapot(Rng& rng) {
                    0.5 * h * (1 - std::cos(s)));
   }
   p.emplace_back(0, h);
-  m.mesh = Lathe(p, kSegments);
-  Append(m.mesh, Transformed(EllipsoidMesh({0.012, 0.012, 0.01}, 6, 10),
-                             Eigen::Isometry3d(Eigen::Translation3d(0, 0, h))));
+  AddPart(m, "body", Lathe(p, kSegments));
+  AddPart(m, "lid",
+          Transformed(EllipsoidMesh({0.012, 0.012, 0.01}, 6, 10),
+                      Eigen::Isometry3d(Eigen::Translation3d(0, 0, h))));
   const double reach = r * draw("handle_reach_over_radius", 0.45, 0.7);
-  Append(m.mesh, LoopHandle(r * 0.9, 0.3 * h, 0.85 * h, reach, 0.007));
+  AddPart(m, "handle", LoopHandle(r * 0.9, 0.3 * h, 0.85 * h, reach, 0.007));
   const double spout = r * draw("spout_over_radius", 0.7, 1.1);
-  Append(m.mesh, TubeMesh({{-0.8 * r, 0, 0.35 * h},
-                           {-r - 0.4 * spout, 0, 0.55 * h},
-                           {-r - spout, 0, 0.8 * h}},
-                          {0.016, 0.011, 0.007}, 10, true));
+  AddPart(m, "spout",
+          TubeMesh({{-0.8 * r, 0, 0.35 * h},
+                    {-r - 0.4 * spout, 0, 0.55 * h},
+                    {-r - spout, 0, 0.8 * h}},
+                   {0.016, 0.011, 0.007}, 10, true));
   m.poses = {{"upright", kIdentity, kHandle},
              {"toppled", HandleUp(), kTopAcross}};
   m.grasp_region_O =
@@ -274,14 +320,14 @@ ObjectModel FryingPan(Rng& rng) {
   Drawer draw{rng, m};
   const double r = draw("radius", 0.1, 0.14);
   const double h = draw("depth", 0.035, 0.05);
-  m.mesh = Lathe(Container({{0.8 * r, 0}, {0.95 * r, 0.7 * h}, {r, h}}, 0.004),
-                 kSegments);
+  AddContainer(m, {{0.8 * r, 0}, {0.95 * r, 0.7 * h}, {r, h}}, 0.004);
   const double len = r * draw("handle_over_radius", 1.0, 1.4);
   const double hr = draw("handle_radius", 0.008, 0.012);
-  Append(m.mesh, TubeMesh({{0.9 * r, 0, 0.7 * h},
-                           {r + 0.3 * len, 0, 0.9 * h},
-                           {r + len, 0, 1.2 * h}},
-                          {hr, hr, hr * 1.2}, 10, true));
+  AddPart(m, "handle",
+          TubeMesh({{0.9 * r, 0, 0.7 * h},
+                    {r + 0.3 * len, 0, 0.9 * h},
+                    {r + len, 0, 1.2 * h}},
+                   {hr, hr, hr * 1.2}, 10, true));
   m.poses = {{"upright", kIdentity, kHandle},
              {"upside_down", UpsideDown(), kHandle}};
   m.grasp_region_O = Box({r, -hr, 0.7 * h - hr}, {r + len, hr, 1.2 * h + hr});
@@ -293,12 +339,13 @@ ObjectModel CookingPot(Rng& rng) {
   Drawer draw{rng, m};
   const double r = draw("radius", 0.08, 0.12);
   const double h = r * draw("height_over_radius", 0.8, 1.2);
-  m.mesh = Lathe(Container({{r, 0}, {r, h}}, 0.004), kSegments);
+  AddContainer(m, {{r, 0}, {r, h}}, 0.004);
   const double reach = draw("handle_reach", 0.025, 0.04);
   TriangleMesh handle = LoopHandle(r, 0.78 * h, 0.95 * h, reach, 0.006);
-  Append(m.mesh, handle);
-  Append(m.mesh, Transformed(handle, Eigen::Isometry3d(Eigen::AngleAxisd(
-                                         kPi, Eigen::Vector3d::UnitZ()))));
+  AddPart(m, "handle", handle);
+  AddPart(m, "handle",
+          Transformed(handle, Eigen::Isometry3d(Eigen::AngleAxisd(
+                                  kPi, Eigen::Vector3d::UnitZ()))));
   m.poses = {{"upright", kIdentity, kHandle},
              {"upside_down", UpsideDown(), kHandle}};
   m.grasp_region_O =
@@ -312,7 +359,11 @@ ObjectModel CerealBox(Rng& rng) {
   const double w = draw("width", 0.15, 0.22);
   const double d = draw("depth", 0.05, 0.08);
   const double h = draw("height", 0.2, 0.32);
-  m.mesh = BoxMesh({w, d, h});
+  AddPart(m, "sides", BoxMesh({w, d, h}));
+  // The printed front and back are the large faces (normal along y).
+  MarkPart(m, "front", [](const Eigen::Vector3d&, const Eigen::Vector3d& n) {
+    return std::abs(n.y()) > 0.9;
+  });
   m.poses = {{"upright", kIdentity, kBoxTop},
              {"lying_flat", Toppled(), kFlatEdge},
              {"on_side", AxisAngle(Eigen::Vector3d::UnitY(), 90), kBoxTop}};
@@ -326,7 +377,11 @@ ObjectModel Book(Rng& rng) {
   const double w = draw("width", 0.13, 0.2);
   const double l = draw("length", 0.18, 0.28);
   const double t = draw("thickness", 0.015, 0.05);
-  m.mesh = BoxMesh({w, l, t});
+  AddPart(m, "pages", BoxMesh({w, l, t}));
+  // The covers (normal along z) and the spine (the -x side).
+  MarkPart(m, "cover", [](const Eigen::Vector3d&, const Eigen::Vector3d& n) {
+    return std::abs(n.z()) > 0.9 || n.x() < -0.9;
+  });
   m.poses = {{"lying_flat", kIdentity, kFlatEdge},
              {"standing", AxisAngle(Eigen::Vector3d::UnitY(), 90), kBoxTop}};
   m.grasp_region_O = Bounds(m.mesh);
@@ -339,11 +394,16 @@ ObjectModel CellPhone(Rng& rng) {
   const double w = draw("width", 0.06, 0.08);
   const double l = draw("length", 0.12, 0.16);
   const double t = draw("thickness", 0.007, 0.011);
-  m.mesh = BoxMesh({w, l, t});
+  AddPart(m, "case", BoxMesh({w, l, t}));
+  MarkPart(m, "screen",
+           [t](const Eigen::Vector3d& at, const Eigen::Vector3d& n) {
+             return n.z() > 0.9 && at.z() > t - 1e-9;
+           });
   // A camera bump on the back makes face-up and face-down differ.
-  Append(m.mesh, Transformed(BoxMesh({0.02, 0.03, 0.0015}),
-                             Eigen::Isometry3d(Eigen::Translation3d(
-                                 w * 0.25, l * 0.32, -0.0015))));
+  AddPart(m, "camera",
+          Transformed(BoxMesh({0.02, 0.03, 0.0015}),
+                      Eigen::Isometry3d(
+                          Eigen::Translation3d(w * 0.25, l * 0.32, -0.0015))));
   m.poses = {{"face_up", kIdentity, kFlatEdge},
              {"face_down", UpsideDown(), kFlatEdge}};
   m.grasp_region_O = Bounds(m.mesh);
@@ -356,13 +416,13 @@ ObjectModel RemoteControl(Rng& rng) {
   const double w = draw("width", 0.04, 0.055);
   const double l = draw("length", 0.15, 0.22);
   const double t = draw("thickness", 0.018, 0.03);
-  m.mesh = BoxMesh({w, l, t});
+  AddPart(m, "body", BoxMesh({w, l, t}));
   for (int i = 0; i < 4; ++i) {
     for (int j = 0; j < 2; ++j) {
-      Append(m.mesh,
-             Transformed(BoxMesh({0.012, 0.01, 0.004}),
-                         Eigen::Isometry3d(Eigen::Translation3d(
-                             (j - 0.5) * 0.45 * w, l * (0.3 - 0.12 * i), t))));
+      AddPart(m, "buttons",
+              Transformed(BoxMesh({0.012, 0.01, 0.004}),
+                          Eigen::Isometry3d(Eigen::Translation3d(
+                              (j - 0.5) * 0.45 * w, l * (0.3 - 0.12 * i), t))));
     }
   }
   m.poses = {{"face_up", kIdentity, kTopAcross},
@@ -377,14 +437,21 @@ ObjectModel Marker(Rng& rng) {
   const double r = draw("radius", 0.006, 0.011);
   const double l = draw("length", 0.11, 0.15);
   const double cap = l * draw("cap_fraction", 0.25, 0.4);
-  m.mesh = Lathe({{0, 0},
-                  {r + 0.0015, 0},
-                  {r + 0.0015, cap},
-                  {r, cap + 0.002},
-                  {r, l - 0.012},
-                  {0.4 * r, l},
-                  {0, l}},
-                 16);
+  AddPart(m, "barrel",
+          Lathe({{0, 0},
+                 {r + 0.0015, 0},
+                 {r + 0.0015, cap},
+                 {r, cap + 0.002},
+                 {r, l - 0.012},
+                 {0.4 * r, l},
+                 {0, l}},
+                16));
+  MarkPart(m, "cap", [cap](const Eigen::Vector3d& at, const Eigen::Vector3d&) {
+    return at.z() < cap + 0.002 - 1e-9;
+  });
+  MarkPart(m, "tip", [l](const Eigen::Vector3d& at, const Eigen::Vector3d&) {
+    return at.z() > l - 0.012 + 1e-9;
+  });
   m.poses = {{"standing", kIdentity, kSideWrap},
              {"lying", Toppled(), kTopAcross}};
   m.grasp_region_O = Bounds(m.mesh);
@@ -404,11 +471,12 @@ ObjectModel Spoon(Rng& rng) {
   const double a = draw("bowl_length", 0.04, 0.06) / 2;
   const double b = a * draw("bowl_width_over_length", 0.55, 0.7);
   const double len = draw("handle_length", 0.1, 0.14);
-  m.mesh = FlatHandle(len, 0.008, 0.018, 0.003);
+  AddPart(m, "handle", FlatHandle(len, 0.008, 0.018, 0.003));
   // The bowl: the lower half of a flattened ellipsoid, resting on the table.
-  Append(m.mesh, Transformed(EllipsoidMesh({a, b, 0.009}, 8, 16),
-                             Eigen::Isometry3d(
-                                 Eigen::Translation3d(a - 0.004, 0, 0.009))));
+  AddPart(m, "head",
+          Transformed(
+              EllipsoidMesh({a, b, 0.009}, 8, 16),
+              Eigen::Isometry3d(Eigen::Translation3d(a - 0.004, 0, 0.009))));
   m.poses = {{"face_up", kIdentity, kTopAcross},
              {"face_down", UpsideDown(), kTopAcross}};
   m.grasp_region_O = Box({-len, -0.01, 0}, {0, 0.01, 0.003});
@@ -421,21 +489,22 @@ ObjectModel Fork(Rng& rng) {
   const double len = draw("handle_length", 0.1, 0.13);
   const double tine = draw("tine_length", 0.035, 0.05);
   const double w = draw("head_width", 0.02, 0.028);
-  m.mesh = FlatHandle(len, 0.008, 0.02, 0.003);
-  Append(m.mesh,
-         Transformed(ExtrudedPolygon({{0, -0.004},
-                                      {0.015, -w / 2},
-                                      {0.02, -w / 2},
-                                      {0.02, w / 2},
-                                      {0.015, w / 2},
-                                      {0, 0.004}},
-                                     0.003),
-                     Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.0015))));
+  AddPart(m, "handle", FlatHandle(len, 0.008, 0.02, 0.003));
+  AddPart(m, "head",
+          Transformed(ExtrudedPolygon({{0, -0.004},
+                                       {0.015, -w / 2},
+                                       {0.02, -w / 2},
+                                       {0.02, w / 2},
+                                       {0.015, w / 2},
+                                       {0, 0.004}},
+                                      0.003),
+                      Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.0015))));
   for (int i = 0; i < 4; ++i) {
     const double y = -w / 2 + 0.0015 + (w - 0.003) * i / 3.0;
-    Append(m.mesh, Transformed(BoxMesh({tine, 0.0025, 0.003}),
-                               Eigen::Isometry3d(Eigen::Translation3d(
-                                   0.02 + tine / 2, y, 0))));
+    AddPart(m, "head",
+            Transformed(BoxMesh({tine, 0.0025, 0.003}),
+                        Eigen::Isometry3d(
+                            Eigen::Translation3d(0.02 + tine / 2, y, 0))));
   }
   m.poses = {{"face_up", kIdentity, kTopAcross},
              {"face_down", UpsideDown(), kTopAcross}};
@@ -450,15 +519,16 @@ ObjectModel Knife(Rng& rng) {
   const double bw = draw("blade_width", 0.015, 0.025);
   const double hl = draw("handle_length", 0.08, 0.11);
   const double ht = draw("handle_thickness", 0.01, 0.015);
-  m.mesh = Transformed(BoxMesh({hl, 0.018, ht}),
-                       Eigen::Isometry3d(Eigen::Translation3d(-hl / 2, 0, 0)));
-  Append(m.mesh,
-         Transformed(ExtrudedPolygon({{0, -bw / 2},
-                                      {blade * 0.7, -bw / 2},
-                                      {blade, bw / 2},
-                                      {0, bw / 2}},
-                                     0.002),
-                     Eigen::Isometry3d(Eigen::Translation3d(0, 0, ht / 2))));
+  AddPart(m, "handle",
+          Transformed(BoxMesh({hl, 0.018, ht}),
+                      Eigen::Isometry3d(Eigen::Translation3d(-hl / 2, 0, 0))));
+  AddPart(m, "blade",
+          Transformed(ExtrudedPolygon({{0, -bw / 2},
+                                       {blade * 0.7, -bw / 2},
+                                       {blade, bw / 2},
+                                       {0, bw / 2}},
+                                      0.002),
+                      Eigen::Isometry3d(Eigen::Translation3d(0, 0, ht / 2))));
   m.poses = {{"lying", kIdentity, kTopAcross},
              {"flipped", UpsideDown(), kTopAcross}};
   m.grasp_region_O = Box({-hl, -0.009, 0}, {0, 0.009, ht});
@@ -472,11 +542,12 @@ ObjectModel Hammer(Rng& rng) {
   const double hr = draw("handle_radius", 0.011, 0.016);
   const double head = draw("head_length", 0.08, 0.12);
   const double hs = draw("head_side", 0.022, 0.03);
-  m.mesh =
-      TubeMesh({{-len, 0, hs / 2}, {0, 0, hs / 2}}, {hr, hr * 1.1}, 12, true);
-  Append(m.mesh,
-         Transformed(BoxMesh({hs, head, hs}),
-                     Eigen::Isometry3d(Eigen::Translation3d(hs / 2, 0, 0))));
+  AddPart(
+      m, "handle",
+      TubeMesh({{-len, 0, hs / 2}, {0, 0, hs / 2}}, {hr, hr * 1.1}, 12, true));
+  AddPart(m, "head",
+          Transformed(BoxMesh({hs, head, hs}),
+                      Eigen::Isometry3d(Eigen::Translation3d(hs / 2, 0, 0))));
   m.poses = {{"lying", kIdentity, kHandle}, {"on_side", Toppled(), kHandle}};
   m.grasp_region_O = Box({-len, -hr, hs / 2 - hr}, {-0.03, hr, hs / 2 + hr});
   return m;
@@ -496,7 +567,13 @@ ObjectModel Banana(Rng& rng) {
     radii.push_back(thick *
                     (0.25 + 0.75 * std::pow(std::sin(kPi * i / 16), 0.6)));
   }
-  m.mesh = TubeMesh(path, radii, 10, true);
+  AddPart(m, "peel", TubeMesh(path, radii, 10, true));
+  // The tips: the caps and the rings beyond the second from each end.
+  MarkPart(m, "tips",
+           [tip = bend * std::sin(arc / 2 - arc / 16)](
+               const Eigen::Vector3d& at, const Eigen::Vector3d&) {
+             return std::abs(at.x()) > tip;
+           });
   // On its side (the curve flat on the table), or rocking on its back.
   m.poses = {{"lying", kIdentity, kTopAcross},
              {"on_back", AxisAngle(Eigen::Vector3d::UnitX(), 90), kTopAcross}};
@@ -518,7 +595,7 @@ ObjectModel Apple(Rng& rng) {
   }
   p.emplace_back(0.25 * r, h);
   p.emplace_back(0, h - dimple);
-  m.mesh = Lathe(p, kSegments);
+  AddPart(m, "skin", Lathe(p, kSegments));
   m.poses = {{"upright", kIdentity, kTopPinch},
              {"on_side", Toppled(), kTopPinch}};
   m.grasp_region_O = Bounds(m.mesh);
@@ -530,8 +607,9 @@ ObjectModel Orange(Rng& rng) {
   Drawer draw{rng, m};
   const double r = draw("radius", 0.035, 0.05);
   const double flat = draw("height_over_width", 0.88, 0.96);
-  m.mesh = Transformed(EllipsoidMesh({r, r, r * flat}, 16, kSegments),
-                       Eigen::Isometry3d(Eigen::Translation3d(0, 0, r * flat)));
+  AddPart(m, "peel",
+          Transformed(EllipsoidMesh({r, r, r * flat}, 16, kSegments),
+                      Eigen::Isometry3d(Eigen::Translation3d(0, 0, r * flat))));
   m.poses = {{"upright", kIdentity, kTopPinch},
              {"on_side", Toppled(), kTopPinch}};
   m.grasp_region_O = Bounds(m.mesh);
@@ -543,14 +621,16 @@ ObjectModel Lemon(Rng& rng) {
   Drawer draw{rng, m};
   const double b = draw("radius", 0.025, 0.032);
   const double a = b * draw("length_over_width", 1.25, 1.5);
-  m.mesh = Transformed(EllipsoidMesh({b, b, a}, 16, kSegments),
-                       Eigen::Isometry3d(Eigen::Translation3d(0, 0, a)));
+  AddPart(m, "peel",
+          Transformed(EllipsoidMesh({b, b, a}, 16, kSegments),
+                      Eigen::Isometry3d(Eigen::Translation3d(0, 0, a))));
   for (double z : {0.0, 2 * a}) {
     const double dir = z == 0.0 ? -1.0 : 1.0;
-    Append(m.mesh, Lathe({{0, z + dir * 0.008},
-                          {0.006, z - dir * 0.002},
-                          {0, z - dir * 0.002}},
-                         12));
+    AddPart(m, "tips",
+            Lathe({{0, z + dir * 0.008},
+                   {0.006, z - dir * 0.002},
+                   {0, z - dir * 0.002}},
+                  12));
   }
   // Lemons lie on their side; both poses roll about the long axis.
   m.poses = {{"lying", Toppled(), kTopPinch},
@@ -581,9 +661,10 @@ ObjectModel Pear(Rng& rng) {
     p.emplace_back(std::max(rad, 0.002), z);
   }
   p.emplace_back(0, h);
-  m.mesh = Lathe(p, kSegments);
-  Append(m.mesh, TubeMesh({{0, 0, h - 0.002}, {0.004, 0, h + 0.015}},
-                          {0.002, 0.0015}, 6, true));
+  AddPart(m, "skin", Lathe(p, kSegments));
+  AddPart(m, "stem",
+          TubeMesh({{0, 0, h - 0.002}, {0.004, 0, h + 0.015}}, {0.002, 0.0015},
+                   6, true));
   m.poses = {{"upright", kIdentity, kTopPinch},
              {"toppled", Toppled(), kTopPinch}};
   m.grasp_region_O = Bounds(m.mesh);

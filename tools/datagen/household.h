@@ -9,7 +9,9 @@
 // proportion), and each stable pose carries an affordance class, because a
 // grasp depends on the pose (an upright bottle is grasped from the side, a
 // toppled one from the top). docs/datagen.md lists every category, its
-// ranges, poses and affordances.
+// ranges, poses and affordances. Each builder names the parts of its mesh
+// (a bottle's body, label and cap) so that PaintObject can colour them; the
+// geometry draws never depend on colour (PaintObject, object_parts.h).
 // Object frame O: z up, the base on z = 0, handles (if any) towards +x.
 // Pure functions of the Rng; thread-compatible.
 #ifndef ENGRAM_TOOLS_DATAGEN_HOUSEHOLD_H_
@@ -23,6 +25,7 @@
 
 #include "common/random.h"
 #include "common/status.h"
+#include "tools/datagen/colour_palette.h"
 #include "tools/datagen/mesh.h"
 
 namespace engram::datagen {
@@ -58,6 +61,14 @@ struct ObjectModel {
   std::vector<std::pair<std::string, double>> parameters;
   /// The part a grasp should go to (handle, rim, body), in frame O.
   Eigen::AlignedBox3d grasp_region_O;
+  /// The mesh's named parts, for colouring: triangle t belongs to
+  /// parts[triangle_part[t]]; a triangle past the end of triangle_part (all
+  /// of them when parts is empty) to the base part of its palette. The
+  /// names are those of the category's palette (colour_palette.h).
+  std::vector<std::string> parts;
+  std::vector<uint8_t> triangle_part;
+  /// The colour drawn for each part of the palette, empty until PaintObject.
+  std::vector<PartColour> colours;
 };
 
 /// The parametric categories, sorted by name (26 of them).
