@@ -17,7 +17,7 @@ constexpr const char* kDatagenUsage =
     "         [--categories a,b,...] [--instances N] [--views-per-pose N]\n"
     "         [--ycb DIR] [--ycb-views-per-pose N] [--min-points N]\n"
     "         [--scenes N] [--objects MIN,MAX] [--remove K,...] [--no-noise]\n"
-    "         [--list-categories]\n"
+    "         [--no-colour] [--list-categories]\n"
     "Writes a seeded, deterministic synthetic dataset (docs/datagen.md).\n"
     "views (default): "
     "OUT_DIR/<category>/<category>_<i>/<category>_<i>_<v>.pcd\n"
@@ -26,7 +26,9 @@ constexpr const char* kDatagenUsage =
     "  YCB meshes of DIR (e.g. ../shared/data/meshes/ycb).\n"
     "scenes: OUT_DIR/scene_<i>.pcd, organized 640x480 with mOSD labels, and\n"
     "  scene_<i>.json (--scenes 10, --objects 2,5); --remove K,... renders\n"
-    "  the same scenes without their objects K (from 0, labels 20+10K).\n";
+    "  the same scenes without their objects K (from 0, labels 20+10K).\n"
+    "Points carry an rgb colour (painted parts, per-view light, sensor\n"
+    "  noise); --no-colour writes x y z only, as for shape-only datasets.\n";
 
 int Usage(const std::string& message) {
   std::fprintf(stderr, "engram datagen: %s\n%s", message.c_str(),
@@ -41,7 +43,7 @@ int RunDatagen(const std::vector<std::string>& args) {
       args,
       {"mode", "seed", "categories", "instances", "views-per-pose", "ycb",
        "ycb-views-per-pose", "min-points", "scenes", "objects", "remove"},
-      {"help", "no-noise", "list-categories"});
+      {"help", "no-noise", "no-colour", "list-categories"});
   if (!flags.ok()) return Usage(flags.status().message());
   if (flags->Has("help")) {
     std::fputs(kDatagenUsage, stdout);
@@ -75,6 +77,7 @@ int RunDatagen(const std::vector<std::string>& args) {
     params.seed = static_cast<uint64_t>(*seed);
     params.categories = categories;
     params.camera = camera;
+    params.colour = !flags->Has("no-colour");
     auto instances = flags->GetInt("instances", params.instances);
     auto views = flags->GetInt("views-per-pose", params.views_per_pose);
     auto ycb_views = flags->GetInt("ycb-views-per-pose", 0);
@@ -98,6 +101,7 @@ int RunDatagen(const std::vector<std::string>& args) {
     params.seed = static_cast<uint64_t>(*seed);
     params.categories = categories;
     params.camera = camera;
+    params.colour = !flags->Has("no-colour");
     auto scenes = flags->GetInt("scenes", params.scenes);
     if (!scenes.ok() || *scenes < 1 || *scenes > 100000) {
       return Usage("--scenes must be 1..100000");

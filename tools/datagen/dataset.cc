@@ -10,6 +10,8 @@
 
 #include "common/hash.h"
 #include "perception/cloud_io.h"
+#include "tools/datagen/colour_palette.h"
+#include "tools/datagen/object_parts.h"
 #include "tools/datagen/ray_caster.h"
 #include "tools/datagen/ycb.h"
 
@@ -56,6 +58,38 @@ json TableJson(const Eigen::Isometry3d& X_CT) {
   return {{"normal", VectorJson(n)},
           {"plane", {n.x(), n.y(), n.z(), -n.dot(X_CT.translation())}},
           {"X_CT", MatrixJson(X_CT)}};
+}
+
+json PartColoursJson(const std::vector<PartColour>& colours) {
+  json parts = json::array();
+  for (const PartColour& c : colours) {
+    parts.push_back({{"part", c.part},
+                     {"family", c.family},
+                     {"rgb", {c.rgb[0], c.rgb[1], c.rgb[2]}}});
+  }
+  return parts;
+}
+
+json IlluminationJson(const Illumination& light) {
+  return {{"brightness", light.brightness},
+          {"kelvin", light.kelvin},
+          {"gain", {light.gain[0], light.gain[1], light.gain[2]}},
+          {"ambient", light.ambient},
+          {"noise_sigma", light.noise_sigma}};
+}
+
+// A plain box of `dims` painted in the colour drawn for `category` (the
+// table, the floor).
+TriangleMesh PaintedBox(const Eigen::Vector3d& dims, const Eigen::Vector3d& at,
+                        const std::string& category, Rng* colour_rng,
+                        std::vector<PartColour>* colours) {
+  TriangleMesh box =
+      Transformed(BoxMesh(dims), Eigen::Isometry3d(Eigen::Translation3d(at)));
+  if (colour_rng != nullptr) {
+    *colours = DrawPartColours(category, *colour_rng);
+    box.colors.assign(box.triangles.size(), colours->front().rgb);
+  }
+  return box;
 }
 
 json ParametersJson(const ObjectModel& model) {
@@ -141,16 +175,26 @@ StatusOr<std::vector<std::string>> ResolveCategories(
   return wanted;
 }
 
+uint64_t InstanceSeed(uint64_t seed, const std::string& category,
+                      int instance) {
+  return SplitMix64(SplitMix64(seed) ^ Fnv1a64(category) ^
+                    SplitMix64(static_cast<uint64_t>(instance)));
+}
+
 }  // namespace
 
 Rng InstanceRng(uint64_t seed, const std::string& category, int instance) {
-  return Rng(SplitMix64(SplitMix64(seed) ^ Fnv1a64(category) ^
-                        SplitMix64(static_cast<uint64_t>(instance))));
+  return Rng(InstanceSeed(seed, category, instance));
+}
+
+Rng ColourRng(uint64_t seed, const std::string& category, int instance) {
+  return Rng(
+      SplitMix64(InstanceSeed(seed, category, instance) ^ Fnv1a64("colour")));
 }
 
 StatusOr<std::vector<ObjectView>> RenderObjectViews(
     const ObjectModel& model, int views_per_pose,
-    const ViewDatasetParams& params, Rng& rng) {
+    const ViewDatasetParams& params, Rng& rng, Rng* colour_rng) {
   if (views_per_pose < 1) {
     return InvalidArgumentError("views_per_pose must be at least 1");
   }
@@ -173,8 +217,13 @@ StatusOr<std::vector<ObjectView>> RenderObjectViews(
             RandomViewpoint(box_T.center() + jitter, params.viewpoint, rng);
         const PixelRect roi = ProjectedRect(box_T, X_TC, params.camera);
         if (roi.u1 <= roi.u0 || roi.v1 <= roi.v0) continue;
+        Illumination light;
+        if (colour_rng != nullptr) light = DrawIllumination(*colour_rng);
         const DepthFrame frame =
-            RenderDepth(*caster, X_TC, params.camera, rng, roi);
+            colour_rng == nullptr
+                ? RenderDepth(*caster, X_TC, params.camera, rng, roi)
+                : RenderRgbd(*caster, X_TC, params.camera, rng, light,
+                             *colour_rng, roi);
         perception::PointCloud cloud =
             PointsOfMesh(frame, params.camera, kObjectMesh);
         if (static_cast<int>(cloud.size()) < params.min_points) continue;
@@ -184,6 +233,7 @@ StatusOr<std::vector<ObjectView>> RenderObjectViews(
         view.affordance = pose.affordance;
         view.X_CT = X_TC.inverse();
         view.X_CO = view.X_CT * X_TO;
+        view.light = light;
         views.push_back(std::move(view));
         done = true;
       }
@@ -231,12 +281,14 @@ StatusOr<DatasetStats> WriteViewDataset(const std::string& root,
 
   // Writes every view of one instance and returns its manifest entry.
   auto write_instance = [&](const ObjectModel& model, int instance,
-                            int views_per_pose, Rng& rng) -> StatusOr<json> {
+                            int views_per_pose, Rng& rng,
+                            Rng* colour_rng) -> StatusOr<json> {
     const std::string name = model.category + "_" + std::to_string(instance);
     const fs::path dir = fs::path(root) / model.category / name;
     RETURN_IF_ERROR(MakeDirs(dir));
-    ASSIGN_OR_RETURN(std::vector<ObjectView> views,
-                     RenderObjectViews(model, views_per_pose, params, rng));
+    ASSIGN_OR_RETURN(
+        std::vector<ObjectView> views,
+        RenderObjectViews(model, views_per_pose, params, rng, colour_rng));
     json poses = json::array();
     for (const auto& p : model.poses) {
       poses.push_back({{"name", p.name}, {"affordance", p.affordance}});
@@ -264,6 +316,10 @@ StatusOr<DatasetStats> WriteViewDataset(const std::string& root,
                                       .lexically_relative(params.ycb_root)
                                       .string()},
                  {"camera", CameraJson(params.camera)}};
+      if (colour_rng != nullptr) {
+        gt["colour"] = {{"parts", PartColoursJson(model.colours)},
+                        {"illumination", IlluminationJson(view.light)}};
+      }
       RETURN_IF_ERROR(WriteJson(dir / (stem + ".json"), gt));
       stats.points += view.cloud.size();
       ++stats.files;
@@ -279,9 +335,12 @@ StatusOr<DatasetStats> WriteViewDataset(const std::string& root,
     json instances = json::array();
     for (int i = 1; i <= params.instances; ++i) {
       Rng rng = InstanceRng(params.seed, category, i);
+      Rng colour_rng = ColourRng(params.seed, category, i);
       ASSIGN_OR_RETURN(ObjectModel model, MakeHouseholdObject(category, rng));
+      if (params.colour) PaintObject(model, colour_rng);
       ASSIGN_OR_RETURN(json entry,
-                       write_instance(model, i, params.views_per_pose, rng));
+                       write_instance(model, i, params.views_per_pose, rng,
+                                      params.colour ? &colour_rng : nullptr));
       instances.push_back(std::move(entry));
       if (progress) progress(++done, total);
     }
@@ -292,9 +351,13 @@ StatusOr<DatasetStats> WriteViewDataset(const std::string& root,
   const int ycb_views = params.ycb_views_per_pose > 0
                             ? params.ycb_views_per_pose
                             : params.instances * params.views_per_pose;
-  for (const ObjectModel& model : ycb) {
+  for (ObjectModel& model : ycb) {
     Rng rng = InstanceRng(params.seed, model.category, 1);
-    ASSIGN_OR_RETURN(json entry, write_instance(model, 1, ycb_views, rng));
+    Rng colour_rng = ColourRng(params.seed, model.category, 1);
+    if (params.colour) PaintObject(model, colour_rng);
+    ASSIGN_OR_RETURN(json entry,
+                     write_instance(model, 1, ycb_views, rng,
+                                    params.colour ? &colour_rng : nullptr));
     manifest_categories[model.category] = {
         {"source", "ycb"}, {"instances", json::array({std::move(entry)})}};
     ++stats.categories;
@@ -318,6 +381,7 @@ StatusOr<DatasetStats> WriteViewDataset(const std::string& root,
         {"max_elevation_degrees", params.viewpoint.max_elevation_degrees}}},
       {"categories", manifest_categories},
       {"views", stats.files}};
+  if (params.colour) manifest["colour"] = true;
   RETURN_IF_ERROR(WriteJson(fs::path(root) / "dataset.json", manifest));
   return stats;
 }
@@ -360,17 +424,20 @@ StatusOr<DatasetStats> WriteSceneDataset(const std::string& root,
   std::set<std::string> used_categories;
   for (int s = 0; s < params.scenes; ++s) {
     Rng rng = InstanceRng(params.seed, "scene", s);
+    Rng colour_stream = ColourRng(params.seed, "scene", s);
+    Rng* colour_rng = params.colour ? &colour_stream : nullptr;
     const double table_x = rng.Uniform(0.9, 1.4),
                  table_y = rng.Uniform(0.6, 0.9);
     ASSIGN_OR_RETURN(auto caster, RayCaster::Create());
-    RETURN_IF_ERROR(caster->AddMesh(
-        Transformed(BoxMesh({table_x, table_y, 0.03}),
-                    Eigen::Isometry3d(Eigen::Translation3d(0, 0, -0.03))),
-        kTableMesh));
-    RETURN_IF_ERROR(caster->AddMesh(
-        Transformed(BoxMesh({8, 8, 0.01}),
-                    Eigen::Isometry3d(Eigen::Translation3d(0, 0, -0.75))),
-        kFloorMesh));
+    std::vector<PartColour> table_colour, floor_colour;
+    RETURN_IF_ERROR(
+        caster->AddMesh(PaintedBox({table_x, table_y, 0.03}, {0, 0, -0.03},
+                                   "table", colour_rng, &table_colour),
+                        kTableMesh));
+    RETURN_IF_ERROR(
+        caster->AddMesh(PaintedBox({8, 8, 0.01}, {0, 0, -0.75}, "floor",
+                                   colour_rng, &floor_colour),
+                        kFloorMesh));
     const int count =
         params.min_objects + static_cast<int>(rng.Below(static_cast<uint64_t>(
                                  params.max_objects - params.min_objects + 1)));
@@ -384,6 +451,7 @@ StatusOr<DatasetStats> WriteSceneDataset(const std::string& root,
     for (int k = 0; k < count; ++k) {
       const std::string& category = categories[rng.Below(categories.size())];
       ASSIGN_OR_RETURN(ObjectModel model, MakeHouseholdObject(category, rng));
+      if (colour_rng != nullptr) PaintObject(model, *colour_rng);
       const StablePose pose = model.poses[rng.Below(model.poses.size())];
       const Eigen::Matrix3d R_TO =
           AxisAngle(Eigen::Vector3d::UnitZ(), rng.Uniform(0, 360)) * pose.R_TO;
@@ -426,7 +494,12 @@ StatusOr<DatasetStats> WriteSceneDataset(const std::string& root,
                                  0.05);
     const Eigen::Isometry3d X_TC =
         RandomViewpoint(target, params.viewpoint, rng);
-    const DepthFrame frame = RenderDepth(*caster, X_TC, params.camera, rng);
+    Illumination light;
+    if (colour_rng != nullptr) light = DrawIllumination(*colour_rng);
+    const DepthFrame frame =
+        colour_rng == nullptr
+            ? RenderDepth(*caster, X_TC, params.camera, rng)
+            : RenderRgbd(*caster, X_TC, params.camera, rng, light, *colour_rng);
     perception::PointCloud cloud = ToOrganizedCloud(frame, params.camera);
     cloud.labels.resize(cloud.size());
     std::vector<size_t> visible(placed.size(), 0);
@@ -441,6 +514,7 @@ StatusOr<DatasetStats> WriteSceneDataset(const std::string& root,
         const double nan = std::numeric_limits<double>::quiet_NaN();
         cloud.points[i] = perception::Point(nan, nan, nan);
         cloud.labels[i] = 0;
+        if (cloud.has_colors()) cloud.colors[i] = {0, 0, 0};
       } else {
         const uint32_t k = id - kFirstObjectMesh;
         cloud.labels[i] = ObjectLabel(k);
@@ -456,15 +530,19 @@ StatusOr<DatasetStats> WriteSceneDataset(const std::string& root,
       if (removed.count(static_cast<int>(k)) != 0) continue;
       const Placed& p = placed[k];
       used_categories.insert(p.model.category);
-      objects.push_back({{"label", ObjectLabel(static_cast<uint32_t>(k))},
-                         {"category", p.model.category},
-                         {"pose", p.pose.name},
-                         {"affordance", p.pose.affordance},
-                         {"visible_points", visible[k]},
-                         {"X_CO", MatrixJson(X_CT * p.X_TO)},
-                         {"object_bounds_O", BoxJson(Bounds(p.model.mesh))},
-                         {"grasp_region_O", BoxJson(p.model.grasp_region_O)},
-                         {"parameters", ParametersJson(p.model)}});
+      json object = {{"label", ObjectLabel(static_cast<uint32_t>(k))},
+                     {"category", p.model.category},
+                     {"pose", p.pose.name},
+                     {"affordance", p.pose.affordance},
+                     {"visible_points", visible[k]},
+                     {"X_CO", MatrixJson(X_CT * p.X_TO)},
+                     {"object_bounds_O", BoxJson(Bounds(p.model.mesh))},
+                     {"grasp_region_O", BoxJson(p.model.grasp_region_O)},
+                     {"parameters", ParametersJson(p.model)}};
+      if (colour_rng != nullptr) {
+        object["colour"] = {{"parts", PartColoursJson(p.model.colours)}};
+      }
+      objects.push_back(std::move(object));
     }
     json gt = {{"scene", s + 1},
                {"labels",
@@ -477,6 +555,11 @@ StatusOr<DatasetStats> WriteSceneDataset(const std::string& root,
                {"objects", objects},
                {"removed", removed},
                {"camera", CameraJson(params.camera)}};
+    if (colour_rng != nullptr) {
+      gt["colour"] = {{"table", PartColoursJson(table_colour)},
+                      {"floor", PartColoursJson(floor_colour)},
+                      {"illumination", IlluminationJson(light)}};
+    }
     RETURN_IF_ERROR(WriteJson(fs::path(root) / (stem + ".json"), gt));
     ++stats.files;
     stats.points += cloud.size();

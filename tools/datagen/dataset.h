@@ -10,10 +10,17 @@
 // (0 NaN: no return, or background such as the floor, cropped as mOSD does;
 // 1 table; 20 + 10 k object k from 0) and <root>/scene_<i>.json.
 //
+// With colour (the default) every point also has an rgb colour: the
+// instance's parts painted from their palettes (colour_palette.h), seen
+// under each view's illumination with sensor noise (RenderRgbd), and each
+// view's JSON names the colour family drawn for each part.
+//
 // Deterministic: every instance draws from its own Rng seeded from (seed,
 // category, instance), so the same parameters give the same bytes, and
-// adding a category does not change the others. Not thread-safe (writes
-// files); one call per output directory.
+// adding a category does not change the others. Colour draws come from a
+// second Rng of the same triple (ColourRng), so the points are the same
+// with colour and without. Not thread-safe (writes files); one call per
+// output directory.
 #ifndef ENGRAM_TOOLS_DATAGEN_DATASET_H_
 #define ENGRAM_TOOLS_DATAGEN_DATASET_H_
 
@@ -59,6 +66,9 @@ struct ViewDatasetParams {
   ViewpointParams viewpoint;
   /// A view with fewer object points is drawn again (up to 20 times).
   int min_points = 60;
+  /// Paint the objects and write an rgb field and the colour ground truth;
+  /// false writes exactly what the generator wrote before it had colour.
+  bool colour = true;
 };
 
 /// One rendered view of one object in one pose.
@@ -68,6 +78,8 @@ struct ObjectView {
   std::string affordance;
   Eigen::Isometry3d X_CO = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();  // table frame
+  /// The view's light (meaningful when the cloud has colours).
+  Illumination light;
 };
 
 struct DatasetStats {
@@ -85,12 +97,18 @@ using ProgressFn = std::function<void(int done, int total)>;
 /// and the instance number.
 Rng InstanceRng(uint64_t seed, const std::string& category, int instance);
 
-/// Renders `views_per_pose` views of `model` in each of its stable poses.
+/// The colour Rng of the same instance: another stream of the same triple,
+/// so that colour draws never shift the geometric ones.
+Rng ColourRng(uint64_t seed, const std::string& category, int instance);
+
+/// Renders `views_per_pose` views of `model` in each of its stable poses;
+/// with `colour_rng`, in colour (each view's Illumination and the colour
+/// noise drawn from it; `rng` draws exactly what it draws without).
 /// InvalidArgument if views_per_pose < 1; Internal if Embree fails;
 /// FailedPrecondition if a pose never shows `params.min_points` points.
 StatusOr<std::vector<ObjectView>> RenderObjectViews(
     const ObjectModel& model, int views_per_pose,
-    const ViewDatasetParams& params, Rng& rng);
+    const ViewDatasetParams& params, Rng& rng, Rng* colour_rng = nullptr);
 
 /// Writes the view dataset under `root` (created if missing). Errors:
 /// InvalidArgument for bad params (each names the field) or an unknown
@@ -113,6 +131,8 @@ struct SceneDatasetParams {
   /// (a robot that took them away; the clear_table examples). Their labels
   /// stay unused and the ground truth lists them under "removed".
   std::vector<int> remove;
+  /// As ViewDatasetParams::colour (the table and floor are painted too).
+  bool colour = true;
 };
 
 /// Writes `scenes` organized scene clouds with labels and their ground
