@@ -12,6 +12,7 @@
 #include "common/random.h"
 #include "models/affordance_memory.h"
 #include "models/category_model.h"
+#include "models/category_recognizer.h"
 #include "models/grasp_memory.h"
 #include "perception/good.h"
 #include "tools/synthetic_shapes.h"
@@ -62,6 +63,64 @@ BENCHMARK(BM_CategoryClassify)
     ->Arg(1000)
     ->Arg(10000)
     ->Unit(benchmark::kMicrosecond);
+
+// The open-set answer (models/category_recognizer.h) beside the bare naive
+// Bayes above: C categories of `views` views each, calibrated once.
+void BM_RecognizerClassify(benchmark::State& state) {
+  const int categories = static_cast<int>(state.range(0));
+  const int views = static_cast<int>(state.range(1));
+  Rng rng(1);
+  models::CategoryRecognizer recognizer;
+  for (int k = 0; k < categories; ++k) {
+    for (int v = 0; v < views; ++v) {
+      KS_CHECK(
+          recognizer
+              .Teach("c" + std::to_string(k), {RandomGoodLike(rng), 1500, {}})
+              .ok());
+    }
+  }
+  recognizer.UpdateCalibration();
+  const models::ViewFeatures query{RandomGoodLike(rng), 1500, {}};
+  for (auto _ : state) {
+    auto result = recognizer.Classify(query);
+    benchmark::DoNotOptimize(result);
+  }
+  state.SetItemsProcessed(state.iterations() * categories);
+}
+BENCHMARK(BM_RecognizerClassify)
+    ->Args({10, 3})
+    ->Args({10, 50})
+    ->Args({100, 20})
+    ->Args({1000, 3})
+    ->Unit(benchmark::kMicrosecond);
+
+// Teaching one view and refitting what depends on it (the category's own
+// statistics and the confidence curves), as engramd does per teach.
+void BM_RecognizerTeach(benchmark::State& state) {
+  const int categories = static_cast<int>(state.range(0));
+  const int views = static_cast<int>(state.range(1));
+  Rng rng(2);
+  models::CategoryRecognizer recognizer;
+  for (int k = 0; k < categories; ++k) {
+    for (int v = 0; v < views; ++v) {
+      KS_CHECK(
+          recognizer
+              .Teach("c" + std::to_string(k), {RandomGoodLike(rng), 1500, {}})
+              .ok());
+    }
+  }
+  recognizer.UpdateCalibration();
+  const models::ViewFeatures view{RandomGoodLike(rng), 1500, {}};
+  for (auto _ : state) {
+    KS_CHECK(recognizer.Teach("c0", view).ok());
+    recognizer.UpdateCalibration();
+  }
+}
+BENCHMARK(BM_RecognizerTeach)
+    ->Args({10, 20})
+    ->Args({100, 20})
+    ->Iterations(40)
+    ->Unit(benchmark::kMillisecond);
 
 // Teaching one view into a model of C categories: O(descriptor length),
 // whatever C is.

@@ -847,7 +847,14 @@ components:
     RecognizeResponse:
       type: object
       properties:
-        category: {type: string, nullable: true}
+        category:
+          type: string
+          nullable: true
+          description: The category, or "Unknown" when the object is none of the taught ones; null before anything is taught.
+        known: {type: boolean, description: "False for Unknown and before anything is taught."}
+        nearest: {type: string, nullable: true, description: "The best category, also when Unknown."}
+        confidence: {type: number, nullable: true, minimum: 0, maximum: 1, description: "The probability that the answer is right (calibrated; not the posterior)."}
+        novelty: {type: number, nullable: true, description: "The open-set rule's score: nearest-view distance relative to the category's own views."}
         reason: {type: string}
         scores:
           type: array
@@ -1047,7 +1054,10 @@ components:
             orientation: {type: array, items: {type: number}, minItems: 4, maxItems: 4, description: "R_SB, x y z w"}
         points: {type: integer}
         category: {type: string, nullable: true}
-        confidence: {type: number, nullable: true}
+        known: {type: boolean, nullable: true}
+        nearest: {type: string, nullable: true}
+        confidence: {type: number, nullable: true, minimum: 0, maximum: 1, description: "The probability that the category answer is right."}
+        posterior: {type: number, nullable: true, description: "The naive Bayes posterior of nearest (not calibrated)."}
         scores:
           type: array
           items:

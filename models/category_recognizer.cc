@@ -18,6 +18,8 @@ constexpr std::array<double, kCurveTerms> kDefaultUnknownCurve = {-3.0, 1.5,
 // two views to measure them.
 constexpr double kDefaultSpread = 0.02;
 constexpr double kDefaultOptimism = 0.01;
+// Views a nearest-view distance is taken over, per category.
+constexpr size_t kNearestSample = 256;
 // Replayed answers needed, of each outcome, to fit a curve.
 constexpr size_t kMinExamplesPerOutcome = 5;
 // z and the margin are clipped before the curves, so that an extreme
@@ -173,6 +175,7 @@ Status CategoryRecognizer::Teach(const std::string& category,
   views_.push_back(std::move(kept));
   view_category_.push_back(category);
   stats_[category].fresh = false;
+  lazy_->stale.store(true, std::memory_order_release);
   return OkStatus();
 }
 
@@ -195,7 +198,7 @@ Status CategoryRecognizer::Forget(const std::string& category) {
     views_of_[view_category_[i]].push_back(i);
   }
   stats_.erase(category);
-  dirty_ = true;
+  lazy_->stale.store(true, std::memory_order_release);
   if (colour_.TotalViews() == 0) colour_length_ = 0;
   return OkStatus();
 }
@@ -247,7 +250,15 @@ double CategoryRecognizer::Distance(const ViewFeatures& q, size_t i) const {
   return d;
 }
 
-void CategoryRecognizer::RefreshOwnStats(const std::string& category) {
+std::vector<size_t> CategoryRecognizer::NearestSet(
+    const std::string& category) const {
+  const std::vector<size_t>& idx = views_of_.at(category);
+  std::vector<size_t> out;
+  for (size_t j : EvenSample(idx.size(), kNearestSample)) out.push_back(idx[j]);
+  return out;
+}
+
+void CategoryRecognizer::RefreshOwnStats(const std::string& category) const {
   OwnStats& st = stats_[category];
   const std::vector<size_t>& idx = views_of_.at(category);
   st = OwnStats{};
@@ -285,7 +296,7 @@ void CategoryRecognizer::RefreshOwnStats(const std::string& category) {
     std::vector<double> nearest;
     for (size_t j : sample) {
       double best = std::numeric_limits<double>::infinity();
-      for (size_t other : idx) {
+      for (size_t other : NearestSet(category)) {
         if (other == idx[j]) continue;
         best = std::min(best, Distance(views_[idx[j]], other));
       }
@@ -349,7 +360,7 @@ void CategoryRecognizer::Judge(const ViewFeatures& v, const std::string& w,
   a.likelihood = s;
   if (params_.rule == CategoryRule::kNearestView) {
     double best = std::numeric_limits<double>::infinity();
-    for (size_t i : views_of_.at(w)) {
+    for (size_t i : NearestSet(w)) {
       if (i == exclude_view) continue;
       best = std::min(best, Distance(v, i));
     }
@@ -446,6 +457,7 @@ StatusOr<CategoryRecognizer::Scored> CategoryRecognizer::Score(
 
 StatusOr<CategoryAnswer> CategoryRecognizer::Classify(
     const ViewFeatures& view) const {
+  if (params_.rule != CategoryRule::kNone) UpdateCalibration();
   ASSIGN_OR_RETURN(Scored scored, Score(view));
   CategoryAnswer a;
   const double log_total = std::log(static_cast<double>(shape_.TotalViews()));
@@ -494,22 +506,21 @@ StatusOr<CategoryAnswer> CategoryRecognizer::Classify(
   return a;
 }
 
-void CategoryRecognizer::UpdateCalibration() {
-  bool changed = dirty_;
+void CategoryRecognizer::UpdateCalibration() const {
+  if (!lazy_->stale.load(std::memory_order_acquire)) return;
+  std::lock_guard<std::mutex> lock(lazy_->mu);
+  if (!lazy_->stale.load(std::memory_order_relaxed)) return;
   for (auto& [name, st] : stats_) {
-    if (!st.fresh) {
-      RefreshOwnStats(name);
-      changed = true;
-    }
+    if (!st.fresh) RefreshOwnStats(name);
   }
   // Refitted after every change, so that the curves are a function of what
-  // is taught now and not of the order of past refits: a restarted server,
-  // or another replica, answers the same.
-  if (changed) FitCalibration();
-  dirty_ = false;
+  // is taught now and not of when past refits ran: a restarted server, or
+  // another replica, answers the same.
+  FitCalibration();
+  lazy_->stale.store(false, std::memory_order_release);
 }
 
-void CategoryRecognizer::FitCalibration() {
+void CategoryRecognizer::FitCalibration() const {
   calibration_.fitted_views = TotalViews();
   calibration_.fitted_categories = stats_.size();
   std::vector<std::array<double, kCurveTerms>> known_x;

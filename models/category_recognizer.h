@@ -28,17 +28,20 @@
 // meets taught and untaught objects equally often.
 //
 // Deterministic: the same teaches in the same order give bit-identical
-// answers. Thread-compatible: const methods may run concurrently; Teach,
-// Forget and UpdateCalibration need exclusive access. Classify reads the
-// calibration as of the last UpdateCalibration (the owner calls it after
-// changes; it is cheap when little changed).
+// answers. Thread-compatible: const methods may run concurrently (the first
+// Classify after a change refits the statistics under an internal lock, so
+// a bulk of teaches pays for one refit); Teach and Forget need exclusive
+// access.
 #ifndef ENGRAM_MODELS_CATEGORY_RECOGNIZER_H_
 #define ENGRAM_MODELS_CATEGORY_RECOGNIZER_H_
 
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -77,11 +80,11 @@ struct RecognizerParams {
   CategoryRule rule = CategoryRule::kNearestView;
   /// kRelativeLikelihood: Unknown when z < -threshold; kNearestView:
   /// Unknown when the distance ratio > threshold.
-  double unknown_threshold = 2.0;
-  /// Answer Unknown when that answer is more probably right than the
+  double unknown_threshold = 2.25;
+  /// true: answer Unknown when that answer is more probably right than the
   /// nearest category, by the confidence curves (the threshold is then
-  /// unused); false: by the threshold.
-  bool decide_by_confidence = true;
+  /// unused); false (the default, by the open-set study): by the threshold.
+  bool decide_by_confidence = false;
   /// The pooled spread counts as this many views of a category's own.
   double shrinkage_views = 4.0;
   /// Own views sampled per category for its leave-one-out statistics.
@@ -158,11 +161,12 @@ class CategoryRecognizer {
   /// Removes the category and its views. NotFound if unknown.
   Status Forget(const std::string& category);
   /// Refreshes the leave-one-out statistics of the categories that changed
-  /// and refits the confidence curves, so that both depend on what is taught
-  /// now only (not on when earlier updates ran). Call after changes, before
-  /// Classify; O(changed categories x sample x length) plus
-  /// O(calibration_sample x (categories + the winner's views) x length).
-  void UpdateCalibration();
+  /// and refits the confidence curves, if anything changed since the last
+  /// refit, so that both depend on what is taught now only (not on when
+  /// earlier refits ran). Classify does it when needed; calling it after a
+  /// change moves the cost there. O(changed categories x 48 x 256 x length)
+  /// plus O(calibration_sample x (categories + 256) x length).
+  void UpdateCalibration() const;
 
   /// The answer for `view`. FailedPrecondition when nothing is taught;
   /// InvalidArgument for a bad descriptor.
@@ -170,7 +174,10 @@ class CategoryRecognizer {
 
   const CategoryModel& shape_model() const { return shape_; }
   const RecognizerParams& params() const { return params_; }
-  const Calibration& calibration() const { return calibration_; }
+  const Calibration& calibration() const {
+    UpdateCalibration();
+    return calibration_;
+  }
   std::vector<std::string> Categories() const { return shape_.Categories(); }
   size_t ViewCount(const std::string& category) const {
     return shape_.ViewCount(category);
@@ -213,8 +220,11 @@ class CategoryRecognizer {
   // L1 distance between a query and stored view `i` (shape, and colour
   // weighted by its mass share when both have it).
   double Distance(const ViewFeatures& q, size_t i) const;
-  void RefreshOwnStats(const std::string& category);
-  void FitCalibration();
+  void RefreshOwnStats(const std::string& category) const;
+  void FitCalibration() const;
+  // Up to kNearestSample of the category's views, evenly spaced: the views
+  // the nearest-view distance is taken over, so that its cost is bounded.
+  std::vector<size_t> NearestSet(const std::string& category) const;
   // z, the nearest-view ratio and the decision for category `w`.
   void Judge(const ViewFeatures& v, const std::string& w, double s,
              size_t exclude_view, CategoryAnswer& a) const;
@@ -229,10 +239,15 @@ class CategoryRecognizer {
   std::vector<ViewFeatures> views_;
   std::vector<std::string> view_category_;
   std::map<std::string, std::vector<size_t>, std::less<>> views_of_;
-  std::map<std::string, OwnStats, std::less<>> stats_;
-  Calibration calibration_;
-  // A category was forgotten since the last UpdateCalibration.
-  bool dirty_ = false;
+  // Refitted lazily (UpdateCalibration) under lazy_->mu.
+  mutable std::map<std::string, OwnStats, std::less<>> stats_;
+  mutable Calibration calibration_;
+  struct Lazy {
+    std::mutex mu;
+    // Something changed since the last refit.
+    std::atomic<bool> stale{false};
+  };
+  std::unique_ptr<Lazy> lazy_ = std::make_unique<Lazy>();
 };
 
 }  // namespace engram::models

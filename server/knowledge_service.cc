@@ -163,7 +163,6 @@ Status KnowledgeService::Rebuild() {
       ++total_corrections_;
     }
   }
-  categories_.UpdateCalibration();
   ASSIGN_OR_RETURN(std::vector<storage::AffordanceRecord> instances,
                    store_->LoadAffordanceInstances(/*with_clouds=*/false));
   for (const storage::AffordanceRecord& a : instances) {
@@ -215,7 +214,6 @@ StatusOr<TeachViewResult> KnowledgeService::TeachView(
         categories_.Teach(category, {d.histogram, d.points_used, {}});
     KS_CHECK(s.ok()) << "committed view rejected by the model: "
                      << s.ToString();
-    categories_.UpdateCalibration();
     if (correction) {
       ++corrections_[category];
       ++total_corrections_;
@@ -339,7 +337,6 @@ StatusOr<size_t> KnowledgeService::DeleteCategory(const std::string& name,
   std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
   const Status s = categories_.Forget(name);
   KS_CHECK(s.ok()) << "deleted category unknown to the model: " << s.ToString();
-  categories_.UpdateCalibration();
   auto it = corrections_.find(name);
   if (it != corrections_.end()) {
     total_corrections_ -= it->second;
@@ -555,7 +552,6 @@ StatusOr<ImportCounts> KnowledgeService::CommitImport(
       ++total_corrections_;
     }
   }
-  categories_.UpdateCalibration();
   for (size_t i = 0; i < batch.affordance_instances.size(); ++i) {
     const Status s =
         affordances_.Teach(ids.affordance_instance_ids[i],

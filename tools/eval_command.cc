@@ -133,7 +133,9 @@ int RunOpenSetTask(const Flags& flags, const eval::ViewIndex& index,
   base.teach_views = static_cast<int>(*teach);
   base.test_views = static_cast<int>(*test);
   base.taught_fraction = *fraction;
-  const std::string decide = flags.GetOr("decide", "confidence");
+  const std::string decide = flags.GetOr(
+      "decide", models::RecognizerParams{}.decide_by_confidence ? "confidence"
+                                                                : "threshold");
   if (decide != "confidence" && decide != "threshold") {
     return Usage("--decide must be confidence or threshold");
   }
@@ -266,8 +268,15 @@ int RunEval(const std::vector<std::string>& args) {
       const models::RecognizerParams served;
       spec->rule = served.rule;
       spec->threshold = served.unknown_threshold;
-      spec->decide_by_confidence = served.decide_by_confidence;
-      spec->name += "+open_set";
+      spec->decide_by_confidence =
+          flags->GetOr("decide", served.decide_by_confidence
+                                     ? "confidence"
+                                     : "threshold") == "confidence";
+      auto t = flags->GetDouble("unknown-threshold", served.unknown_threshold);
+      if (!t.ok()) return Usage("--unknown-threshold takes a number");
+      spec->threshold = *t;
+      spec->name +=
+          spec->decide_by_confidence ? "+open_set" : "+open_set_threshold";
     }
     learners.push_back(*spec);
   }

@@ -196,15 +196,26 @@ StatusOr<OpenSetResult> RunOpenSetStudy(
   result.learner = learner.name;
   result.params = params;
   const size_t n = dataset.categories.size();
-  const size_t taught_count = std::clamp<size_t>(
-      static_cast<size_t>(
-          std::lround(params.taught_fraction * static_cast<double>(n))),
-      1, n - 1);
+  size_t teachable = 0;
+  for (const auto& v : dataset.views) teachable += v.size() >= 2 ? 1 : 0;
+  if (teachable == 0) {
+    return InvalidArgumentError(
+        "the open-set study needs a category with 2 views");
+  }
+  const size_t taught_count = std::min(
+      teachable,
+      std::clamp<size_t>(static_cast<size_t>(std::lround(
+                             params.taught_fraction * static_cast<double>(n))),
+                         1, n - 1));
   for (int split = 0; split < params.splits; ++split) {
     Rng rng(params.seed * 1000003 + static_cast<uint64_t>(split));
     std::vector<size_t> order(n);
     for (size_t c = 0; c < n; ++c) order[c] = c;
     rng.Shuffle(order);
+    // A category of one view can only be asked about, never taught.
+    std::stable_partition(order.begin(), order.end(), [&](size_t c) {
+      return dataset.views[c].size() >= 2;
+    });
     LearnerSpec spec = learner;
     spec.rule = params.rule;
     spec.threshold = params.threshold;
@@ -220,15 +231,18 @@ StatusOr<OpenSetResult> RunOpenSetStudy(
       rng.Shuffle(views);
       std::vector<ViewId> teach, ask;
       if (taught) {
+        // Instances are split between teaching and questions; a category
+        // of one instance (the real views) has its views split instead.
+        auto key = [&](ViewId v) { return instance_of[v]; };
         std::vector<std::string> instances;
-        for (ViewId v : views) instances.push_back(instance_of[v]);
+        for (ViewId v : views) instances.push_back(key(v));
         std::sort(instances.begin(), instances.end());
         instances.erase(std::unique(instances.begin(), instances.end()),
                         instances.end());
-        if (instances.size() < 2) {
-          return InvalidArgumentError("category '" + dataset.categories[c] +
-                                      "' has one instance: it cannot be "
-                                      "taught and asked about");
+        const bool split_views = instances.size() < 2;
+        if (split_views) {
+          instances.clear();
+          for (ViewId v : views) instances.push_back(std::to_string(v));
         }
         rng.Shuffle(instances);
         const size_t held = std::clamp<size_t>(
@@ -239,7 +253,8 @@ StatusOr<OpenSetResult> RunOpenSetStudy(
         const std::set<std::string> test_instances(instances.begin(),
                                                    instances.begin() + held);
         for (ViewId v : views) {
-          (test_instances.count(instance_of[v]) ? ask : teach).push_back(v);
+          const std::string k = split_views ? std::to_string(v) : key(v);
+          (test_instances.count(k) ? ask : teach).push_back(v);
         }
         if (params.teach_views > 0 &&
             teach.size() > static_cast<size_t>(params.teach_views)) {
