@@ -107,7 +107,9 @@ function showSelected(o) {
   const dl = $('#sel-facts');
   dl.replaceChildren();
   fact(dl, 'category', o.category == null ? 'unknown'
-    : `${o.category} (${o.confidence == null ? '?' : o.confidence.toFixed(3)})`);
+    : `${o.category}${o.known === false && o.nearest ? ` (nearest ${o.nearest})` : ''}` +
+      ` (confidence ${o.confidence == null ? '?' : o.confidence.toFixed(3)})`);
+  fact(dl, 'posterior', o.posterior == null ? '—' : o.posterior.toFixed(3));
   fact(dl, 'scores', (o.scores || []).slice(0, 3)
     .map((s) => `${s.category} ${s.posterior.toFixed(3)}`).join(', ') || '—');
   fact(dl, 'affordance', o.affordance ?? '—');
@@ -202,7 +204,8 @@ function renderObjectList(objects) {
   ul.replaceChildren(...objects.map((o) => {
     const li = document.createElement('li');
     li.dataset.trackId = String(o.track_id);
-    li.textContent = `#${o.track_id} ${o.category ?? 'unknown'}` +
+    const nearest = o.known === false && o.nearest ? ` (${o.nearest}?)` : '';
+    li.textContent = `#${o.track_id} ${o.category ?? 'unknown'}${nearest}` +
       `${o.confidence == null ? '' : ` ${o.confidence.toFixed(2)}`} · ${o.affordance ?? '—'}`;
     li.classList.toggle('selected', o.track_id === state.selected);
     li.addEventListener('click', () => sceneView.select(o.track_id));

@@ -24,9 +24,16 @@ function ramp(t, out, i) {
   out[i + 2] = b;
 }
 
+// "Unknown" answers name the nearest category after a question mark.
+function categoryText(o) {
+  if (o.category == null) return 'unknown';
+  const nearest = o.known === false && o.nearest ? ` (${o.nearest}?)` : '';
+  return `${o.category}${nearest}`;
+}
+
 function labelText(o) {
   const cat = o.category == null ? 'unknown'
-    : `${o.category} ${o.confidence == null ? '' : o.confidence.toFixed(2)}`;
+    : `${categoryText(o)} ${o.confidence == null ? '' : o.confidence.toFixed(2)}`;
   const aff = o.affordance == null ? '' : ` · ${o.affordance}`;
   return `#${o.track_id} ${cat}${aff}`;
 }
