@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -10,11 +11,13 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <utility>
 
 #include "common/clock.h"
 #include "migrations/migrations.h"
 #include "storage/cloud_blob.h"
+#include "storage/lock_file.h"
 #include "storage/sqlite_statement.h"
 #include "storage/store_common.h"
 
@@ -24,6 +27,7 @@ namespace {
 using internal::AuditRow;
 using internal::DecodeHook;
 using internal::Exec;
+using internal::LockFile;
 using internal::QueryInt;
 using internal::SqliteError;
 using internal::Statement;
@@ -125,8 +129,12 @@ StatusOr<KnowledgeContents> ReadContents(sqlite3* db, const DecodeHook& hook) {
 
 class SqliteStore final : public KnowledgeStore {
  public:
-  SqliteStore(sqlite3* db, std::string path, SqliteStoreOptions options)
-      : db_(db), path_(std::move(path)), options_(std::move(options)) {
+  SqliteStore(sqlite3* db, std::string path, SqliteStoreOptions options,
+              std::unique_ptr<LockFile> lock)
+      : lock_(std::move(lock)),
+        db_(db),
+        path_(std::move(path)),
+        options_(std::move(options)) {
     if (!options_.clock) options_.clock = UtcNowIso8601;
   }
   ~SqliteStore() override { sqlite3_close_v2(db_); }
@@ -540,6 +548,8 @@ class SqliteStore final : public KnowledgeStore {
     return st.Run("revoke token");
   }
 
+  // The file's lock (null for ":memory:"), released after db_ is closed.
+  const std::unique_ptr<LockFile> lock_;
   sqlite3* db_;
   // As opened: ":memory:" for a private in-memory database.
   const std::string path_;
@@ -602,8 +612,35 @@ StatusOr<int> ReadSchemaVersion(const std::string& path) {
   return static_cast<int>(*v);
 }
 
+std::string SqliteLockPath(const std::string& path) { return path + ".lock"; }
+
 StatusOr<std::unique_ptr<KnowledgeStore>> OpenSqliteStore(
     const std::string& path, const SqliteStoreOptions& options) {
+  // Each process keeps its learners in memory: a second one on the file
+  // would silently disagree with the first. The lock is taken before the
+  // file is opened, so that the one refused writes nothing.
+  std::unique_ptr<LockFile> lock;
+  if (path != ":memory:" && !path.empty()) {
+    std::optional<pid_t> holder;
+    StatusOr<std::unique_ptr<LockFile>> taken =
+        LockFile::Acquire(SqliteLockPath(path), &holder);
+    if (!taken.ok()) {
+      if (taken.status().code() != StatusCode::kFailedPrecondition) {
+        return taken.status();
+      }
+      std::string who = "another engram process";
+      if (holder) {
+        who += " (pid " + std::to_string(*holder) +
+               (*holder == getpid() ? ", this one" : "") + ")";
+      }
+      return FailedPreconditionError(
+          path + " is in use by " + who +
+          ": one engramd per SQLite file; to serve one knowledge base from "
+          "several engramd, use PostgreSQL (--db postgresql://...; "
+          "docs/deployment.md)");
+    }
+    lock = *std::move(taken);
+  }
   sqlite3* db = nullptr;
   const int rc = sqlite3_open_v2(
       path.c_str(), &db,
@@ -649,7 +686,8 @@ StatusOr<std::unique_ptr<KnowledgeStore>> OpenSqliteStore(
   if (s.ok()) s = Exec(db, "PRAGMA foreign_keys=ON", "foreign keys");
   if (s.ok()) s = Migrate(db);
   if (!s.ok()) return fail(s);
-  return std::unique_ptr<KnowledgeStore>(new SqliteStore(db, path, options));
+  return std::unique_ptr<KnowledgeStore>(
+      new SqliteStore(db, path, options, std::move(lock)));
 }
 
 }  // namespace engram::storage

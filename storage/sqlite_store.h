@@ -7,6 +7,13 @@
 // promise). SQLite itself stays inside sqlite_store.cc and its helpers,
 // sqlite_statement.cc.
 //
+// One process per file: the store holds an exclusive lock on PATH.lock (a
+// file of its own beside the database, storage/lock_file.h) for as long as
+// it is open, because each engramd keeps its learners in memory and two on
+// one file would silently disagree; several engramd share a PostgreSQL
+// database instead. The lock is not SQLite's: sqlite3 and backups still
+// read the file while the store has it.
+//
 // Thread-safe: one connection, calls serialised by an internal mutex. WAL
 // lets other processes (sqlite3, backups) read while engramd writes, and
 // LoadContents (an export) reads through a connection of its own, in one
@@ -48,7 +55,11 @@ struct SqliteStoreOptions {
 };
 
 /// Opens (creating if needed) the database at `path` (":memory:" for a
-/// private in-memory one) and migrates it. Errors: FailedPrecondition if the
+/// private in-memory one, which takes no lock) and migrates it, holding
+/// the lock SqliteLockPath(path) until the store is destroyed. Errors:
+/// FailedPrecondition if another store has the file open, in this process
+/// or another (the message names the path, the holder's pid and PostgreSQL
+/// for several engramd on one knowledge base; nothing is opened), or if the
 /// schema is newer than this binary (the message gives both versions),
 /// Unavailable if the file is locked, cannot be opened or written (read-only,
 /// no permission, disk full, I/O error: the machine's condition), DataLoss
@@ -58,6 +69,9 @@ struct SqliteStoreOptions {
 /// the same way.
 StatusOr<std::unique_ptr<KnowledgeStore>> OpenSqliteStore(
     const std::string& path, const SqliteStoreOptions& options = {});
+
+/// The lock file of the database at `path`: `path` + ".lock".
+std::string SqliteLockPath(const std::string& path);
 
 /// The newest schema version this binary knows.
 int LatestSchemaVersion();

@@ -1,5 +1,7 @@
 // Tokens across restarts of the real engramd: the database is the source of
 // truth, the tokens file (read at every start) only adds what it never saw.
+// Replicas sharing a database share their tokens: those run on a PostgreSQL
+// database of a private server (tests/testing/postgres_cluster.h).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -12,6 +14,7 @@
 #include "api/scene_messages.h"
 #include "server/auth.h"
 #include "tests/server/engramd_testing.h"
+#include "tests/testing/postgres_cluster.h"
 #include "tests/testing/status_matchers.h"
 
 namespace engram::testing {
@@ -116,17 +119,19 @@ std::optional<std::chrono::milliseconds> Eventually(
   }
 }
 
-// Several engramd may serve one database (replicas on one SQLite file). Each
-// cached the tokens and reloaded them only after its own changes, so a token
-// created through one was unknown to the others, and a token deleted
-// (revoked) through one kept working on the others until they restarted.
+// Several engramd may serve one database (replicas on one PostgreSQL
+// database; a SQLite file has one engramd). Each cached the tokens and
+// reloaded them only after its own changes, so a token created through one
+// was unknown to the others, and a token deleted (revoked) through one kept
+// working on the others until they restarted.
 TEST(TokensTest, TokenRevokedOnOneReplicaIsRefusedByTheOther) {
   TempDir dir;
-  const std::string db = dir.File("engram.db");
+  StatusOr<std::string> db = SharedPostgresCluster().NewDatabase();
+  ASSERT_OK(db);
   const std::string tokens = WriteTokensFile(dir);
-  auto a = EngramdProcess::Start(db, dir.path(), {"--tokens", tokens});
+  auto a = EngramdProcess::Start(*db, dir.path(), {"--tokens", tokens});
   ASSERT_OK(a);
-  auto b = EngramdProcess::Start(db, dir.path(), {"--tokens", tokens});
+  auto b = EngramdProcess::Start(*db, dir.path(), {"--tokens", tokens});
   ASSERT_OK(b);
   client::Client admin_a = ClientOn((*a)->port(), kAdminToken);
   client::Client admin_b = ClientOn((*b)->port(), kAdminToken);

@@ -1,6 +1,6 @@
 // The SQLite store's own cases: its file (WAL, the schema version in PRAGMA
-// user_version, files that are not engram's). What both stores do alike is
-// in store_contract_test.cc.
+// user_version, files that are not engram's, its lock). What both stores do
+// alike is in store_contract_test.cc.
 #include "storage/sqlite_store.h"
 
 #include <gmock/gmock.h>
@@ -20,6 +20,7 @@ namespace {
 
 using ::engram::testing::StatusIs;
 using ::engram::testing::TempDir;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 TEST(MigrationsTest, NumberedFromOneWithoutGaps) {
@@ -94,6 +95,46 @@ TEST(SqliteStoreTest, AnotherProgramsDatabaseIsDataLossAndUntouched) {
                           std::istreambuf_iterator<char>());
   EXPECT_EQ(after, before);
   EXPECT_EQ(*ReadSchemaVersion(path), 0);
+}
+
+// Each engramd keeps its learners in memory: a second store on the file
+// would silently disagree with the first, so it is refused, naming who has
+// the file and what serves one knowledge base from several engramd.
+TEST(SqliteStoreTest, SecondStoreOnTheFileIsRefusedUntilTheFirstCloses) {
+  TempDir dir;
+  const std::string path = dir.File("k.db");
+  StatusOr<std::unique_ptr<KnowledgeStore>> first = OpenSqliteStore(path);
+  ASSERT_OK(first);
+  ASSERT_OK((*first)->PutSetting("good.bins", "15", "test"));
+  EXPECT_THAT(OpenSqliteStore(path),
+              StatusIs(StatusCode::kFailedPrecondition,
+                       AllOf(HasSubstr(path +
+                                       " is in use by another engram process "
+                                       "(pid " +
+                                       std::to_string(getpid())),
+                             HasSubstr("one engramd per SQLite file"),
+                             HasSubstr("PostgreSQL (--db postgresql://"))));
+  // The lock is a file of its own: SQLite's readers are not held up.
+  sqlite3* reader = nullptr;
+  ASSERT_EQ(
+      sqlite3_open_v2(path.c_str(), &reader, SQLITE_OPEN_READONLY, nullptr),
+      SQLITE_OK);
+  EXPECT_EQ(sqlite3_exec(reader, "SELECT count(*) FROM settings", nullptr,
+                         nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(reader);
+  EXPECT_EQ(*ReadSchemaVersion(path), LatestSchemaVersion());
+  first->reset();
+  StatusOr<std::unique_ptr<KnowledgeStore>> second = OpenSqliteStore(path);
+  ASSERT_OK(second);
+  EXPECT_EQ(*(*(*second)->GetSetting("good.bins")), "15");
+}
+
+TEST(SqliteStoreTest, InMemoryDatabasesTakeNoLock) {
+  StatusOr<std::unique_ptr<KnowledgeStore>> a = OpenSqliteStore(":memory:");
+  ASSERT_OK(a);
+  StatusOr<std::unique_ptr<KnowledgeStore>> b = OpenSqliteStore(":memory:");
+  ASSERT_OK(b);
 }
 
 }  // namespace

@@ -218,17 +218,23 @@ TEST_P(StoreContractTest, RevokedSecretIsNeverATokenAgain) {
 
 // Two processes on one database: every token change through one moves the
 // generation the other reads, in the change's own transaction; a refused
-// change and other knowledge leave it.
+// change and other knowledge leave it. A SQLite file has one store at a
+// time (sqlite_store_test.cc), which then reads its own changes.
 TEST_P(StoreContractTest, TokensGenerationMovesWithEveryTokenChangeOnly) {
   StatusOr<std::unique_ptr<KnowledgeStore>> a = TryOpen();
   ASSERT_OK(a);
-  StatusOr<std::unique_ptr<KnowledgeStore>> b = TryOpen();
-  ASSERT_OK(b);
-  StatusOr<int64_t> start = (*b)->TokensGeneration();
+  std::unique_ptr<KnowledgeStore> other;
+  if (GetParam() == Backend::kPostgres) {
+    StatusOr<std::unique_ptr<KnowledgeStore>> opened = TryOpen();
+    ASSERT_OK(opened);
+    other = *std::move(opened);
+  }
+  KnowledgeStore* const b = other ? other.get() : a->get();
+  StatusOr<int64_t> start = b->TokensGeneration();
   ASSERT_OK(start);
   int64_t seen = *start;
   const auto moved = [&] {
-    StatusOr<int64_t> now = (*b)->TokensGeneration();
+    StatusOr<int64_t> now = b->TokensGeneration();
     KS_CHECK(now.ok()) << now.status().ToString();
     const bool changed = *now != seen;
     seen = *now;
