@@ -123,6 +123,23 @@ struct TokenRecord {
   std::vector<std::string> robots;
 };
 
+/// A secret revoked for good (KnowledgeStore::DeleteToken, or a token
+/// replaced): never a token again.
+struct RevokedToken {
+  /// Lower-case hex SHA-256 of the secret.
+  std::string token_sha256;
+  /// The token that had it.
+  std::string name;
+  std::string revoked_at;
+  std::string revoked_by;
+};
+
+/// One row of the settings (KnowledgeStore::LoadSettings).
+struct Setting {
+  std::string key;
+  std::string value;
+};
+
 struct AuditEntry {
   int64_t id = 0;
   std::string at;
@@ -259,10 +276,22 @@ class KnowledgeStore {
     return UnimplementedError("this store does not count token changes");
   }
 
+  /// The revoked secrets, by name, then by when they were revoked. Stores
+  /// that cannot list them answer Unimplemented.
+  virtual StatusOr<std::vector<RevokedToken>> LoadRevokedTokens() const {
+    return UnimplementedError("this store cannot list its revoked secrets");
+  }
+
   virtual StatusOr<std::optional<std::string>> GetSetting(
       const std::string& key) const = 0;
   virtual Status PutSetting(const std::string& key, const std::string& value,
                             const std::string& actor) = 0;
+  /// Every setting, by key: what a copy of the knowledge base takes along
+  /// (storage/copy_knowledge.h). Stores that cannot list them answer
+  /// Unimplemented.
+  virtual StatusOr<std::vector<Setting>> LoadSettings() const {
+    return UnimplementedError("this store cannot list its settings");
+  }
 
   /// Audit rows with id > after_id, oldest first, at most `limit`.
   virtual StatusOr<std::vector<AuditEntry>> LoadAudit(int64_t after_id,

@@ -393,6 +393,36 @@ class PostgresStore final : public KnowledgeStore {
     });
   }
 
+  StatusOr<std::vector<RevokedToken>> LoadRevokedTokens() const override {
+    return Read([&]() -> StatusOr<std::vector<RevokedToken>> {
+      ASSIGN_OR_RETURN(
+          const PgResult result,
+          conn_->Exec("SELECT token_sha256, name, revoked_at, revoked_by FROM "
+                      "revoked_tokens ORDER BY name, revoked_at, token_sha256",
+                      "load revoked tokens"));
+      std::vector<RevokedToken> out;
+      for (int i = 0; i < result.rows(); ++i) {
+        const auto row = result.row(i);
+        out.push_back({row.Text(0), row.Text(1), row.Text(2), row.Text(3)});
+      }
+      return out;
+    });
+  }
+
+  StatusOr<std::vector<Setting>> LoadSettings() const override {
+    return Read([&]() -> StatusOr<std::vector<Setting>> {
+      ASSIGN_OR_RETURN(
+          const PgResult result,
+          conn_->Exec("SELECT key, value FROM settings ORDER BY key",
+                      "load settings"));
+      std::vector<Setting> out;
+      for (int i = 0; i < result.rows(); ++i) {
+        out.push_back({result.row(i).Text(0), result.row(i).Text(1)});
+      }
+      return out;
+    });
+  }
+
   StatusOr<std::optional<std::string>> GetSetting(
       const std::string& key) const override {
     return Read([&]() -> StatusOr<std::optional<std::string>> {

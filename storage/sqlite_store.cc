@@ -356,6 +356,32 @@ class SqliteStore final : public KnowledgeStore {
     return st.Int(0);
   }
 
+  StatusOr<std::vector<RevokedToken>> LoadRevokedTokens() const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Statement st(db_,
+                 "SELECT token_sha256, name, revoked_at, revoked_by FROM "
+                 "revoked_tokens ORDER BY name, revoked_at, token_sha256");
+    std::vector<RevokedToken> out;
+    while (true) {
+      ASSIGN_OR_RETURN(const bool row, st.Step("load revoked tokens"));
+      if (!row) break;
+      out.push_back({st.Text(0), st.Text(1), st.Text(2), st.Text(3)});
+    }
+    return out;
+  }
+
+  StatusOr<std::vector<Setting>> LoadSettings() const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Statement st(db_, "SELECT key, value FROM settings ORDER BY key");
+    std::vector<Setting> out;
+    while (true) {
+      ASSIGN_OR_RETURN(const bool row, st.Step("load settings"));
+      if (!row) break;
+      out.push_back({st.Text(0), st.Text(1)});
+    }
+    return out;
+  }
+
   StatusOr<std::optional<std::string>> GetSetting(
       const std::string& key) const override {
     std::lock_guard<std::mutex> lock(mu_);

@@ -11,6 +11,9 @@
 // --unknown-threshold, --relative-threshold) mean what they mean to engramd
 // (server::ApplyLearnerFlags): GOOD's bins count when the knowledge base is
 // created, the others on every run, as engramd's do on every start.
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -26,6 +29,8 @@
 #include "models/grasp_memory.h"
 #include "perception/pose.h"
 #include "server/config.h"
+#include "storage/copy_knowledge.h"
+#include "storage/open_store.h"
 #include "tools/commands.h"
 #include "tools/local_knowledge.h"
 #include "tools/remote/remote_common.h"
@@ -382,12 +387,15 @@ constexpr const char* kKnowledgeUsage =
     "usage: engram knowledge --knowledge K.db\n"
     "       engram knowledge --knowledge K.db export [--out FILE]\n"
     "       engram knowledge --knowledge K.db import FILE\n"
+    "       engram knowledge copy --from SRC --to DST\n"
     "Lists what a knowledge base holds: its GOOD and learner settings,\n"
     "categories with their views, affordances with their instances, grasp\n"
     "templates. `export` writes the whole knowledge base as engramd's bundle\n"
     "(GET /v1/export: raw views, affordance instances, grasp templates) to\n"
     "FILE or stdout; `import` adds such a bundle, from engramd or from\n"
-    "`export`, all or nothing (POST /v1/import), creating K.db if new.\n";
+    "`export`, all or nothing (POST /v1/import), creating K.db if new.\n"
+    "`copy` copies a whole knowledge base, tokens and settings included,\n"
+    "between SQLite files and PostgreSQL databases (`copy --help`).\n";
 
 int List(const LocalKnowledge& k) {
   const server::KnowledgeService& s = k.service();
@@ -468,7 +476,95 @@ int Import(LocalKnowledge& k, const std::string& path) {
 
 }  // namespace
 
+namespace {
+
+constexpr const char* kCopyUsage =
+    "usage: engram knowledge copy --from SRC --to DST\n"
+    "Copies a whole knowledge base (views, affordance instances, grasp\n"
+    "templates, tokens, settings) from SRC to DST, each a SQLite file or a\n"
+    "PostgreSQL URI (postgresql://...), so that engramd on DST answers as\n"
+    "it answered on SRC. DST must be new or empty. Stop the engramd that\n"
+    "serves SRC first (a SQLite file in use is refused).\n";
+
+// Who the copy's audit rows and revocations name.
+constexpr const char* kCopyActor = "engram-copy";
+
+// Opens the store of `db` for the copy; a SQLite SRC must exist.
+StatusOr<std::unique_ptr<storage::KnowledgeStore>> OpenForCopy(
+    const std::string& db, bool must_exist) {
+  struct stat st;
+  if (must_exist && !storage::IsPostgresUri(db) &&
+      ::stat(db.c_str(), &st) != 0) {
+    return NotFoundError(db + ": no knowledge base");
+  }
+  StatusOr<std::unique_ptr<storage::KnowledgeStore>> store =
+      storage::OpenStore(db);
+  if (!store.ok()) {
+    return store.status().WithContext(storage::DisplayedDb(db));
+  }
+  return store;
+}
+
+int Copy(const Flags& flags) {
+  if (flags.positional().size() != 1 || !flags.Has("from") ||
+      !flags.Has("to")) {
+    return Usage("knowledge copy", "give --from SRC and --to DST", kCopyUsage);
+  }
+  const std::string from = *flags.Get("from");
+  const std::string to = *flags.Get("to");
+  if (from == to) {
+    return Usage("knowledge copy", "--from and --to name the same database",
+                 kCopyUsage);
+  }
+  auto source = OpenForCopy(from, /*must_exist=*/true);
+  if (!source.ok()) return Fail("knowledge copy", source.status());
+  auto destination = OpenForCopy(to, /*must_exist=*/false);
+  if (!destination.ok()) return Fail("knowledge copy", destination.status());
+  StatusOr<storage::CopyCounts> copied =
+      storage::CopyKnowledge(**source, **destination, kCopyActor);
+  if (!copied.ok()) {
+    return Fail("knowledge copy",
+                copied.status().WithContext(storage::DisplayedDb(to)));
+  }
+  if (!copied->ids_kept) {
+    std::fprintf(stderr,
+                 "engram knowledge copy: the source's ids have gaps; the "
+                 "copy numbers its views, instances and templates anew (a "
+                 "grasp plan names the new template ids)\n");
+  }
+  PrintJson({{"from", storage::DisplayedDb(from)},
+             {"to", storage::DisplayedDb(to)},
+             {"views", copied->views},
+             {"affordance_instances", copied->affordance_instances},
+             {"grasp_templates", copied->grasp_templates},
+             {"tokens", copied->tokens},
+             {"revoked_tokens", copied->revoked_tokens},
+             {"settings", copied->settings},
+             {"ids_kept", copied->ids_kept}});
+  return kExitOk;
+}
+
+}  // namespace
+
 int RunKnowledge(const std::vector<std::string>& args) {
+  // `copy` names its two knowledge bases with --from and --to instead of
+  // --knowledge.
+  const bool copying =
+      std::find(args.begin(), args.end(), "copy") != args.end() &&
+      std::none_of(args.begin(), args.end(), [](const std::string& a) {
+        return a.rfind("--knowledge", 0) == 0;
+      });
+  if (copying) {
+    auto copy = Flags::Parse(args, {"from", "to"}, {"help"});
+    if (!copy.ok()) {
+      return Usage("knowledge copy", copy.status().message(), kCopyUsage);
+    }
+    if (copy->Has("help")) {
+      std::fputs(kCopyUsage, stdout);
+      return kExitOk;
+    }
+    return Copy(*copy);
+  }
   Invocation run;
   if (auto exit =
           ParseOrExit("knowledge", kKnowledgeUsage, args, {"out"}, run)) {

@@ -12,7 +12,8 @@
 // validates, answers and fails as `engram --server URL --json` does.
 //
 // A running engramd keeps its learners in memory: a database it serves is
-// to be changed through it, not here (it would not see what is taught).
+// to be changed through it, not here (it would not see what is taught); a
+// SQLite file it has open is refused (storage/sqlite_store.h).
 // Not thread-safe: one command owns it while it runs.
 #ifndef ENGRAM_TOOLS_LOCAL_KNOWLEDGE_H_
 #define ENGRAM_TOOLS_LOCAL_KNOWLEDGE_H_

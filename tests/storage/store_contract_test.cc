@@ -270,6 +270,34 @@ TEST_P(StoreContractTest, SettingsAndIntegrityAndReopen) {
   EXPECT_EQ(*(*store)->IntegrityCheck(), "ok");
 }
 
+// What a copy of the knowledge base takes along besides the knowledge
+// (storage/copy_knowledge.h): every setting, and every revoked secret with
+// the token that had it.
+TEST_P(StoreContractTest, SettingsAndRevokedSecretsAreListed) {
+  auto store = Open();
+  EXPECT_TRUE(store->LoadSettings()->empty());
+  EXPECT_TRUE(store->LoadRevokedTokens()->empty());
+  ASSERT_OK(store->PutSetting("good.sign_rule", "third_moment", "engramd"));
+  ASSERT_OK(store->PutSetting("good.bins", "15", "engramd"));
+  ASSERT_OK(store->PutSetting("good.bins", "8", "engramd"));
+  const std::string x(64, 'x'), y(64, 'y');
+  ASSERT_OK(store->PutToken({"r1", "robot", x, "", "", {}}, "ada"));
+  ASSERT_OK(store->PutToken({"r1", "robot", y, "", "", {}}, "ada"));
+  StatusOr<std::vector<Setting>> settings = store->LoadSettings();
+  ASSERT_OK(settings);
+  ASSERT_EQ(settings->size(), 2u);
+  EXPECT_EQ((*settings)[0].key, "good.bins");
+  EXPECT_EQ((*settings)[0].value, "8");
+  EXPECT_EQ((*settings)[1].key, "good.sign_rule");
+  StatusOr<std::vector<RevokedToken>> revoked = store->LoadRevokedTokens();
+  ASSERT_OK(revoked);
+  ASSERT_EQ(revoked->size(), 1u);
+  EXPECT_EQ((*revoked)[0].token_sha256, x);
+  EXPECT_EQ((*revoked)[0].name, "r1");
+  EXPECT_EQ((*revoked)[0].revoked_at, "2019-05-20T12:00:00.000Z");
+  EXPECT_EQ((*revoked)[0].revoked_by, "ada");
+}
+
 // Pages of the audit log forwards (LoadAudit) and backwards
 // (LoadAuditNewest, the web console's).
 TEST_P(StoreContractTest, AuditIsPagedBothWays) {

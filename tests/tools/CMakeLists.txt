@@ -5,5 +5,5 @@ file(GLOB ENGRAM_TOOLS_TESTS CONFIGURE_DEPENDS
 engram_test(tools_tests
   SOURCES ${ENGRAM_TOOLS_TESTS} ../testing/scene_sequences.cc
   LIBS engram_perception engram_synthetic engram_datagen engram_eval
-       engram_models nlohmann_json::nlohmann_json)
+       engram_models engram_test_postgres nlohmann_json::nlohmann_json)
 add_dependencies(tools_tests engram engramd)
