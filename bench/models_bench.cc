@@ -64,12 +64,10 @@ BENCHMARK(BM_CategoryClassify)
     ->Arg(10000)
     ->Unit(benchmark::kMicrosecond);
 
-// The open-set answer (models/category_recognizer.h) beside the bare naive
-// Bayes above: C categories of `views` views each, calibrated once.
-void BM_RecognizerClassify(benchmark::State& state) {
-  const int categories = static_cast<int>(state.range(0));
-  const int views = static_cast<int>(state.range(1));
-  Rng rng(1);
+// A recognizer taught `categories` categories of `views` random views each,
+// its statistics fitted.
+models::CategoryRecognizer TaughtRecognizer(int categories, int views,
+                                            Rng& rng) {
   models::CategoryRecognizer recognizer;
   for (int k = 0; k < categories; ++k) {
     for (int v = 0; v < views; ++v) {
@@ -80,6 +78,16 @@ void BM_RecognizerClassify(benchmark::State& state) {
     }
   }
   recognizer.UpdateCalibration();
+  return recognizer;
+}
+
+// The open-set answer (models/category_recognizer.h) beside the bare naive
+// Bayes above: C categories of `views` views each, calibrated once.
+void BM_RecognizerClassify(benchmark::State& state) {
+  const int categories = static_cast<int>(state.range(0));
+  Rng rng(1);
+  const models::CategoryRecognizer recognizer =
+      TaughtRecognizer(categories, static_cast<int>(state.range(1)), rng);
   const models::ViewFeatures query{RandomGoodLike(rng), 1500, {}};
   for (auto _ : state) {
     auto result = recognizer.Classify(query);
@@ -97,19 +105,9 @@ BENCHMARK(BM_RecognizerClassify)
 // Teaching one view and refitting what depends on it (the category's own
 // statistics and the confidence curves), as engramd does per teach.
 void BM_RecognizerTeach(benchmark::State& state) {
-  const int categories = static_cast<int>(state.range(0));
-  const int views = static_cast<int>(state.range(1));
   Rng rng(2);
-  models::CategoryRecognizer recognizer;
-  for (int k = 0; k < categories; ++k) {
-    for (int v = 0; v < views; ++v) {
-      KS_CHECK(
-          recognizer
-              .Teach("c" + std::to_string(k), {RandomGoodLike(rng), 1500, {}})
-              .ok());
-    }
-  }
-  recognizer.UpdateCalibration();
+  models::CategoryRecognizer recognizer = TaughtRecognizer(
+      static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), rng);
   const models::ViewFeatures view{RandomGoodLike(rng), 1500, {}};
   for (auto _ : state) {
     KS_CHECK(recognizer.Teach("c0", view).ok());

@@ -20,6 +20,7 @@ constexpr double kDefaultSpread = 0.02;
 constexpr double kDefaultOptimism = 0.01;
 // Views a nearest-view distance is taken over, per category.
 constexpr size_t kNearestSample = 256;
+using Curve = std::array<double, kCurveTerms>;
 // Replayed answers needed, of each outcome, to fit a curve.
 constexpr size_t kMinExamplesPerOutcome = 5;
 // z and the margin are clipped before the curves, so that an extreme
@@ -373,9 +374,12 @@ void CategoryRecognizer::Judge(const ViewFeatures& v, const std::string& w,
           count += 1.0;
         }
       }
-      scale = count > 0.0 ? sum / count : 1.0;
+      scale = count > 0.0 ? sum / count : 0.0;
     }
-    a.nearest_view_ratio = std::isfinite(best) ? best / scale : 0.0;
+    // With no category of two views there is no spread to measure novelty
+    // by: every view counts as typical (1) and is answered known.
+    a.nearest_view_ratio =
+        std::isfinite(best) && scale > 0.0 ? best / scale : 1.0;
     a.nearest_view_distance = std::isfinite(best) ? best : 0.0;
   }
   a.novelty = params_.rule == CategoryRule::kNearestView ? a.nearest_view_ratio
@@ -523,9 +527,8 @@ void CategoryRecognizer::UpdateCalibration() const {
 void CategoryRecognizer::FitCalibration() const {
   calibration_.fitted_views = TotalViews();
   calibration_.fitted_categories = stats_.size();
-  std::vector<std::array<double, kCurveTerms>> known_x;
+  std::vector<std::array<double, kCurveTerms>> terms;
   std::vector<int> known_y;
-  std::vector<std::array<double, kCurveTerms>> unknown_x;
   std::vector<int> unknown_y;
   const double total = static_cast<double>(TotalViews());
   for (size_t i : EvenSample(views_.size(), params_.calibration_sample)) {
@@ -570,9 +573,8 @@ void CategoryRecognizer::FitCalibration() const {
       // the object's, and is the object of no taught category.
       a.margin = margin;
       const std::array<double, kCurveTerms> x = CurveTerms(a);
-      known_x.push_back(x);
+      terms.push_back(x);
       known_y.push_back(!left_out_category && winner_own ? 1 : 0);
-      unknown_x.push_back(x);
       unknown_y.push_back(left_out_category ? 1 : 0);
     }
   }
@@ -582,22 +584,18 @@ void CategoryRecognizer::FitCalibration() const {
     return ones >= kMinExamplesPerOutcome &&
            y.size() - ones >= kMinExamplesPerOutcome;
   };
-  if (enough(known_y)) {
-    calibration_.known =
-        FitLogistic<kCurveTerms>(known_x, known_y, kDefaultKnownCurve);
-    calibration_.known_examples = known_y.size();
-  } else {
-    calibration_.known = kDefaultKnownCurve;
-    calibration_.known_examples = 0;
-  }
-  if (enough(unknown_y)) {
-    calibration_.unknown =
-        FitLogistic<kCurveTerms>(unknown_x, unknown_y, kDefaultUnknownCurve);
-    calibration_.unknown_examples = unknown_y.size();
-  } else {
-    calibration_.unknown = kDefaultUnknownCurve;
-    calibration_.unknown_examples = 0;
-  }
+  // Each curve is fitted when both outcomes were replayed often enough;
+  // otherwise the default curve stays.
+  auto fit = [&](const std::vector<int>& y, const Curve& fallback, Curve& curve,
+                 size_t& examples) {
+    const bool fitted = enough(y);
+    curve = fitted ? FitLogistic<kCurveTerms>(terms, y, fallback) : fallback;
+    examples = fitted ? y.size() : 0;
+  };
+  fit(known_y, kDefaultKnownCurve, calibration_.known,
+      calibration_.known_examples);
+  fit(unknown_y, kDefaultUnknownCurve, calibration_.unknown,
+      calibration_.unknown_examples);
 }
 
 }  // namespace engram::models

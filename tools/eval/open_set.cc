@@ -17,11 +17,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string Fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
-  return buf;
-}
+std::string Fixed(double v, int digits) { return FormatFixed(v, digits); }
 
 constexpr double kAsAnswered = std::numeric_limits<double>::quiet_NaN();
 

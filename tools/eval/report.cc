@@ -17,6 +17,12 @@ std::string Fixed(double v, int digits) {
   return buf;
 }
 
+}  // namespace
+
+std::string FormatFixed(double v, int digits) { return Fixed(v, digits); }
+
+namespace {
+
 std::string PlusMinus(const MeanStd& m, int digits) {
   return Fixed(m.mean, digits) + " ± " + Fixed(m.std, digits);
 }

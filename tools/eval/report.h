@@ -46,6 +46,9 @@ std::string AccuracyPlotSvg(const ExperimentResult& run,
 std::string LearnedCategoriesPlotSvg(const std::vector<ExperimentResult>& runs,
                                      const std::string& title);
 
+/// `v` with `digits` decimals ("%.*f").
+std::string FormatFixed(double v, int digits);
+
 /// One line of XyPlotSvg.
 struct PlotSeries {
   std::string name;
