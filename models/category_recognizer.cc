@@ -420,7 +420,7 @@ StatusOr<CategoryRecognizer::Scored> CategoryRecognizer::Score(
                    shape_.Contribution(v.shape, v.points_used));
   for (double m : x) out.mass += m;
   const double log_total = std::log(static_cast<double>(shape_.TotalViews()));
-  std::map<std::string_view, double> colour_ll;
+  std::map<std::string, double, std::less<>> colour_ll;
   const bool use_colour =
       params_.colour_mass > 0.0 && !v.colour.empty() && colour_length_ != 0;
   if (use_colour) {
