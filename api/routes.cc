@@ -15,6 +15,7 @@ using R = RouteId;
 const std::vector<Route>& Table() {
   static const std::vector<Route>* const kRoutes = new std::vector<Route>{
       {R::kHealth, "GET", "/healthz", A::kPublic, "", "json", 200},
+      {R::kReady, "GET", "/readyz", A::kPublic, "", "json", 200},
       {R::kMetrics, "GET", "/metrics", A::kAsk, "", "prometheus text", 200},
       {R::kInfo, "GET", "/v1/info", A::kAsk, "", "json", 200},
       {R::kRecognize, "POST", "/v1/recognize", A::kAsk, "RecognizeRequest",

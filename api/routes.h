@@ -38,6 +38,7 @@ enum class Access { kPublic, kAsk, kPlan, kTeach, kTransfer, kAdmin };
 /// In the order of the table's rows (api/routes.cc).
 enum class RouteId {
   kHealth,
+  kReady,
   kMetrics,
   kInfo,
   kRecognize,

@@ -32,6 +32,22 @@ paths:
               schema:
                 type: object
                 properties: {status: {type: string, enum: [ok]}}
+  /readyz:
+    get:
+      tags: [service]
+      summary: Readiness (caught up with the knowledge base's change log)
+      security: []
+      responses:
+        "200":
+          description: ready
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Readiness"}
+        "503":
+          description: still catching up
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Readiness"}
   /metrics:
     get:
       tags: [service]
@@ -771,6 +787,14 @@ components:
                      OUT_OF_RANGE, UNIMPLEMENTED, INTERNAL, UNAVAILABLE,
                      DATA_LOSS, UNAUTHENTICATED]
             message: {type: string}
+    Readiness:
+      type: object
+      required: [status, applied_change, seen_change, database]
+      properties:
+        status: {type: string, enum: [ready, catching_up]}
+        applied_change: {type: integer, description: the last change-log id this replica applied}
+        seen_change: {type: integer, description: the newest change-log id it has seen}
+        database: {type: string, enum: [reachable, unreachable]}
     NameString:
       type: string
       pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"

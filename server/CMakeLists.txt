@@ -10,7 +10,7 @@ add_library(engram_server knowledge_service.cc cloud_decode.cc auth.cc
             scene_service.cc http_request.cc wire.cc wire_knowledge.cc
             wire_scene.cc wire_admin.cc knowledge_bundle.cc
             admin_routes.cc knowledge_routes.cc scene_routes.cc
-            console_routes.cc)
+            console_routes.cc replication.cc knowledge_settings.cc)
 engram_target_options(engram_server)
 target_compile_definitions(engram_server PRIVATE
     ENGRAM_VERSION="${PROJECT_VERSION}"

@@ -27,6 +27,20 @@ void AddAdminHandlers(const RouteContext& c, HandlerMap* handlers) {
       [](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
         return JsonReply(SuccessStatus(RouteId::kHealth), wire::HealthJson());
       });
+  add(RouteId::kReady,
+      [options](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
+        if (options->replicator == nullptr) {
+          ReplicationState always;
+          always.ready = true;
+          always.database_reachable = true;
+          return JsonReply(SuccessStatus(RouteId::kReady),
+                           wire::ReadyJson(always));
+        }
+        const ReplicationState state = options->replicator->state();
+        // 503 until caught up: a load balancer's check sends it nothing.
+        return JsonReply(state.ready ? SuccessStatus(RouteId::kReady) : 503,
+                         wire::ReadyJson(state));
+      });
   add(RouteId::kMetrics,
       [knowledge, tokens, options, metrics, started](
           const HttpRequest&, const Principal&) -> StatusOr<Reply> {

@@ -27,7 +27,8 @@ std::string ServerUsage() {
          "               [--web-root DIR] [--header-timeout S] "
          "[--request-timeout S]\n"
          "               [--max-connections-per-client N] [--max-waiting N]\n"
-         "               [--trusted-proxy ADDR[,ADDR...]]\n"
+         "               [--trusted-proxy ADDR[,ADDR...]] "
+         "[--after-change-timeout-ms N]\n"
          "--db: a SQLite file, or a PostgreSQL database as a libpq URI\n"
          "      (postgresql://USER[:PASSWORD]@HOST[:PORT]/DATABASE)\n"
          "defaults: --db var/engram.db --listen 127.0.0.1:8080 --threads 64\n"
@@ -35,7 +36,7 @@ std::string ServerUsage() {
          "          --synchronous full --bins 15 --keep-alive-max 10000\n"
          "          --forget-robots-after 3600 --header-timeout 10\n"
          "          --request-timeout 60 --max-connections-per-client 32\n"
-         "          --max-waiting 64\n"
+         "          --max-waiting 64 --after-change-timeout-ms 1000\n"
          "          --count-mode scaled_mass --scaled-mass 3000\n"
          "          --web-root " ENGRAM_WEB_ROOT
          "\n"
@@ -56,6 +57,10 @@ bool IsLoopback(const std::string& host) {
 }
 
 Status ApplyLearnerFlags(const Flags& flags, ServiceOptions* options) {
+  for (const char* flag : {"bins", "count-mode", "scaled-mass",
+                           "unknown-threshold", "relative-threshold"}) {
+    if (flags.Has(flag)) options->chosen.insert(flag);
+  }
   ASSIGN_OR_RETURN(const long long bins,
                    flags.GetInt("bins", options->good.bins));
   if (bins < 1 || bins > perception::kMaxGoodBins) {
@@ -175,7 +180,8 @@ StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
                                  "request-timeout",
                                  "max-connections-per-client",
                                  "max-waiting",
-                                 "trusted-proxy"},
+                                 "trusted-proxy",
+                                 "after-change-timeout-ms"},
                                 {"no-auth", "robots-may-teach", "quiet"}));
   if (!flags.positional().empty()) {
     return InvalidArgumentError("unexpected argument '" +
@@ -261,6 +267,14 @@ StatusOr<ServerConfig> ParseServerFlags(const std::vector<std::string>& args) {
     }
     c.synchronous = *s;
   }
+  ASSIGN_OR_RETURN(
+      const long long wait,
+      flags.GetInt("after-change-timeout-ms", c.after_change_timeout.count()));
+  if (wait < 0 || wait > 10000) {
+    return InvalidArgumentError(
+        "--after-change-timeout-ms: milliseconds in 0..10000");
+  }
+  c.after_change_timeout = std::chrono::milliseconds(wait);
   RETURN_IF_ERROR(ApplyLearnerFlags(flags, &c.service));
   return c;
 }

@@ -31,6 +31,9 @@
 //                          (default 64; the next gets 503, as does one
 //                          that waited 2 s)
 //   --trusted-proxy A[,A]  peers whose X-Forwarded-For names the client
+//   --after-change-timeout-ms N  how long a request with
+//                          X-Engram-After-Change waits for this replica to
+//                          apply that change (default 1000, at most 10000)
 //   --forget-robots-after S  forget a robot (tracks, scenes) that has posted
 //                          no scene for S seconds (default 3600; 0 never)
 //   --quiet                no access log line per request
@@ -40,6 +43,7 @@
 #ifndef ENGRAM_SERVER_CONFIG_H_
 #define ENGRAM_SERVER_CONFIG_H_
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -72,6 +76,7 @@ struct ServerConfig {
   /// compiled-in default (this build's web/dist).
   std::string web_root;
   storage::Synchronous synchronous = storage::Synchronous::kFull;
+  std::chrono::milliseconds after_change_timeout{1000};
   ServiceOptions service;
   /// Detection, tracking and display of posted scenes.
   SceneOptions scenes;

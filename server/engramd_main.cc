@@ -21,6 +21,7 @@
 #include "server/http_server.h"
 #include "server/knowledge_service.h"
 #include "server/log.h"
+#include "server/replication.h"
 #include "storage/open_store.h"
 
 namespace engram::server {
@@ -127,6 +128,12 @@ int Run(const std::vector<std::string>& args) {
   // Shown by GET /v1/info and the log: a URI without its password.
   http.db_path = storage::DisplayedDb(config->db_path);
   http.web_root = config->web_root;
+  http.after_change_timeout = config->after_change_timeout;
+  // Keeps the learners up with changes other replicas of the database
+  // commit, and says when this one is ready (GET /readyz).
+  Replicator replicator(service->get(), store->get(), &log);
+  replicator.Start();
+  http.replicator = &replicator;
   SceneService scenes(service->get(), config->scenes);
   HttpServer server(service->get(), &scenes, tokens->get(), &log, http);
   StatusOr<int> port = server.Bind();

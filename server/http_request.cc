@@ -17,9 +17,13 @@ std::optional<std::string> HttpRequest::query_value(
 }
 
 Reply JsonReply(int status, const api::Json& body) {
+  return JsonReply(status, body, 0);
+}
+
+Reply JsonReply(int status, const api::Json& body, int64_t change) {
   return {status,
           body.dump(-1, ' ', false, api::Json::error_handler_t::replace),
-          kJsonContentType};
+          kJsonContentType, change};
 }
 
 void HandlerAdder::operator()(api::RouteId id, Handler handler) const {

@@ -47,10 +47,16 @@ struct Reply {
   int status = 200;
   std::string body;
   std::string content_type = kJsonContentType;
+  /// The change-log id of what a write changed (0: none), sent as the
+  /// X-Engram-Change header: a client may send it back as
+  /// X-Engram-After-Change to any replica (docs/fleet.md).
+  int64_t change = 0;
 };
 
 /// `body` as compact JSON (invalid UTF-8 replaced, never thrown).
 Reply JsonReply(int status, const api::Json& body);
+/// The same, for a write whose change-log id is `change`.
+Reply JsonReply(int status, const api::Json& body, int64_t change);
 
 /// The handler of one route: Status errors become the JSON error body of
 /// api/errors.h at the boundary.

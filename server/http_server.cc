@@ -1,6 +1,7 @@
 #include "server/http_server.h"
 
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <cstdint>
 #include <exception>
@@ -392,6 +393,36 @@ class HttpServer::Impl {
     return who;
   }
 
+  // Read-your-writes across replicas: a request with
+  // X-Engram-After-Change: N waits until this replica has applied change N
+  // (at most options_.after_change_timeout). InvalidArgument for a value
+  // that is not a change id; past the wait, Unavailable with Retry-After
+  // and the change this replica has applied (X-Engram-Applied-Change).
+  Status AwaitChange(const httplib::Request& req, httplib::Response& res) {
+    if (!req.has_header("X-Engram-After-Change")) return OkStatus();
+    const std::string text = req.get_header_value("X-Engram-After-Change");
+    int64_t change = 0;
+    const char* end = text.data() + text.size();
+    const auto [p, ec] = std::from_chars(text.data(), end, change);
+    if (text.empty() || ec != std::errc() || p != end || change < 0) {
+      return InvalidArgumentError(
+          "X-Engram-After-Change: expected a change id (an integer >= 0, the "
+          "X-Engram-Change of a write), got '" +
+          text.substr(0, 40) + "'");
+    }
+    if (service_->WaitForChange(change, options_.after_change_timeout)) {
+      return OkStatus();
+    }
+    const int64_t applied = service_->applied_change();
+    res.set_header("Retry-After", "1");
+    res.set_header("X-Engram-Applied-Change", std::to_string(applied));
+    return Status(StatusCode::kUnavailable,
+                  "X-Engram-After-Change: this replica has applied changes up "
+                  "to " +
+                      std::to_string(applied) + ", not yet " +
+                      std::to_string(change) + "; retry");
+  }
+
   // Authenticates, reads the body with `read_body` (only then), runs the
   // handler and writes its answer or the error body.
   void Handle(const std::string& route, std::optional<Permission> permission,
@@ -410,6 +441,7 @@ class HttpServer::Impl {
         status = p.status();
       }
     }
+    if (status.ok()) status = AwaitChange(req, res);
     std::string body;
     if (status.ok()) status = read_body(&body);
     const size_t bytes_in = body.size();
@@ -429,9 +461,12 @@ class HttpServer::Impl {
                                        {"path", req.path},
                                        {"status", status.ToString()}});
         status = Status(status.code(), "internal error");
-      } else if (status.code() == StatusCode::kUnavailable) {
-        // Only the store says Unavailable (busy, disk full, read-only): its
-        // detail is for the operator, the client may retry.
+      } else if (status.code() == StatusCode::kUnavailable &&
+                 !res.has_header("X-Engram-Applied-Change")) {
+        // Only the store says Unavailable (busy, disk full, read-only, the
+        // database unreachable), or AwaitChange (its own message, said to
+        // the client): the store's detail is for the operator, the client
+        // may retry.
         log_->Error("store_unavailable", {{"route", route},
                                           {"path", req.path},
                                           {"status", status.ToString()}});
@@ -444,6 +479,9 @@ class HttpServer::Impl {
                kJsonContentType};
     }
     res.status = reply.status;
+    if (reply.change != 0) {
+      res.set_header("X-Engram-Change", std::to_string(reply.change));
+    }
     res.set_content(std::move(reply.body), reply.content_type.c_str());
     const double seconds =
         std::chrono::duration<double>(Clock::now() - start).count();

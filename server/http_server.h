@@ -17,6 +17,7 @@
 #ifndef ENGRAM_SERVER_HTTP_SERVER_H_
 #define ENGRAM_SERVER_HTTP_SERVER_H_
 
+#include <chrono>
 #include <memory>
 #include <string>
 
@@ -26,6 +27,7 @@
 #include "server/knowledge_service.h"
 #include "server/log.h"
 #include "server/metrics.h"
+#include "server/replication.h"
 #include "server/scene_service.h"
 
 namespace engram::server {
@@ -49,6 +51,11 @@ struct HttpOptions {
   /// The built web console (index.html and assets/), served at `/`; when
   /// it has no index.html, `/` answers a page saying how to build it.
   std::string web_root;
+  /// How long a request with X-Engram-After-Change waits for this replica
+  /// to apply that change before 503 (docs/fleet.md).
+  std::chrono::milliseconds after_change_timeout{1000};
+  /// What GET /readyz reports; null: always ready (nothing to catch up).
+  const Replicator* replicator = nullptr;
 };
 
 class HttpServer {

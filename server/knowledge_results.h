@@ -73,6 +73,15 @@ struct TeachViewResult {
   bool created_category = false;
   /// The category's views after this one.
   size_t category_views = 0;
+  /// The id of the change in the change log
+  /// (KnowledgeService::applied_change).
+  int64_t change = 0;
+};
+
+/// KnowledgeService::DeleteCategory.
+struct CategoryDeletion {
+  size_t views_removed = 0;
+  int64_t change = 0;
 };
 
 /// teach-affordance: KnowledgeService::TeachAffordance.
@@ -81,6 +90,7 @@ struct AffordanceTeachResult {
   std::string affordance;
   /// The affordance's instances after this one.
   size_t affordance_instances = 0;
+  int64_t change = 0;
 };
 
 /// teach-grasp: KnowledgeService::TeachGrasp.
@@ -91,6 +101,7 @@ struct GraspTeachResult {
   Eigen::Vector3d key_point_W = Eigen::Vector3d::Zero();
   /// The key point's neighbourhood radius, metres.
   double radius = 0;
+  int64_t change = 0;
 };
 
 /// grasp: KnowledgeService::PlanGrasp.
@@ -177,6 +188,8 @@ struct ImportCounts {
   size_t new_categories = 0;
   size_t affordance_instances = 0;
   size_t grasp_templates = 0;
+  /// The last change of the import (0 when it added nothing).
+  int64_t change = 0;
 };
 
 }  // namespace engram::server

@@ -42,7 +42,7 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
                              in.category, in.view.cloud, in.view.frame,
                              in.correction, who.name)));
         return JsonReply(SuccessStatus(RouteId::kTeachView),
-                         api::ToJson(wire::ToWire(out)));
+                         api::ToJson(wire::ToWire(out)), out.change);
       });
   add(RouteId::kCategoryViews,
       [knowledge](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
@@ -67,10 +67,11 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
       [knowledge](const HttpRequest& req,
                   const Principal& who) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(const std::string name, wire::NameParam(req));
-        ASSIGN_OR_RETURN(const size_t removed,
+        ASSIGN_OR_RETURN(const CategoryDeletion out,
                          knowledge->DeleteCategory(name, who.name));
         return JsonReply(SuccessStatus(RouteId::kDeleteCategory),
-                         wire::DeletedCategoryJson(name, removed));
+                         wire::DeletedCategoryJson(name, out.views_removed),
+                         out.change);
       });
   add(RouteId::kTeachAffordance,
       [knowledge](const HttpRequest& req,
@@ -82,7 +83,7 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
                              in.affordance, in.view.cloud, in.view.frame,
                              in.view.table_normal, who.name)));
         return JsonReply(SuccessStatus(RouteId::kTeachAffordance),
-                         api::ToJson(wire::ToWire(out)));
+                         api::ToJson(wire::ToWire(out)), out.change);
       });
   add(RouteId::kListAffordances,
       [knowledge](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
@@ -110,7 +111,7 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
                              in.affordance, in.view.cloud, in.view.frame,
                              in.view.table_normal, in.X_WG, who.name)));
         return JsonReply(SuccessStatus(RouteId::kTeachGrasp),
-                         api::ToJson(wire::ToWire(out)));
+                         api::ToJson(wire::ToWire(out)), out.change);
       });
   add(RouteId::kListGrasps,
       [knowledge](const HttpRequest&, const Principal&) -> StatusOr<Reply> {
@@ -135,7 +136,8 @@ void AddKnowledgeHandlers(const RouteContext& c, HandlerMap* handlers) {
             wire::DecodeBundle(body, knowledge->limits(), *knowledge));
         ASSIGN_OR_RETURN(ImportCounts out,
                          knowledge->CommitImport(std::move(in), who.name));
-        return JsonReply(SuccessStatus(RouteId::kImport), wire::ToJson(out));
+        return JsonReply(SuccessStatus(RouteId::kImport), wire::ToJson(out),
+                         out.change);
       });
 }
 

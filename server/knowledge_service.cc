@@ -3,18 +3,18 @@
 #include <algorithm>
 #include <cstring>
 #include <mutex>
+#include <set>
 #include <shared_mutex>
 #include <utility>
 
 #include "common/check.h"
 #include "common/clock.h"
 #include "common/names.h"
+#include "server/knowledge_settings.h"
 #include "storage/cloud_blob.h"
 
 namespace engram::server {
 namespace {
-
-constexpr const char* kSystemActor = "engramd";
 
 // The preconditions on names: the wire layer has checked them.
 void CheckName(const std::string& name, const char* use_case) {
@@ -82,113 +82,162 @@ KnowledgeService::KnowledgeService(storage::KnowledgeStore* store,
       categories_(RecognizerParamsOf(options_.category)),
       affordances_(options_.affordance) {}
 
-namespace {
-// Bumped when a sign rule's name comes to mean a different computation;
-// Open maps older knowledge bases to the rule their descriptors were made
-// with. 2: table-frame "third_moment" signs by the more skewed in-plane axis.
-constexpr char kSignRuleVersion[] = "2";
-}  // namespace
-
 StatusOr<std::unique_ptr<KnowledgeService>> KnowledgeService::Open(
     storage::KnowledgeStore* store, const ServiceOptions& options) {
   RETURN_IF_ERROR(models::ValidateParams(options.category));
   RETURN_IF_ERROR(models::ValidateParams(options.affordance));
   RETURN_IF_ERROR(models::ValidateParams(options.grasp));
-  ServiceOptions effective = options;
-  // The knowledge base's own GOOD parameters win over the configured ones.
-  ASSIGN_OR_RETURN(std::optional<std::string> bins,
-                   store->GetSetting("good.bins"));
-  ASSIGN_OR_RETURN(std::optional<std::string> sign,
-                   store->GetSetting("good.sign_rule"));
-  if (bins && sign) {
-    char* end = nullptr;
-    const long b = std::strtol(bins->c_str(), &end, 10);
-    if (end == bins->c_str() || *end != '\0' || b < 1 ||
-        b > perception::kMaxGoodBins) {
-      return DataLossError("stored setting good.bins '" + *bins +
-                           "' is not a bin count");
-    }
-    StatusOr<perception::SignRule> rule = perception::ParseSignRule(*sign);
-    if (!rule.ok()) {
-      return DataLossError("stored setting good.sign_rule: " +
-                           rule.status().message());
-    }
-    effective.good.bins = static_cast<int>(b);
-    effective.good.sign_rule = *rule;
-    // Knowledge bases written before the table-frame sign rule was fixed
-    // (no good.sign_rule_version) hold table-frame descriptors made with
-    // the X-only third moment, which "third_moment" meant then: they keep
-    // that rule, so that every stored descriptor and every new query agree
-    // and a restart changes no answer.
-    ASSIGN_OR_RETURN(std::optional<std::string> version,
-                     store->GetSetting("good.sign_rule_version"));
-    if (!version) {
-      if (effective.good.sign_rule == perception::SignRule::kThirdMoment) {
-        effective.good.sign_rule = perception::SignRule::kThirdMomentX;
-        RETURN_IF_ERROR(store->PutSetting(
-            "good.sign_rule",
-            std::string(perception::SignRuleName(effective.good.sign_rule)),
-            kSystemActor));
-      }
-      RETURN_IF_ERROR(store->PutSetting("good.sign_rule_version",
-                                        kSignRuleVersion, kSystemActor));
-    }
-  } else {
-    RETURN_IF_ERROR(store->PutSetting(
-        "good.bins", std::to_string(options.good.bins), kSystemActor));
-    RETURN_IF_ERROR(store->PutSetting(
-        "good.sign_rule",
-        std::string(perception::SignRuleName(options.good.sign_rule)),
-        kSystemActor));
-    RETURN_IF_ERROR(store->PutSetting("good.sign_rule_version",
-                                      kSignRuleVersion, kSystemActor));
-  }
+  ASSIGN_OR_RETURN(const ServiceOptions effective,
+                   SettingsOfKnowledgeBase(store, options));
   std::unique_ptr<KnowledgeService> service(
       new KnowledgeService(store, effective));
   RETURN_IF_ERROR(service->Rebuild());
   return service;
 }
 
-Status KnowledgeService::Rebuild() {
-  ASSIGN_OR_RETURN(std::vector<storage::ViewRecord> views,
-                   store_->LoadViews(/*with_clouds=*/false));
-  for (const storage::ViewRecord& v : views) {
-    Status s = categories_.Teach(v.category, {v.descriptor, v.points_used, {}});
-    if (!s.ok()) {
-      return DataLossError("stored view " + std::to_string(v.id) + ": " +
-                           s.message());
-    }
-    if (v.correction) {
-      ++corrections_[v.category];
-      ++total_corrections_;
-    }
+Status KnowledgeService::ApplyView(const storage::ViewRecord& v) {
+  Status s = categories_.Teach(v.category, {v.descriptor, v.points_used, {}});
+  if (!s.ok()) {
+    return DataLossError("stored view " + std::to_string(v.id) + ": " +
+                         s.message());
   }
-  ASSIGN_OR_RETURN(std::vector<storage::AffordanceRecord> instances,
-                   store_->LoadAffordanceInstances(/*with_clouds=*/false));
-  for (const storage::AffordanceRecord& a : instances) {
-    Status s = affordances_.Teach(a.id, a.affordance, a.descriptor);
-    if (!s.ok()) {
-      return DataLossError("stored affordance instance " +
-                           std::to_string(a.id) + ": " + s.message());
-    }
-  }
-  ASSIGN_OR_RETURN(std::vector<storage::GraspRecord> grasps,
-                   store_->LoadGraspTemplates(/*with_clouds=*/true));
-  for (const storage::GraspRecord& g : grasps) {
-    perception::Pose X_WG;
-    X_WG.position = g.p_WG;
-    X_WG.orientation = g.R_WG.normalized();
-    StatusOr<models::GraspTemplate> t =
-        Named(MakeTemplate(g.cloud, g.table_normal, X_WG, g.affordance,
-                           options_.grasp),
-              "stored");
-    Status s = t.ok() ? grasps_.Add(g.id, *std::move(t)) : t.status();
-    if (!s.ok()) {
-      return DataLossError("stored grasp template " + std::to_string(g.id) +
-                           ": " + s.message());
-    }
+  if (v.correction) {
+    ++corrections_[v.category];
+    ++total_corrections_;
   }
   return OkStatus();
+}
+
+Status KnowledgeService::ApplyAffordance(const storage::AffordanceRecord& a) {
+  Status s = affordances_.Teach(a.id, a.affordance, a.descriptor);
+  if (!s.ok()) {
+    return DataLossError("stored affordance instance " + std::to_string(a.id) +
+                         ": " + s.message());
+  }
+  return OkStatus();
+}
+
+Status KnowledgeService::ApplyGrasp(const storage::GraspRecord& g) {
+  perception::Pose X_WG;
+  X_WG.position = g.p_WG;
+  X_WG.orientation = g.R_WG.normalized();
+  StatusOr<models::GraspTemplate> t = Named(
+      MakeTemplate(g.cloud, g.table_normal, X_WG, g.affordance, options_.grasp),
+      "stored");
+  Status s = t.ok() ? grasps_.Add(g.id, *std::move(t)) : t.status();
+  if (!s.ok()) {
+    return DataLossError("stored grasp template " + std::to_string(g.id) +
+                         ": " + s.message());
+  }
+  return OkStatus();
+}
+
+void KnowledgeService::ApplyDeletion(const std::string& category) {
+  // Absent when its views were deleted before this process read them.
+  if (categories_.ViewCount(category) > 0) {
+    const Status s = categories_.Forget(category);
+    KS_CHECK(s.ok()) << "Forget of a known category: " << s.ToString();
+  }
+  auto it = corrections_.find(category);
+  if (it != corrections_.end()) {
+    total_corrections_ -= it->second;
+    corrections_.erase(it);
+  }
+}
+
+void KnowledgeService::SetApplied(int64_t change) {
+  {
+    std::lock_guard<std::mutex> lock(applied_mu_);
+    applied_.store(change);
+  }
+  applied_cv_.notify_all();
+}
+
+Status KnowledgeService::Rebuild() {
+  // One point in time, and the change it includes: CatchUp goes on from
+  // there. Only the grasp templates' clouds are needed (a template is made
+  // from its cloud; the other learners keep descriptors).
+  storage::ContentsOptions what;
+  what.view_clouds = false;
+  what.affordance_clouds = false;
+  ASSIGN_OR_RETURN(storage::KnowledgeContents contents,
+                   store_->LoadContents(what));
+  std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
+  for (const storage::ViewRecord& v : contents.views) {
+    RETURN_IF_ERROR(ApplyView(v));
+  }
+  for (const storage::AffordanceRecord& a : contents.affordance_instances) {
+    RETURN_IF_ERROR(ApplyAffordance(a));
+  }
+  for (const storage::GraspRecord& g : contents.grasp_templates) {
+    RETURN_IF_ERROR(ApplyGrasp(g));
+  }
+  SetApplied(contents.last_change);
+  return OkStatus();
+}
+
+Status KnowledgeService::CatchUp() {
+  std::lock_guard<std::mutex> write(write_mu_);
+  return CatchUpLocked();
+}
+
+Status KnowledgeService::CatchUpLocked() {
+  // Bounds the memory of one batch (an import of thousands of views).
+  constexpr size_t kBatch = 512;
+  while (true) {
+    const int64_t after = applied_.load();
+    ASSIGN_OR_RETURN(storage::ChangeBatch batch,
+                     store_->LoadChanges(after, kBatch));
+    if (batch.changes.empty()) return OkStatus();
+    std::map<int64_t, const storage::ViewRecord*> views;
+    for (const storage::ViewRecord& v : batch.views) views[v.id] = &v;
+    std::map<int64_t, const storage::AffordanceRecord*> instances;
+    for (const auto& a : batch.affordance_instances) instances[a.id] = &a;
+    std::map<int64_t, const storage::GraspRecord*> grasps;
+    for (const auto& g : batch.grasp_templates) grasps[g.id] = &g;
+    {
+      std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
+      for (const storage::ChangeRecord& c : batch.changes) {
+        // A row absent from the batch was deleted by a later change, which
+        // this batch or the next applies.
+        switch (c.kind) {
+          case storage::ChangeKind::kView:
+            if (auto it = views.find(c.ref_id); it != views.end()) {
+              RETURN_IF_ERROR(ApplyView(*it->second));
+            }
+            break;
+          case storage::ChangeKind::kDeleteCategory:
+            ApplyDeletion(c.name);
+            break;
+          case storage::ChangeKind::kAffordanceInstance:
+            if (auto it = instances.find(c.ref_id); it != instances.end()) {
+              RETURN_IF_ERROR(ApplyAffordance(*it->second));
+            }
+            break;
+          case storage::ChangeKind::kGraspTemplate:
+            if (auto it = grasps.find(c.ref_id); it != grasps.end()) {
+              RETURN_IF_ERROR(ApplyGrasp(*it->second));
+            }
+            break;
+          case storage::ChangeKind::kToken:
+          case storage::ChangeKind::kSetting:
+            // Not the learners': the token registry follows the tokens
+            // itself, and the settings that shape answers are checked at
+            // Open.
+            break;
+        }
+        SetApplied(c.id);
+      }
+    }
+    if (batch.changes.size() < kBatch) return OkStatus();
+  }
+}
+
+bool KnowledgeService::WaitForChange(int64_t change,
+                                     std::chrono::milliseconds timeout) const {
+  std::unique_lock<std::mutex> lock(applied_mu_);
+  return applied_cv_.wait_for(lock, timeout,
+                              [&] { return applied_.load() >= change; });
 }
 
 StatusOr<TeachViewResult> KnowledgeService::TeachView(
@@ -208,16 +257,11 @@ StatusOr<TeachViewResult> KnowledgeService::TeachView(
   std::lock_guard<std::mutex> write(write_mu_);
   ASSIGN_OR_RETURN(storage::AddViewResult added, store_->AddView(view, actor));
   TeachViewResult r;
+  r.change = store_->LastCommittedChange();
+  // Committed: a failure to read it back is the next CatchUp's to mend.
+  (void)CatchUpLocked();
   {
-    std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
-    const Status s =
-        categories_.Teach(category, {d.histogram, d.points_used, {}});
-    KS_CHECK(s.ok()) << "committed view rejected by the model: "
-                     << s.ToString();
-    if (correction) {
-      ++corrections_[category];
-      ++total_corrections_;
-    }
+    std::shared_lock<WriterPreferringSharedMutex> lock(mu_);
     r.category_views = categories_.ViewCount(category);
   }
   r.view_id = added.view_id;
@@ -329,20 +373,15 @@ StatusOr<AuditPage> KnowledgeService::Audit(std::optional<int64_t> before,
   return out;
 }
 
-StatusOr<size_t> KnowledgeService::DeleteCategory(const std::string& name,
-                                                  const std::string& actor) {
+StatusOr<CategoryDeletion> KnowledgeService::DeleteCategory(
+    const std::string& name, const std::string& actor) {
   CheckName(name, "DeleteCategory");
   std::lock_guard<std::mutex> write(write_mu_);
-  ASSIGN_OR_RETURN(const size_t removed, store_->DeleteCategory(name, actor));
-  std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
-  const Status s = categories_.Forget(name);
-  KS_CHECK(s.ok()) << "deleted category unknown to the model: " << s.ToString();
-  auto it = corrections_.find(name);
-  if (it != corrections_.end()) {
-    total_corrections_ -= it->second;
-    corrections_.erase(it);
-  }
-  return removed;
+  CategoryDeletion r;
+  ASSIGN_OR_RETURN(r.views_removed, store_->DeleteCategory(name, actor));
+  r.change = store_->LastCommittedChange();
+  (void)CatchUpLocked();
+  return r;
 }
 
 StatusOr<AffordanceTeachResult> KnowledgeService::TeachAffordance(
@@ -365,11 +404,10 @@ StatusOr<AffordanceTeachResult> KnowledgeService::TeachAffordance(
   ASSIGN_OR_RETURN(const int64_t id,
                    store_->AddAffordanceInstance(instance, actor));
   AffordanceTeachResult r;
+  r.change = store_->LastCommittedChange();
+  (void)CatchUpLocked();
   {
-    std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
-    const Status s = affordances_.Teach(id, affordance, t.histogram);
-    KS_CHECK(s.ok()) << "committed instance rejected by the memory: "
-                     << s.ToString();
+    std::shared_lock<WriterPreferringSharedMutex> lock(mu_);
     for (const auto& [name, count] : affordances_.Affordances()) {
       if (name == affordance) r.affordance_instances = count;
     }
@@ -428,10 +466,8 @@ StatusOr<GraspTeachResult> KnowledgeService::TeachGrasp(
   r.radius = t.radius;
   std::lock_guard<std::mutex> write(write_mu_);
   ASSIGN_OR_RETURN(r.template_id, store_->AddGraspTemplate(grasp, actor));
-  std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
-  const Status s = grasps_.Add(r.template_id, std::move(t));
-  KS_CHECK(s.ok()) << "committed template rejected by the memory: "
-                   << s.ToString();
+  r.change = store_->LastCommittedChange();
+  (void)CatchUpLocked();
   return r;
 }
 
@@ -527,10 +563,11 @@ Status KnowledgeService::PrepareImport(storage::NewGraspTemplate grasp,
   perception::Pose X_WG;
   X_WG.position = grasp.p_WG;
   X_WG.orientation = grasp.R_WG;
-  ASSIGN_OR_RETURN(models::GraspTemplate t,
-                   MakeTemplate(grasp.cloud, grasp.table_normal, X_WG,
-                                grasp.affordance, options_.grasp));
-  import->templates_.push_back(std::move(t));
+  // Made to be refused here, as when it is taught; the learners make it
+  // again from the stored row.
+  RETURN_IF_ERROR(MakeTemplate(grasp.cloud, grasp.table_normal, X_WG,
+                               grasp.affordance, options_.grasp)
+                      .status());
   import->batch_.grasp_templates.push_back(std::move(grasp));
   return OkStatus();
 }
@@ -539,34 +576,25 @@ StatusOr<ImportCounts> KnowledgeService::CommitImport(
     PendingImport import, const std::string& actor) {
   const storage::ImportBatch& batch = import.batch_;
   std::lock_guard<std::mutex> write(write_mu_);
-  ASSIGN_OR_RETURN(storage::ImportIds ids, store_->Import(batch, actor));
-  std::unique_lock<WriterPreferringSharedMutex> lock(mu_);
-  size_t new_categories = 0;
-  for (const storage::NewView& v : batch.views) {
-    if (categories_.ViewCount(v.category) == 0) ++new_categories;
-    const Status s =
-        categories_.Teach(v.category, {v.descriptor, v.points_used, {}});
-    KS_CHECK(s.ok()) << "imported view rejected by the model: " << s.ToString();
-    if (v.correction) {
-      ++corrections_[v.category];
-      ++total_corrections_;
+  std::set<std::string> new_categories;
+  {
+    std::shared_lock<WriterPreferringSharedMutex> lock(mu_);
+    for (const storage::NewView& v : batch.views) {
+      if (categories_.ViewCount(v.category) == 0) {
+        new_categories.insert(v.category);
+      }
     }
   }
-  for (size_t i = 0; i < batch.affordance_instances.size(); ++i) {
-    const Status s =
-        affordances_.Teach(ids.affordance_instance_ids[i],
-                           batch.affordance_instances[i].affordance,
-                           batch.affordance_instances[i].descriptor);
-    KS_CHECK(s.ok()) << "imported instance rejected: " << s.ToString();
+  ASSIGN_OR_RETURN(storage::ImportIds ids, store_->Import(batch, actor));
+  (void)ids;
+  ImportCounts r{batch.views.size(), new_categories.size(),
+                 batch.affordance_instances.size(),
+                 batch.grasp_templates.size()};
+  if (r.views + r.affordance_instances + r.grasp_templates > 0) {
+    r.change = store_->LastCommittedChange();
   }
-  for (size_t i = 0; i < import.templates_.size(); ++i) {
-    const Status s =
-        grasps_.Add(ids.grasp_template_ids[i], std::move(import.templates_[i]));
-    KS_CHECK(s.ok()) << "imported template rejected: " << s.ToString();
-  }
-  return ImportCounts{batch.views.size(), new_categories,
-                      batch.affordance_instances.size(),
-                      batch.grasp_templates.size()};
+  (void)CatchUpLocked();
+  return r;
 }
 
 KnowledgeSummary KnowledgeService::Summary() const {

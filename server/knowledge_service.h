@@ -5,18 +5,26 @@
 //
 // It owns the three learners (category model, affordance memory, grasp
 // memory) in memory and keeps them equal to what the KnowledgeStore holds:
-// at Open they are rebuilt from the database by replaying every stored view,
-// instance and template in the order it was taught, so a restart changes no
-// answer. A write computes its descriptors outside any lock, then, under one
-// writer mutex, commits to the database (durable before it returns) and
-// applies the change to the learners under a short exclusive lock; an
-// acknowledged teach is therefore on disk before the caller sees success,
-// and a failed commit changes nothing.
+// at Open they are rebuilt from one point in time of the database by
+// replaying every stored view, instance and template in the order it was
+// taught, so a restart changes no answer. From then on the learners change
+// only by applying the store's change log in id order (CatchUp), the
+// changes this process made as well as those of other processes serving
+// the same database (replicas on PostgreSQL, docs/fleet.md): every process
+// that has applied the same changes holds the same learners and gives the
+// same answers, byte for byte. A write computes its descriptors outside any
+// lock, then, under one writer mutex, commits to the database (durable
+// before it returns) and catches up through its own change, applying under
+// a short exclusive lock; an acknowledged teach is therefore on disk, and
+// in this process's answers, before the caller sees success, and a failed
+// commit changes nothing. (Should the database become unreachable between
+// the commit and reading the change back, the write still succeeds and the
+// learners take it at the next CatchUp.)
 //
-// The knowledge base's GOOD parameters are stored in it (settings
-// good.bins and good.sign_rule) when it is created; an existing database
-// keeps its own, whatever ServiceOptions says, because its descriptors were
-// computed with them.
+// The settings that shape answers (GOOD, the category counts, the
+// affordance Unknown rule) are stored in the knowledge base when it is
+// created; an existing one keeps its own, and refuses options that were
+// chosen otherwise (server/knowledge_settings.h).
 //
 // It takes and answers domain values (server/knowledge_results.h) and knows
 // nothing of JSON or HTTP: the wire layer (server/wire.h) decodes requests
@@ -35,10 +43,14 @@
 #define ENGRAM_SERVER_KNOWLEDGE_SERVICE_H_
 
 #include <Eigen/Core>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 
 #include "common/cloud_limits.h"
@@ -65,14 +77,18 @@ struct ServiceOptions {
   models::GraspParams grasp;
   /// Point limits of every cloud in a request or an imported bundle.
   CloudLimits limits;
+  /// The settings the caller chose (the flag names: bins, count-mode,
+  /// scaled-mass, unknown-threshold, relative-threshold): an existing
+  /// knowledge base that stores another value for one is refused at Open;
+  /// the others take the stored value (server/knowledge_settings.h).
+  std::set<std::string> chosen;
 };
 
 class KnowledgeService;
 
-/// A bundle's entries on their way in, each with the descriptor or
-/// template this knowledge base computed for it
-/// (KnowledgeService::PrepareImport); nothing is stored until
-/// KnowledgeService::CommitImport.
+/// A bundle's entries on their way in, each with the descriptor this
+/// knowledge base computed for it (KnowledgeService::PrepareImport); nothing is
+/// stored until KnowledgeService::CommitImport.
 class PendingImport {
  public:
   size_t views() const { return batch_.views.size(); }
@@ -84,8 +100,6 @@ class PendingImport {
  private:
   friend class KnowledgeService;
   storage::ImportBatch batch_;
-  // One per batch_.grasp_templates entry.
-  std::vector<models::GraspTemplate> templates_;
 };
 
 // Every name a use case takes (category, affordance) is valid by the rule
@@ -120,8 +134,8 @@ class KnowledgeService {
   /// The category's views (no clouds); NotFound if unknown.
   StatusOr<CategoryDetail> GetCategory(const std::string& name) const;
   /// Deletes the category and its views; NotFound if unknown.
-  StatusOr<size_t> DeleteCategory(const std::string& name,
-                                  const std::string& actor);
+  StatusOr<CategoryDeletion> DeleteCategory(const std::string& name,
+                                            const std::string& actor);
   /// The newest `limit` stored views of the category (newest first) with
   /// their points, each evenly thinned to at most `max_points` (docs/api.md
   /// "GET /v1/categories/{name}/views"): what the web console draws. Only
@@ -192,6 +206,18 @@ class KnowledgeService {
   StatusOr<ImportCounts> CommitImport(PendingImport import,
                                       const std::string& actor);
 
+  /// Applies the changes of the store's change log after applied_change(),
+  /// in id order: what other processes on the same database taught or
+  /// deleted (a replica's replication thread calls it when the store says
+  /// there may be some, server/replication.h). The store's error when it
+  /// cannot be read (nothing is applied past the last change read whole).
+  Status CatchUp();
+  /// The id of the last change of the change log the learners hold.
+  int64_t applied_change() const { return applied_.load(); }
+  /// Waits until applied_change() >= `change` or `timeout` passed; whether
+  /// it got there.
+  bool WaitForChange(int64_t change, std::chrono::milliseconds timeout) const;
+
   KnowledgeSummary Summary() const;
   /// The options in force: the knowledge base's own GOOD, the configured
   /// learners and limits (/v1/info's "parameters").
@@ -201,6 +227,16 @@ class KnowledgeService {
  private:
   KnowledgeService(storage::KnowledgeStore* store, ServiceOptions options);
   Status Rebuild();
+  // CatchUp with write_mu_ held.
+  Status CatchUpLocked();
+  // The learners' side of stored rows, with mu_ held exclusively.
+  // DataLoss for a row the learners refuse.
+  Status ApplyView(const storage::ViewRecord& v);
+  Status ApplyAffordance(const storage::AffordanceRecord& a);
+  Status ApplyGrasp(const storage::GraspRecord& g);
+  void ApplyDeletion(const std::string& category);
+  // Sets applied_ and wakes WaitForChange.
+  void SetApplied(int64_t change);
 
   storage::KnowledgeStore* store_;
   ServiceOptions options_;
@@ -216,6 +252,11 @@ class KnowledgeService {
   models::GraspMemory grasps_;
   std::map<std::string, size_t> corrections_;
   size_t total_corrections_ = 0;
+
+  // The last change applied; written under write_mu_ and applied_mu_.
+  std::atomic<int64_t> applied_{0};
+  mutable std::mutex applied_mu_;
+  mutable std::condition_variable applied_cv_;
 };
 
 }  // namespace engram::server

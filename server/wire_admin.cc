@@ -14,6 +14,13 @@ using api::Json;
 
 Json HealthJson() { return {{"status", "ok"}}; }
 
+Json ReadyJson(const ReplicationState& state) {
+  return {{"status", state.ready ? "ready" : "catching_up"},
+          {"applied_change", state.applied_change},
+          {"seen_change", state.seen_change},
+          {"database", state.database_reachable ? "reachable" : "unreachable"}};
+}
+
 Json InfoJson(const ServerInfo& info, const Principal& who) {
   const HttpOptions& http = *info.http;
   const KnowledgeSummary& k = info.counts;

@@ -19,6 +19,9 @@ namespace engram::server::wire {
 
 /// GET /healthz: {"status": "ok"}.
 api::Json HealthJson();
+/// GET /readyz: {"status": "ready" or "catching_up", "applied_change",
+/// "seen_change", "database": "reachable" or "unreachable"}.
+api::Json ReadyJson(const ReplicationState& state);
 
 /// What GET /v1/info reports of the server, beside its build's version.
 struct ServerInfo {

@@ -183,11 +183,69 @@ struct NewestViews {
   std::vector<ViewRecord> views;
 };
 
-/// Everything taught, with the clouds, as of one point in time
-/// (KnowledgeStore::LoadContents).
+/// Everything taught, as of one point in time (KnowledgeStore::LoadContents).
 struct KnowledgeContents {
   std::vector<ViewRecord> views;
   std::vector<AffordanceRecord> affordance_instances;
+  std::vector<GraspRecord> grasp_templates;
+  /// The id of the last change of the change log in that point in time
+  /// (0 for none): what a replica rebuilt from these contents has applied.
+  int64_t last_change = 0;
+};
+
+/// Which clouds KnowledgeStore::LoadContents decodes: an export wants
+/// them all; rebuilding the learners only the grasp templates'.
+struct ContentsOptions {
+  bool view_clouds = true;
+  bool affordance_clouds = true;
+  bool grasp_clouds = true;
+};
+
+/// What one change of the change log did. Every change that alters what
+/// the learners answer, or who may ask, is one row, written in the
+/// transaction of the change itself, with an id that increases in the
+/// order the changes were committed (docs/fleet.md "Replication").
+enum class ChangeKind {
+  /// A view added to `name` (its category); `ref_id` is the view's id.
+  kView,
+  /// Category `name` deleted with its views.
+  kDeleteCategory,
+  /// An affordance instance of `name`; `ref_id` is its id.
+  kAffordanceInstance,
+  /// A grasp template of `name`; `ref_id` is its id.
+  kGraspTemplate,
+  /// Token `name` created, replaced or deleted.
+  kToken,
+  /// Setting `name` put.
+  kSetting,
+};
+
+/// The stored name of `kind` ("view", "delete_category",
+/// "affordance_instance", "grasp_template", "token", "setting"), and back
+/// (DataLoss for another name).
+const char* ChangeKindName(ChangeKind kind);
+StatusOr<ChangeKind> ParseChangeKind(const std::string& name);
+
+struct ChangeRecord {
+  int64_t id = 0;
+  ChangeKind kind = ChangeKind::kView;
+  /// The row the change added (kView, kAffordanceInstance, kGraspTemplate),
+  /// otherwise 0.
+  int64_t ref_id = 0;
+  std::string name;
+};
+
+/// Changes after some id, with the rows they added that are still stored
+/// (a later change may have deleted one: a view of a category deleted
+/// since is not among them). KnowledgeStore::LoadChanges.
+struct ChangeBatch {
+  /// By increasing id.
+  std::vector<ChangeRecord> changes;
+  /// Without their clouds.
+  std::vector<ViewRecord> views;
+  /// Without their clouds.
+  std::vector<AffordanceRecord> affordance_instances;
+  /// With their clouds (a template is made from its cloud).
   std::vector<GraspRecord> grasp_templates;
 };
 
@@ -253,8 +311,39 @@ class KnowledgeStore {
   /// REPEATABLE READ transaction). Stores that
   /// cannot answer Unimplemented: the caller then reads with the Load
   /// calls above while it keeps writes out itself. DataLoss as LoadViews.
-  virtual StatusOr<KnowledgeContents> LoadContents() const {
+  virtual StatusOr<KnowledgeContents> LoadContents(
+      const ContentsOptions& options) const {
+    (void)options;
     return UnimplementedError("this store cannot read a point in time");
+  }
+  StatusOr<KnowledgeContents> LoadContents() const {
+    return LoadContents(ContentsOptions());
+  }
+
+  /// The changes with id > after_id, oldest first, at most `limit`, with
+  /// the rows they added, all as of one point in time. A process that
+  /// applies them in id order to learners rebuilt from LoadContents (from
+  /// its last_change on) has the learners of every other process that did
+  /// the same: the replicas of one database (server/replication.h).
+  /// DataLoss for rows that do not decode. @pre limit > 0.
+  virtual StatusOr<ChangeBatch> LoadChanges(int64_t after_id,
+                                            size_t limit) const = 0;
+  /// The id of the newest change (0 for none).
+  virtual StatusOr<int64_t> LastChange() const = 0;
+  /// The id of the last change committed through this object (0 before the
+  /// first): a caller that serialises its own writes reads it after each.
+  virtual int64_t LastCommittedChange() const = 0;
+  /// Blocks until a change may have been committed by another process
+  /// since the last call, or `timeout_ms` passed: the PostgreSQL store
+  /// listens for the notification every change sends at commit (on a
+  /// connection of its own, opened at the first call and again after it is
+  /// lost). OK in both cases (a caller then reads LoadChanges);
+  /// Unavailable while the database cannot be reached (after waiting up to
+  /// `timeout_ms`, so that a caller may loop); Unimplemented for a store
+  /// only one process serves (SQLite, whose file is locked).
+  virtual Status WaitForChanges(int timeout_ms) {
+    (void)timeout_ms;
+    return UnimplementedError("this store serves one process");
   }
 
   /// Inserts or replaces the token of that name; replacing revokes the

@@ -1,8 +1,10 @@
 #include "storage/postgres_connection.h"
 
 #include <libpq-fe.h>
+#include <poll.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <type_traits>
 #include <utility>
@@ -316,6 +318,32 @@ Status PgConnection::SetUpSession() {
              PgParams().Text(std::to_string(info_.lock_timeout_ms)),
              "set up the session")
       .status();
+}
+
+StatusOr<bool> PgConnection::WaitForNotification(int timeout_ms) {
+  const auto drain = [this] {
+    bool any = false;
+    while (PGnotify* n = PQnotifies(conn_)) {
+      any = true;
+      PQfreemem(n);
+    }
+    return any;
+  };
+  const auto gone = [this]() -> Status {
+    broken_ = true;
+    return UnavailableError(
+        "postgresql: the connection to " + info_.redacted +
+        " was lost: " + Clean(PQerrorMessage(conn_), info_.secrets));
+  };
+  if (lost()) return gone();
+  if (drain()) return true;
+  pollfd fd{PQsocket(conn_), POLLIN, 0};
+  if (fd.fd < 0) return gone();
+  const int ready = poll(&fd, 1, std::max(0, timeout_ms));
+  if (ready < 0 && errno != EINTR) return gone();
+  if (ready <= 0) return false;
+  if (PQconsumeInput(conn_) == 0) return gone();
+  return drain();
 }
 
 bool PgConnection::lost() const {

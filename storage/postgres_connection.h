@@ -121,6 +121,12 @@ class PgConnection {
   /// Runs `sql`, one or more statements without parameters or results.
   Status ExecScript(const std::string& sql, const std::string& what);
 
+  /// Waits up to `timeout_ms` for a notification of a channel this
+  /// session LISTENs to, and consumes every one that arrived: true when
+  /// there was one, false at the timeout. Unavailable (and lost()) when
+  /// the connection is lost. @pre no statement is running.
+  StatusOr<bool> WaitForNotification(int timeout_ms);
+
   /// Whether the connection to the server is lost.
   bool lost() const;
   /// PQreset (one attempt) and the session set up again. Unavailable when

@@ -1,8 +1,11 @@
 #include "storage/postgres_store.h"
 
+#include <atomic>
+#include <chrono>
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -24,6 +27,9 @@ using internal::PgResult;
 using internal::PgTransaction;
 using internal::Who;
 using Kind = internal::PgTransaction::Kind;
+
+// The channel every change notifies at commit.
+constexpr const char* kChannel = "engram_changes";
 
 // The key of the advisory lock the migration holds: "engram\0\1".
 constexpr int64_t kMigrationLock = 0x656e6772616d0001;
@@ -66,23 +72,27 @@ StatusOr<std::vector<ViewRecord>> ReadViews(PgConnection& conn,
       });
 }
 
+// The instances `rest` (WHERE, ORDER BY; with `params`) selects.
 StatusOr<std::vector<AffordanceRecord>> ReadAffordances(
-    PgConnection& conn, bool with_clouds, const DecodeHook& hook) {
+    PgConnection& conn, bool with_clouds, const DecodeHook& hook,
+    const std::string& rest = "ORDER BY id", const PgParams& params = {}) {
   return Query<AffordanceRecord>(
       conn,
       Select(internal::kAffordanceColumns,
-             "FROM affordance_instances ORDER BY id"),
-      {}, "load affordance instances", [&](const internal::PgRow& row) {
+             ("FROM affordance_instances " + rest).c_str()),
+      params, "load affordance instances", [&](const internal::PgRow& row) {
         return internal::AffordanceFromRow(row, with_clouds, hook);
       });
 }
 
-StatusOr<std::vector<GraspRecord>> ReadGrasps(PgConnection& conn,
-                                              bool with_clouds,
-                                              const DecodeHook& hook) {
+// As ReadAffordances.
+StatusOr<std::vector<GraspRecord>> ReadGrasps(
+    PgConnection& conn, bool with_clouds, const DecodeHook& hook,
+    const std::string& rest = "ORDER BY id", const PgParams& params = {}) {
   return Query<GraspRecord>(
-      conn, Select(internal::kGraspColumns, "FROM grasp_templates ORDER BY id"),
-      {}, "load grasp templates", [&](const internal::PgRow& row) {
+      conn,
+      Select(internal::kGraspColumns, ("FROM grasp_templates " + rest).c_str()),
+      params, "load grasp templates", [&](const internal::PgRow& row) {
         return internal::GraspFromRow(row, with_clouds, hook);
       });
 }
@@ -129,6 +139,11 @@ StatusOr<int64_t> SchemaVersion(PgConnection& conn) {
   }
   return QueryInt(conn, "SELECT version FROM schema_version WHERE id = 1", {},
                   "read schema version");
+}
+
+StatusOr<int64_t> LastChangeOf(PgConnection& conn) {
+  return QueryInt(conn, "SELECT coalesce(max(id), 0) FROM change_log", {},
+                  "read the last change");
 }
 
 // Applies the migrations the database lacks, together in one transaction
@@ -201,6 +216,7 @@ class PostgresStore final : public KnowledgeStore {
                           ->Exec("DELETE FROM categories WHERE id = $1",
                                  PgParams().Int(id), "delete category")
                           .status());
+      RETURN_IF_ERROR(Change(ChangeKind::kDeleteCategory, 0, name));
       RETURN_IF_ERROR(Audit(actor, internal::DeleteCategoryAudit(
                                        name, static_cast<size_t>(views))));
       return static_cast<size_t>(views);
@@ -305,7 +321,8 @@ class PostgresStore final : public KnowledgeStore {
     });
   }
 
-  StatusOr<KnowledgeContents> LoadContents() const override {
+  StatusOr<KnowledgeContents> LoadContents(
+      const ContentsOptions& options) const override {
     // A connection of its own, so that mu_ is not held while the contents
     // are read and decoded, and one REPEATABLE READ transaction on it: every
     // table as of its first query, whatever commits meanwhile.
@@ -315,15 +332,96 @@ class PostgresStore final : public KnowledgeStore {
     RETURN_IF_ERROR(tx.Begin(Kind::kSnapshot));
     const DecodeHook& hook = options_.on_cloud_decode;
     KnowledgeContents out;
-    ASSIGN_OR_RETURN(out.views,
-                     ReadViews(*reader, SelectViews("ORDER BY v.id"), {},
-                               /*with_clouds=*/true, hook));
+    ASSIGN_OR_RETURN(out.views, ReadViews(*reader, SelectViews("ORDER BY v.id"),
+                                          {}, options.view_clouds, hook));
     ASSIGN_OR_RETURN(out.affordance_instances,
-                     ReadAffordances(*reader, /*with_clouds=*/true, hook));
+                     ReadAffordances(*reader, options.affordance_clouds, hook));
     ASSIGN_OR_RETURN(out.grasp_templates,
-                     ReadGrasps(*reader, /*with_clouds=*/true, hook));
+                     ReadGrasps(*reader, options.grasp_clouds, hook));
+    ASSIGN_OR_RETURN(out.last_change, LastChangeOf(*reader));
     RETURN_IF_ERROR(tx.Commit());
     return out;
+  }
+
+  StatusOr<ChangeBatch> LoadChanges(int64_t after_id,
+                                    size_t limit) const override {
+    return Read([&]() -> StatusOr<ChangeBatch> {
+      PgTransaction tx(conn_.get());
+      RETURN_IF_ERROR(tx.Begin(Kind::kSnapshot));
+      ChangeBatch batch;
+      ASSIGN_OR_RETURN(
+          batch.changes,
+          Query<ChangeRecord>(
+              *conn_,
+              Select(internal::kChangeColumns,
+                     "FROM change_log WHERE id > $1 ORDER BY id LIMIT $2"),
+              PgParams().Int(after_id).Int(static_cast<int64_t>(limit)),
+              "load changes", [](const internal::PgRow& row) {
+                return internal::ChangeFromRow(row);
+              }));
+      if (batch.changes.empty()) return batch;
+      const PgParams range =
+          PgParams().Int(after_id).Int(batch.changes.back().id);
+      const DecodeHook& hook = options_.on_cloud_decode;
+      ASSIGN_OR_RETURN(
+          batch.views,
+          ReadViews(*conn_,
+                    SelectViews(internal::AddedByChanges(
+                                    "v.id", ChangeKind::kView, "$1", "$2")
+                                    .c_str()),
+                    range, /*with_clouds=*/false, hook));
+      ASSIGN_OR_RETURN(
+          batch.affordance_instances,
+          ReadAffordances(
+              *conn_, /*with_clouds=*/false, hook,
+              internal::AddedByChanges("id", ChangeKind::kAffordanceInstance,
+                                       "$1", "$2"),
+              range));
+      ASSIGN_OR_RETURN(
+          batch.grasp_templates,
+          ReadGrasps(*conn_, /*with_clouds=*/true, hook,
+                     internal::AddedByChanges("id", ChangeKind::kGraspTemplate,
+                                              "$1", "$2"),
+                     range));
+      RETURN_IF_ERROR(tx.Commit());
+      return batch;
+    });
+  }
+
+  StatusOr<int64_t> LastChange() const override {
+    return Read([&]() { return LastChangeOf(*conn_); });
+  }
+
+  int64_t LastCommittedChange() const override {
+    return committed_change_.load();
+  }
+
+  Status WaitForChanges(int timeout_ms) override {
+    const auto deadline = std::chrono::steady_clock::now() +
+                          std::chrono::milliseconds(timeout_ms);
+    if (listener_ == nullptr || listener_->lost()) {
+      listener_.reset();
+      StatusOr<std::unique_ptr<PgConnection>> conn =
+          PgConnection::Connect(info_);
+      Status listening =
+          conn.ok() ? (*conn)->ExecScript("LISTEN " + std::string(kChannel),
+                                          "listen for changes")
+                    : conn.status();
+      if (!listening.ok()) {
+        std::this_thread::sleep_until(deadline);
+        return listening;
+      }
+      listener_ = *std::move(conn);
+      // Changes committed while no one listened: the caller reads them now.
+      return OkStatus();
+    }
+    StatusOr<bool> notified = listener_->WaitForNotification(timeout_ms);
+    if (!notified.ok()) {
+      listener_.reset();
+      std::this_thread::sleep_until(deadline);
+      return notified.status();
+    }
+    return OkStatus();
   }
 
   Status PutToken(const TokenRecord& token, const std::string& actor) override {
@@ -355,6 +453,7 @@ class PostgresStore final : public KnowledgeStore {
                          .Text(internal::JoinRobots(token.robots)),
                      "put token")
               .status());
+      RETURN_IF_ERROR(Change(ChangeKind::kToken, 0, token.name));
       return Audit(actor, internal::PutTokenAudit(token));
     });
   }
@@ -367,6 +466,7 @@ class PostgresStore final : public KnowledgeStore {
                        conn_->Exec("DELETE FROM tokens WHERE name = $1",
                                    PgParams().Text(name), "delete token"));
       if (deleted.affected() == 0) return internal::NoSuchToken(name);
+      RETURN_IF_ERROR(Change(ChangeKind::kToken, 0, name));
       return Audit(actor, internal::DeleteTokenAudit(name));
     });
   }
@@ -443,6 +543,7 @@ class PostgresStore final : public KnowledgeStore {
                      "ON CONFLICT (key) DO UPDATE SET value = excluded.value",
                      PgParams().Text(key).Text(value), "put setting")
               .status());
+      RETURN_IF_ERROR(Change(ChangeKind::kSetting, 0, key));
       return Audit(actor, internal::PutSettingAudit(key, value));
     });
   }
@@ -493,7 +594,7 @@ class PostgresStore final : public KnowledgeStore {
       for (const char* table :
            {"settings", "categories", "views", "affordance_instances",
             "grasp_templates", "tokens", "audit_log", "revoked_tokens",
-            "tokens_generation"}) {
+            "tokens_generation", "change_log"}) {
         // A table name of this list, not a value: no parameter can name it.
         RETURN_IF_ERROR(conn_
                             ->Exec(std::string("SELECT count(*) FROM ") + table,
@@ -546,9 +647,20 @@ class PostgresStore final : public KnowledgeStore {
     return Call([&]() -> decltype(body()) {
       PgTransaction tx(conn_.get());
       RETURN_IF_ERROR(tx.Begin(Kind::kWrite));
+      // Writes one at a time, whichever process makes them: the ids of the
+      // change log and of the rows added then grow in commit order
+      // (migrations/postgresql/0005_change_log.sql).
+      RETURN_IF_ERROR(conn_->ExecScript(
+          "LOCK TABLE change_log IN EXCLUSIVE MODE", "lock the change log"));
+      pending_change_ = 0;
       auto result = body();
       if (!result.ok()) return result;
+      if (pending_change_ != 0) {
+        RETURN_IF_ERROR(conn_->ExecScript("NOTIFY " + std::string(kChannel),
+                                          "notify the replicas"));
+      }
       RETURN_IF_ERROR(tx.Commit());
+      if (pending_change_ != 0) committed_change_.store(pending_change_);
       return result;
     });
   }
@@ -603,59 +715,80 @@ class PostgresStore final : public KnowledgeStore {
                         .Text(Stamp(view.provenance.taught_at)),
                     "insert view"));
     result.view_id = inserted.row(0).Int(0);
+    RETURN_IF_ERROR(Change(ChangeKind::kView, result.view_id, view.category));
     return result;
   }
 
   StatusOr<int64_t> InsertAffordance(const NewAffordanceInstance& a,
                                      const std::string& actor) {
     ASSIGN_OR_RETURN(std::string blob, EncodeCloudBlob(a.cloud));
-    return QueryInt(*conn_,
-                    "INSERT INTO affordance_instances (affordance, cloud, "
-                    "point_count, table_normal_x, table_normal_y, "
-                    "table_normal_z, descriptor, frame, taught_by, taught_at) "
-                    "VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10) "
-                    "RETURNING id",
-                    PgParams()
-                        .Text(a.affordance)
-                        .Bytes(std::move(blob))
-                        .Int(static_cast<int64_t>(a.cloud.size()))
-                        .Double(a.table_normal.x())
-                        .Double(a.table_normal.y())
-                        .Double(a.table_normal.z())
-                        .Bytes(EncodeFloatBlob(a.descriptor))
-                        .Text(a.frame)
-                        .Text(Who(a.provenance.taught_by, actor))
-                        .Text(Stamp(a.provenance.taught_at)),
-                    "insert affordance instance");
+    ASSIGN_OR_RETURN(
+        const int64_t id,
+        QueryInt(*conn_,
+                 "INSERT INTO affordance_instances (affordance, cloud, "
+                 "point_count, table_normal_x, table_normal_y, "
+                 "table_normal_z, descriptor, frame, taught_by, taught_at) "
+                 "VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10) "
+                 "RETURNING id",
+                 PgParams()
+                     .Text(a.affordance)
+                     .Bytes(std::move(blob))
+                     .Int(static_cast<int64_t>(a.cloud.size()))
+                     .Double(a.table_normal.x())
+                     .Double(a.table_normal.y())
+                     .Double(a.table_normal.z())
+                     .Bytes(EncodeFloatBlob(a.descriptor))
+                     .Text(a.frame)
+                     .Text(Who(a.provenance.taught_by, actor))
+                     .Text(Stamp(a.provenance.taught_at)),
+                 "insert affordance instance"));
+    RETURN_IF_ERROR(Change(ChangeKind::kAffordanceInstance, id, a.affordance));
+    return id;
   }
 
   StatusOr<int64_t> InsertGrasp(const NewGraspTemplate& g,
                                 const std::string& actor) {
     ASSIGN_OR_RETURN(std::string blob, EncodeCloudBlob(g.cloud));
-    return QueryInt(
-        *conn_,
-        "INSERT INTO grasp_templates (affordance, cloud, point_count, "
-        "table_normal_x, table_normal_y, table_normal_z, x, y, z, qx, qy, "
-        "qz, qw, frame, taught_by, taught_at) VALUES ($1, $2, $3, $4, $5, "
-        "$6, $7, $8, $9, $10, $11, $12, $13, $14, $15, $16) RETURNING id",
-        PgParams()
-            .Text(g.affordance)
-            .Bytes(std::move(blob))
-            .Int(static_cast<int64_t>(g.cloud.size()))
-            .Double(g.table_normal.x())
-            .Double(g.table_normal.y())
-            .Double(g.table_normal.z())
-            .Double(g.p_WG.x())
-            .Double(g.p_WG.y())
-            .Double(g.p_WG.z())
-            .Double(g.R_WG.x())
-            .Double(g.R_WG.y())
-            .Double(g.R_WG.z())
-            .Double(g.R_WG.w())
-            .Text(g.frame)
-            .Text(Who(g.provenance.taught_by, actor))
-            .Text(Stamp(g.provenance.taught_at)),
-        "insert grasp template");
+    ASSIGN_OR_RETURN(
+        const int64_t id,
+        QueryInt(
+            *conn_,
+            "INSERT INTO grasp_templates (affordance, cloud, point_count, "
+            "table_normal_x, table_normal_y, table_normal_z, x, y, z, qx, qy, "
+            "qz, qw, frame, taught_by, taught_at) VALUES ($1, $2, $3, $4, $5, "
+            "$6, $7, $8, $9, $10, $11, $12, $13, $14, $15, $16) RETURNING id",
+            PgParams()
+                .Text(g.affordance)
+                .Bytes(std::move(blob))
+                .Int(static_cast<int64_t>(g.cloud.size()))
+                .Double(g.table_normal.x())
+                .Double(g.table_normal.y())
+                .Double(g.table_normal.z())
+                .Double(g.p_WG.x())
+                .Double(g.p_WG.y())
+                .Double(g.p_WG.z())
+                .Double(g.R_WG.x())
+                .Double(g.R_WG.y())
+                .Double(g.R_WG.z())
+                .Double(g.R_WG.w())
+                .Text(g.frame)
+                .Text(Who(g.provenance.taught_by, actor))
+                .Text(Stamp(g.provenance.taught_at)),
+            "insert grasp template"));
+    RETURN_IF_ERROR(Change(ChangeKind::kGraspTemplate, id, g.affordance));
+    return id;
+  }
+
+  // A row of the change log, inside the caller's transaction.
+  Status Change(ChangeKind kind, int64_t ref_id, const std::string& name) {
+    ASSIGN_OR_RETURN(
+        pending_change_,
+        QueryInt(*conn_,
+                 "INSERT INTO change_log (kind, ref_id, name) "
+                 "VALUES ($1, $2, $3) RETURNING id",
+                 PgParams().Text(ChangeKindName(kind)).Int(ref_id).Text(name),
+                 "insert change"));
+    return OkStatus();
   }
 
   Status Audit(const std::string& actor, const AuditRow& row) {
@@ -689,8 +822,14 @@ class PostgresStore final : public KnowledgeStore {
 
   // The write connection; every call but LoadContents uses it, under mu_.
   std::unique_ptr<PgConnection> conn_;
-  // What LoadContents connects with.
+  // What LoadContents and the listener connect with.
   const PgConnectInfo info_;
+  // The last change written in the open transaction (0 for none), and the
+  // last one committed.
+  int64_t pending_change_ = 0;
+  std::atomic<int64_t> committed_change_{0};
+  // WaitForChanges's connection, which LISTENs; used by its caller only.
+  std::unique_ptr<PgConnection> listener_;
   PostgresStoreOptions options_;
   mutable std::mutex mu_;
 };

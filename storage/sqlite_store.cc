@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -66,11 +67,18 @@ StatusOr<std::vector<ViewRecord>> ReadViews(Statement& st, bool with_clouds,
   return out;
 }
 
+// The instances `rest` (WHERE, ORDER BY) selects, binding ?1 and ?2 to
+// `p1` and `p2` when it has them.
 StatusOr<std::vector<AffordanceRecord>> ReadAffordances(
-    sqlite3* db, bool with_clouds, const DecodeHook& hook) {
+    sqlite3* db, bool with_clouds, const DecodeHook& hook,
+    const std::string& rest = "ORDER BY id", int64_t p1 = 0, int64_t p2 = 0) {
   Statement st(db, (std::string("SELECT ") + internal::kAffordanceColumns +
-                    " FROM affordance_instances ORDER BY id")
+                    " FROM affordance_instances " + rest)
                        .c_str());
+  if (p2 != 0) {
+    st.Bind(1, p1);
+    st.Bind(2, p2);
+  }
   std::vector<AffordanceRecord> out;
   while (true) {
     ASSIGN_OR_RETURN(const bool row, st.Step("load affordance instances"));
@@ -82,11 +90,17 @@ StatusOr<std::vector<AffordanceRecord>> ReadAffordances(
   return out;
 }
 
-StatusOr<std::vector<GraspRecord>> ReadGrasps(sqlite3* db, bool with_clouds,
-                                              const DecodeHook& hook) {
+// As ReadAffordances.
+StatusOr<std::vector<GraspRecord>> ReadGrasps(
+    sqlite3* db, bool with_clouds, const DecodeHook& hook,
+    const std::string& rest = "ORDER BY id", int64_t p1 = 0, int64_t p2 = 0) {
   Statement st(db, (std::string("SELECT ") + internal::kGraspColumns +
-                    " FROM grasp_templates ORDER BY id")
+                    " FROM grasp_templates " + rest)
                        .c_str());
+  if (p2 != 0) {
+    st.Bind(1, p1);
+    st.Bind(2, p2);
+  }
   std::vector<GraspRecord> out;
   while (true) {
     ASSIGN_OR_RETURN(const bool row, st.Step("load grasp templates"));
@@ -109,20 +123,28 @@ StatusOr<std::vector<AuditEntry>> ReadAudit(Statement& st) {
   return out;
 }
 
-// Views, instances and templates with their clouds, in one read
-// transaction on `db`: one point in time.
-StatusOr<KnowledgeContents> ReadContents(sqlite3* db, const DecodeHook& hook) {
+StatusOr<int64_t> LastChangeOf(sqlite3* db) {
+  return QueryInt(db, "SELECT coalesce(max(id), 0) FROM change_log",
+                  "read the last change");
+}
+
+// Views, instances and templates, in one read transaction on `db`: one
+// point in time.
+StatusOr<KnowledgeContents> ReadContents(sqlite3* db,
+                                         const ContentsOptions& options,
+                                         const DecodeHook& hook) {
   Transaction tx(db);
   RETURN_IF_ERROR(tx.BeginRead());
   KnowledgeContents out;
   {
     Statement st(db, SelectViews("ORDER BY v.id").c_str());
-    ASSIGN_OR_RETURN(out.views, ReadViews(st, /*with_clouds=*/true, hook));
+    ASSIGN_OR_RETURN(out.views, ReadViews(st, options.view_clouds, hook));
   }
   ASSIGN_OR_RETURN(out.affordance_instances,
-                   ReadAffordances(db, /*with_clouds=*/true, hook));
+                   ReadAffordances(db, options.affordance_clouds, hook));
   ASSIGN_OR_RETURN(out.grasp_templates,
-                   ReadGrasps(db, /*with_clouds=*/true, hook));
+                   ReadGrasps(db, options.grasp_clouds, hook));
+  ASSIGN_OR_RETURN(out.last_change, LastChangeOf(db));
   RETURN_IF_ERROR(tx.Commit());
   return out;
 }
@@ -146,7 +168,7 @@ class SqliteStore final : public KnowledgeStore {
     RETURN_IF_ERROR(tx.Begin());
     ASSIGN_OR_RETURN(AddViewResult result, InsertView(view, actor));
     RETURN_IF_ERROR(Audit(actor, internal::TeachViewAudit(view, result)));
-    RETURN_IF_ERROR(tx.Commit());
+    RETURN_IF_ERROR(Commit(tx));
     return result;
   }
 
@@ -167,8 +189,9 @@ class SqliteStore final : public KnowledgeStore {
     Statement del(db_, "DELETE FROM categories WHERE id = ?1");
     del.Bind(1, id);
     RETURN_IF_ERROR(del.Run("delete category"));
+    RETURN_IF_ERROR(Change(ChangeKind::kDeleteCategory, 0, name));
     RETURN_IF_ERROR(Audit(actor, internal::DeleteCategoryAudit(name, views)));
-    RETURN_IF_ERROR(tx.Commit());
+    RETURN_IF_ERROR(Commit(tx));
     return views;
   }
 
@@ -179,7 +202,7 @@ class SqliteStore final : public KnowledgeStore {
     RETURN_IF_ERROR(tx.Begin());
     ASSIGN_OR_RETURN(const int64_t id, InsertAffordance(instance, actor));
     RETURN_IF_ERROR(Audit(actor, internal::TeachAffordanceAudit(instance, id)));
-    RETURN_IF_ERROR(tx.Commit());
+    RETURN_IF_ERROR(Commit(tx));
     return id;
   }
 
@@ -190,7 +213,7 @@ class SqliteStore final : public KnowledgeStore {
     RETURN_IF_ERROR(tx.Begin());
     ASSIGN_OR_RETURN(const int64_t id, InsertGrasp(grasp, actor));
     RETURN_IF_ERROR(Audit(actor, internal::TeachGraspAudit(grasp, id)));
-    RETURN_IF_ERROR(tx.Commit());
+    RETURN_IF_ERROR(Commit(tx));
     return id;
   }
 
@@ -211,7 +234,7 @@ class SqliteStore final : public KnowledgeStore {
              [&](const NewGraspTemplate& g) { return InsertGrasp(g, actor); }},
             &new_categories));
     RETURN_IF_ERROR(Audit(actor, internal::ImportAudit(batch, new_categories)));
-    RETURN_IF_ERROR(tx.Commit());
+    RETURN_IF_ERROR(Commit(tx));
     return ids;
   }
 
@@ -265,11 +288,12 @@ class SqliteStore final : public KnowledgeStore {
     return ReadGrasps(db_, with_clouds, options_.on_cloud_decode);
   }
 
-  StatusOr<KnowledgeContents> LoadContents() const override {
+  StatusOr<KnowledgeContents> LoadContents(
+      const ContentsOptions& options) const override {
     if (path_ == ":memory:") {
       // No other connection sees this database: read it on this one.
       std::lock_guard<std::mutex> lock(mu_);
-      return ReadContents(db_, options_.on_cloud_decode);
+      return ReadContents(db_, options, options_.on_cloud_decode);
     }
     // A connection of its own, so that neither mu_ nor the write lock is
     // held while the contents are read and decoded; its read transaction
@@ -284,7 +308,63 @@ class SqliteStore final : public KnowledgeStore {
     if (rc != SQLITE_OK) return SqliteError(rc, reader, "open reader");
     sqlite3_busy_timeout(reader, options_.busy_timeout_ms);
     sqlite3_extended_result_codes(reader, 1);
-    return ReadContents(reader, options_.on_cloud_decode);
+    return ReadContents(reader, options, options_.on_cloud_decode);
+  }
+
+  StatusOr<ChangeBatch> LoadChanges(int64_t after_id,
+                                    size_t limit) const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    Transaction tx(db_);
+    RETURN_IF_ERROR(tx.BeginRead());
+    ChangeBatch batch;
+    {
+      Statement st(db_, (std::string("SELECT ") + internal::kChangeColumns +
+                         " FROM change_log WHERE id > ?1 ORDER BY id LIMIT ?2")
+                            .c_str());
+      st.Bind(1, after_id);
+      st.Bind(2, static_cast<int64_t>(limit));
+      while (true) {
+        ASSIGN_OR_RETURN(const bool row, st.Step("load changes"));
+        if (!row) break;
+        ASSIGN_OR_RETURN(ChangeRecord c, internal::ChangeFromRow(st));
+        batch.changes.push_back(std::move(c));
+      }
+    }
+    if (batch.changes.empty()) return batch;
+    const int64_t last = batch.changes.back().id;
+    const DecodeHook& hook = options_.on_cloud_decode;
+    {
+      Statement st(db_, SelectViews(internal::AddedByChanges(
+                                        "v.id", ChangeKind::kView, "?1", "?2")
+                                        .c_str())
+                            .c_str());
+      st.Bind(1, after_id);
+      st.Bind(2, last);
+      ASSIGN_OR_RETURN(batch.views, ReadViews(st, /*with_clouds=*/false, hook));
+    }
+    ASSIGN_OR_RETURN(
+        batch.affordance_instances,
+        ReadAffordances(db_, /*with_clouds=*/false, hook,
+                        internal::AddedByChanges(
+                            "id", ChangeKind::kAffordanceInstance, "?1", "?2"),
+                        after_id, last));
+    ASSIGN_OR_RETURN(
+        batch.grasp_templates,
+        ReadGrasps(db_, /*with_clouds=*/true, hook,
+                   internal::AddedByChanges("id", ChangeKind::kGraspTemplate,
+                                            "?1", "?2"),
+                   after_id, last));
+    RETURN_IF_ERROR(tx.Commit());
+    return batch;
+  }
+
+  StatusOr<int64_t> LastChange() const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    return LastChangeOf(db_);
+  }
+
+  int64_t LastCommittedChange() const override {
+    return committed_change_.load();
   }
 
   Status PutToken(const TokenRecord& token, const std::string& actor) override {
@@ -316,8 +396,9 @@ class SqliteStore final : public KnowledgeStore {
     st.Bind(5, Who(token.created_by, actor));
     st.Bind(6, internal::JoinRobots(token.robots));
     RETURN_IF_ERROR(st.Run("put token"));
+    RETURN_IF_ERROR(Change(ChangeKind::kToken, 0, token.name));
     RETURN_IF_ERROR(Audit(actor, internal::PutTokenAudit(token)));
-    return tx.Commit();
+    return Commit(tx);
   }
 
   Status DeleteToken(const std::string& name,
@@ -330,8 +411,9 @@ class SqliteStore final : public KnowledgeStore {
     st.Bind(1, name);
     RETURN_IF_ERROR(st.Run("delete token"));
     if (sqlite3_changes(db_) == 0) return internal::NoSuchToken(name);
+    RETURN_IF_ERROR(Change(ChangeKind::kToken, 0, name));
     RETURN_IF_ERROR(Audit(actor, internal::DeleteTokenAudit(name)));
-    return tx.Commit();
+    return Commit(tx);
   }
 
   StatusOr<std::vector<TokenRecord>> LoadTokens() const override {
@@ -403,8 +485,9 @@ class SqliteStore final : public KnowledgeStore {
     st.Bind(1, key);
     st.Bind(2, value);
     RETURN_IF_ERROR(st.Run("put setting"));
+    RETURN_IF_ERROR(Change(ChangeKind::kSetting, 0, key));
     RETURN_IF_ERROR(Audit(actor, internal::PutSettingAudit(key, value)));
-    return tx.Commit();
+    return Commit(tx);
   }
 
   StatusOr<std::vector<AuditEntry>> LoadAudit(int64_t after_id,
@@ -493,6 +576,7 @@ class SqliteStore final : public KnowledgeStore {
     st.Bind(9, Stamp(view.provenance.taught_at));
     RETURN_IF_ERROR(st.Run("insert view"));
     result.view_id = sqlite3_last_insert_rowid(db_);
+    RETURN_IF_ERROR(Change(ChangeKind::kView, result.view_id, view.category));
     return result;
   }
 
@@ -515,7 +599,9 @@ class SqliteStore final : public KnowledgeStore {
     st.Bind(9, Who(a.provenance.taught_by, actor));
     st.Bind(10, Stamp(a.provenance.taught_at));
     RETURN_IF_ERROR(st.Run("insert affordance instance"));
-    return static_cast<int64_t>(sqlite3_last_insert_rowid(db_));
+    const int64_t id = sqlite3_last_insert_rowid(db_);
+    RETURN_IF_ERROR(Change(ChangeKind::kAffordanceInstance, id, a.affordance));
+    return id;
   }
 
   StatusOr<int64_t> InsertGrasp(const NewGraspTemplate& g,
@@ -544,7 +630,33 @@ class SqliteStore final : public KnowledgeStore {
     st.Bind(15, Who(g.provenance.taught_by, actor));
     st.Bind(16, Stamp(g.provenance.taught_at));
     RETURN_IF_ERROR(st.Run("insert grasp template"));
-    return static_cast<int64_t>(sqlite3_last_insert_rowid(db_));
+    const int64_t id = sqlite3_last_insert_rowid(db_);
+    RETURN_IF_ERROR(Change(ChangeKind::kGraspTemplate, id, g.affordance));
+    return id;
+  }
+
+  // A row of the change log, inside the caller's transaction; Commit
+  // publishes it.
+  Status Change(ChangeKind kind, int64_t ref_id, const std::string& name) {
+    Statement st(db_,
+                 "INSERT INTO change_log (kind, ref_id, name) "
+                 "VALUES (?1, ?2, ?3)");
+    st.Bind(1, std::string(ChangeKindName(kind)));
+    st.Bind(2, ref_id);
+    st.Bind(3, name);
+    RETURN_IF_ERROR(st.Run("insert change"));
+    pending_change_ = sqlite3_last_insert_rowid(db_);
+    return OkStatus();
+  }
+
+  // Commits `tx` and, when it wrote changes, makes the last one
+  // LastCommittedChange.
+  Status Commit(Transaction& tx) {
+    const int64_t pending = pending_change_;
+    pending_change_ = 0;
+    RETURN_IF_ERROR(tx.Commit());
+    if (pending != 0) committed_change_.store(pending);
+    return OkStatus();
   }
 
   Status Audit(const std::string& actor, const AuditRow& row) {
@@ -574,6 +686,10 @@ class SqliteStore final : public KnowledgeStore {
     return st.Run("revoke token");
   }
 
+  // The last change written in the open transaction (0 for none), and the
+  // last one committed.
+  int64_t pending_change_ = 0;
+  std::atomic<int64_t> committed_change_{0};
   // The file's lock (null for ":memory:"), released after db_ is closed.
   const std::unique_ptr<LockFile> lock_;
   sqlite3* db_;

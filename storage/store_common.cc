@@ -3,6 +3,35 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+namespace engram::storage {
+
+namespace {
+constexpr std::pair<ChangeKind, const char*> kChangeKinds[] = {
+    {ChangeKind::kView, "view"},
+    {ChangeKind::kDeleteCategory, "delete_category"},
+    {ChangeKind::kAffordanceInstance, "affordance_instance"},
+    {ChangeKind::kGraspTemplate, "grasp_template"},
+    {ChangeKind::kToken, "token"},
+    {ChangeKind::kSetting, "setting"},
+};
+}  // namespace
+
+const char* ChangeKindName(ChangeKind kind) {
+  for (const auto& [k, name] : kChangeKinds) {
+    if (k == kind) return name;
+  }
+  return "view";
+}
+
+StatusOr<ChangeKind> ParseChangeKind(const std::string& name) {
+  for (const auto& [k, n] : kChangeKinds) {
+    if (name == n) return k;
+  }
+  return DataLossError("change_log: unknown kind '" + name + "'");
+}
+
+}  // namespace engram::storage
+
 namespace engram::storage::internal {
 namespace {
 
@@ -97,6 +126,14 @@ AuditRow DeleteTokenAudit(const std::string& name) {
 
 AuditRow PutSettingAudit(const std::string& key, const std::string& value) {
   return Row("put_setting", key, json{{"value", value}});
+}
+
+std::string AddedByChanges(const char* id_column, ChangeKind kind,
+                           const char* p1, const char* p2) {
+  return std::string("WHERE ") + id_column +
+         " IN (SELECT ref_id FROM change_log WHERE id > " + p1 +
+         " AND id <= " + p2 + " AND kind = '" + ChangeKindName(kind) +
+         "') ORDER BY " + id_column;
 }
 
 Status NoSuchCategory(const std::string& name) {

@@ -132,6 +132,26 @@ StatusOr<GraspRecord> GraspFromRow(const Row& row, bool with_clouds,
   return r;
 }
 
+/// Of change_log.
+inline constexpr const char* kChangeColumns = "id, kind, ref_id, name";
+
+/// DataLoss for a kind this binary does not know.
+template <typename Row>
+StatusOr<ChangeRecord> ChangeFromRow(const Row& row) {
+  ChangeRecord r;
+  r.id = row.Int(0);
+  ASSIGN_OR_RETURN(r.kind, ParseChangeKind(row.Text(1)));
+  r.ref_id = row.Int(2);
+  r.name = row.Text(3);
+  return r;
+}
+
+/// The WHERE clause of the rows of `table` (views v, affordance_instances,
+/// grasp_templates) that the changes with id in (`$1`, `$2`] (`?1`, `?2` in
+/// SQLite: `p1`, `p2`) added, by increasing id.
+std::string AddedByChanges(const char* id_column, ChangeKind kind,
+                           const char* p1, const char* p2);
+
 template <typename Row>
 TokenRecord TokenFromRow(const Row& row) {
   return {row.Text(0), row.Text(1), row.Text(2),

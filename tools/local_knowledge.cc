@@ -156,9 +156,9 @@ StatusOr<api::Json> LocalKnowledge::DeleteCategory(const std::string& name) {
   ASSIGN_OR_RETURN(
       const std::string valid,
       server::wire::NameParam(Request(api::Json::object(), {name}, &text)));
-  ASSIGN_OR_RETURN(const size_t removed,
+  ASSIGN_OR_RETURN(const server::CategoryDeletion removed,
                    service_->DeleteCategory(valid, kLocalActor));
-  return server::wire::DeletedCategoryJson(valid, removed);
+  return server::wire::DeletedCategoryJson(valid, removed.views_removed);
 }
 
 StatusOr<api::Json> LocalKnowledge::Export() const {

@@ -1,5 +1,8 @@
 #include "clients/cpp/engram_client.h"
 
+#include <algorithm>
+#include <cstdlib>
+
 #include "api/errors.h"
 #include "api/routes.h"
 #include "common/check.h"
@@ -90,6 +93,11 @@ Status Client::Issue(const std::string& method, const std::string& path,
   httplib::Headers headers;
   const std::string& bearer = token ? *token : options_.token;
   if (!bearer.empty()) headers.emplace("Authorization", "Bearer " + bearer);
+  const int64_t after =
+      std::max(read_after_, options_.read_your_writes ? last_change_ : 0);
+  if (after > 0) {
+    headers.emplace("X-Engram-After-Change", std::to_string(after));
+  }
   auto issue = [&]() -> httplib::Result {
     if (method == "GET") return impl_->http.Get(path.c_str(), headers);
     if (method == "DELETE") return impl_->http.Delete(path.c_str(), headers);
@@ -108,6 +116,11 @@ Status Client::Issue(const std::string& method, const std::string& path,
   last_.response.status = res->status;
   last_.response.body = std::move(res->body);
   last_.response.content_type = res->get_header_value("Content-Type");
+  const std::string change = res->get_header_value("X-Engram-Change");
+  if (!change.empty()) {
+    last_change_ = std::max<int64_t>(last_change_,
+                                     std::strtoll(change.c_str(), nullptr, 10));
+  }
   return OkStatus();
 }
 

@@ -39,6 +39,11 @@ struct ClientOptions {
   /// xyz32 (colours kept, coordinates still exact float32); a cloud without
   /// colours goes as `encoding`.
   bool send_colors = false;
+  /// When true, every request carries X-Engram-After-Change with the
+  /// newest change this client's own writes made (last_change()), so that
+  /// whichever replica answers has applied them: read-your-writes across
+  /// replicas of one database (docs/fleet.md).
+  bool read_your_writes = false;
 };
 
 /// An HTTP answer as it came, for callers (and tests) that need the status
@@ -166,6 +171,15 @@ class Client {
   /// which HTTP status) or not. Valid until the next call.
   const Exchange& last_exchange() const { return last_; }
 
+  /// The newest change id a write answer of this client carried
+  /// (X-Engram-Change; 0 before the first).
+  int64_t last_change() const { return last_change_; }
+  /// From now on every request carries X-Engram-After-Change: `change`
+  /// (or last_change() when newer, with read_your_writes): the replica
+  /// answers once it has applied that change, or 503 with Retry-After
+  /// after its bound (GET /readyz says how far it is). 0 sends none.
+  void ReadAfter(int64_t change) { read_after_ = change; }
+
  private:
   // Sends the request and records it and its answer in last_; Unavailable
   // when no answer came, OK otherwise (whatever the HTTP status).
@@ -186,6 +200,8 @@ class Client {
   ClientOptions options_;
   std::unique_ptr<Impl> impl_;
   Exchange last_;
+  int64_t last_change_ = 0;
+  int64_t read_after_ = 0;
 };
 
 /// Percent-encodes a path segment (RFC 3986 unreserved characters stay).

@@ -101,6 +101,18 @@ class FailingStore : public storage::KnowledgeStore {
   StatusOr<std::string> IntegrityCheck() const override {
     return inner_->IntegrityCheck();
   }
+  StatusOr<storage::KnowledgeContents> LoadContents(
+      const storage::ContentsOptions& o) const override {
+    return inner_->LoadContents(o);
+  }
+  StatusOr<storage::ChangeBatch> LoadChanges(int64_t after,
+                                             size_t limit) const override {
+    return inner_->LoadChanges(after, limit);
+  }
+  StatusOr<int64_t> LastChange() const override { return inner_->LastChange(); }
+  int64_t LastCommittedChange() const override {
+    return inner_->LastCommittedChange();
+  }
 
  private:
   std::unique_ptr<storage::KnowledgeStore> inner_;
@@ -223,6 +235,45 @@ TEST(KnowledgeServiceTest, StoredGoodParametersWinOverConfiguredOnes) {
   EXPECT_EQ(wire::ParametersJson((*service)->options())["good"]["length"], 192);
 }
 
+// The settings that shape answers live in the knowledge base: a later
+// start takes them, and one that chose another value is refused naming the
+// setting, so that two replicas of one database cannot answer differently.
+TEST(KnowledgeServiceTest,
+     ChosenSettingsThatDisagreeWithTheStoredOnesAreRefused) {
+  testing::TempDir dir;
+  const std::string path = dir.File("k.db");
+  ServiceOptions normalized;
+  normalized.category.count_mode = models::CountMode::kNormalized;
+  normalized.chosen = {"count-mode"};
+  {
+    auto store = storage::OpenSqliteStore(path);
+    ASSERT_OK(store);
+    ASSERT_OK(KnowledgeService::Open(store->get(), normalized));
+  }
+  auto store = storage::OpenSqliteStore(path);
+  ASSERT_OK(store);
+  auto service = KnowledgeService::Open(store->get(), {});
+  ASSERT_OK(service);
+  EXPECT_EQ((*service)->options().category.count_mode,
+            models::CountMode::kNormalized);
+  ServiceOptions other;
+  other.chosen = {"count-mode"};
+  EXPECT_THAT(
+      KnowledgeService::Open(store->get(), other),
+      StatusIs(StatusCode::kFailedPrecondition,
+               ::testing::AllOf(HasSubstr("category.count_mode"),
+                                HasSubstr("'normalized'"),
+                                HasSubstr("--count-mode says 'scaled_mass'"))));
+  ServiceOptions bins;
+  bins.good.bins = 9;
+  bins.chosen = {"bins"};
+  EXPECT_THAT(KnowledgeService::Open(store->get(), bins),
+              StatusIs(StatusCode::kFailedPrecondition,
+                       HasSubstr("setting good.bins")));
+  // The same value chosen again is no disagreement.
+  EXPECT_OK(KnowledgeService::Open(store->get(), normalized));
+}
+
 TEST(KnowledgeServiceTest, KnowledgeBaseFromBeforeTheSignFixKeepsItsRule) {
   testing::TempDir dir;
   const std::string path = dir.File("k.db");
@@ -264,7 +315,7 @@ TEST(KnowledgeServiceTest, DeleteAndNotFound) {
               StatusIs(StatusCode::kNotFound));
   auto removed = (*service)->DeleteCategory("box", "admin");
   ASSERT_OK(removed);
-  EXPECT_EQ(*removed, 1u);
+  EXPECT_EQ(removed->views_removed, 1u);
   EXPECT_EQ((*service)->Summary().views, 0u);
   EXPECT_EQ((*service)->Summary().corrections, 0u);
   auto r = (*service)->Recognize(SyntheticView("box", 2), "cam", kUp, 5);

@@ -98,6 +98,11 @@ TEST(PostgresMigrationsTest, OneFileForEachSqliteFileWithItsVersionAndName) {
   }
 }
 
+// This binary's schema version.
+std::string Latest() {
+  return std::to_string(migrations::PostgresAll().back().version);
+}
+
 TEST(PostgresStoreTest, NewDatabaseGetsEveryMigration) {
   PostgresCluster& cluster = SharedPostgresCluster();
   StatusOr<std::string> uri = cluster.NewDatabase();
@@ -111,11 +116,11 @@ TEST(PostgresStoreTest, NewDatabaseGetsEveryMigration) {
 
 // The missing versions are applied together: the version row and what the
 // last migration inserted were written by one transaction.
-TEST(PostgresStoreTest, VersionTwoIsBroughtToFourInOneTransaction) {
+TEST(PostgresStoreTest, VersionTwoIsBroughtToTheLatestInOneTransaction) {
   PostgresCluster& cluster = SharedPostgresCluster();
   const std::string uri = DatabaseAtVersion(cluster, 2);
   auto store = OpenOrDie(uri);
-  EXPECT_EQ(Version(cluster, uri), "4");
+  EXPECT_EQ(Version(cluster, uri), Latest());
   EXPECT_EQ(*cluster.QueryText(uri,
                                "SELECT (SELECT xmin::text FROM schema_version)"
                                " = (SELECT xmin::text FROM tokens_generation)"),
@@ -153,10 +158,11 @@ TEST(PostgresStoreTest, DatabaseNewerThanBinaryIsRefusedNamingBothVersions) {
   ASSERT_OK(uri);
   { OpenOrDie(*uri); }
   ASSERT_OK(cluster.Execute(*uri, "UPDATE schema_version SET version = 99"));
-  EXPECT_THAT(OpenPostgresStore(*uri),
-              StatusIs(StatusCode::kFailedPrecondition,
-                       AllOf(HasSubstr("schema version 99"),
-                             HasSubstr("newer than this engramd's 4"))));
+  EXPECT_THAT(
+      OpenPostgresStore(*uri),
+      StatusIs(StatusCode::kFailedPrecondition,
+               AllOf(HasSubstr("schema version 99"),
+                     HasSubstr("newer than this engramd's " + Latest()))));
   EXPECT_EQ(Version(cluster, *uri), "99");
 }
 
@@ -196,7 +202,7 @@ TEST(PostgresStoreTest, TwoStoresOpeningOneNewDatabaseAtOnceMigrateItOnce) {
     for (std::thread& t : threads) t.join();
     EXPECT_OK(opened[0]);
     EXPECT_OK(opened[1]);
-    EXPECT_EQ(Version(cluster, *uri), "4");
+    EXPECT_EQ(Version(cluster, *uri), Latest());
     EXPECT_EQ(
         *cluster.QueryText(*uri, "SELECT count(*) FROM tokens_generation"),
         "1");
@@ -303,7 +309,7 @@ TEST(PostgresStoreTest, IntegrityCheckNamesAVersionThatIsNotThisBinarys) {
   ASSERT_OK(uri);
   auto store = OpenOrDie(*uri);
   ASSERT_OK(cluster.Execute(*uri, "UPDATE schema_version SET version = 3"));
-  EXPECT_EQ(*store->IntegrityCheck(), "schema version 3, expected 4");
+  EXPECT_EQ(*store->IntegrityCheck(), "schema version 3, expected " + Latest());
 }
 
 }  // namespace
