@@ -394,6 +394,7 @@ Json ToJson(const SceneObjectWire& o) {
       {"last_frame", o.last_frame},
       {"missed", o.missed}};
   if (o.indices) out["indices"] = *o.indices;
+  if (o.epoch) out["epoch"] = *o.epoch;
   return out;
 }
 
@@ -440,6 +441,7 @@ StatusOr<SceneObjectWire> ParseSceneObject(const Json& v,
     }
     o.indices = std::move(indices);
   }
+  ASSIGN_OR_RETURN(o.epoch, GetOptionalString(v, "epoch", pointer));
   return o;
 }
 
@@ -472,6 +474,7 @@ Json ToJson(const SceneResponse& r) {
   }
   const SceneTimingWire& t = r.timing_ms;
   return {{"robot", r.robot},
+          {"epoch", r.epoch},
           {"frame", r.frame},
           {"table", std::move(table)},
           {"objects", ObjectsJson(r.objects)},
@@ -488,6 +491,9 @@ Json ToJson(const SceneResponse& r) {
 StatusOr<SceneResponse> ParseSceneResponse(const Json& v) {
   SceneResponse r;
   ASSIGN_OR_RETURN(r.robot, GetString(v, "robot", ""));
+  ASSIGN_OR_RETURN(std::optional<std::string> epoch,
+                   GetOptionalString(v, "epoch", ""));
+  r.epoch = epoch.value_or("");
   ASSIGN_OR_RETURN(r.frame, GetInt(v, "frame", "", 0, INT64_MAX));
   if (const Json* table = Find(v, "table")) {
     TableWire t;
@@ -513,6 +519,7 @@ StatusOr<SceneResponse> ParseSceneResponse(const Json& v) {
 
 Json ToJson(const ObjectListResponse& r) {
   return {{"robot", r.robot},
+          {"epoch", r.epoch},
           {"frame", r.frame},
           {"objects", ObjectsJson(r.objects)}};
 }
@@ -520,6 +527,9 @@ Json ToJson(const ObjectListResponse& r) {
 StatusOr<ObjectListResponse> ParseObjectListResponse(const Json& v) {
   ObjectListResponse r;
   ASSIGN_OR_RETURN(r.robot, GetString(v, "robot", ""));
+  ASSIGN_OR_RETURN(std::optional<std::string> epoch,
+                   GetOptionalString(v, "epoch", ""));
+  r.epoch = epoch.value_or("");
   ASSIGN_OR_RETURN(r.frame, GetInt(v, "frame", "", 0, INT64_MAX));
   ASSIGN_OR_RETURN(r.objects, ParseObjects(v));
   return r;
@@ -553,8 +563,27 @@ StatusOr<RobotSummaryWire> ParseRobotSummary(const Json& body) {
   return r;
 }
 
+Status ValidateTrackEpoch(std::string_view epoch) {
+  if (epoch.empty() || epoch.size() > 64 ||
+      epoch.find_first_not_of("0123456789abcdefghijklmnopqrstuvwxyz"
+                              "ABCDEFGHIJKLMNOPQRSTUVWXYZ.-") !=
+          std::string_view::npos) {
+    return FieldError("/epoch",
+                      "expected 1 to 64 letters, digits, '.' and '-' (an "
+                      "epoch engram answered)");
+  }
+  return OkStatus();
+}
+
+StatusOr<std::optional<std::string>> ParseTrackEpoch(const Json& body) {
+  ASSIGN_OR_RETURN(std::optional<std::string> epoch,
+                   GetOptionalString(body, "epoch", ""));
+  if (epoch) RETURN_IF_ERROR(ValidateTrackEpoch(*epoch));
+  return epoch;
+}
+
 StatusOr<TrackCategoryRequest> ParseTrackCategoryRequest(const Json& body) {
-  RETURN_IF_ERROR(ExpectObject(body, "", {"category", "correction"}));
+  RETURN_IF_ERROR(ExpectObject(body, "", {"category", "correction", "epoch"}));
   TrackCategoryRequest r;
   ASSIGN_OR_RETURN(r.category, GetString(body, "category", ""));
   RETURN_IF_ERROR(ValidateName(r.category, "/category"));
@@ -565,7 +594,7 @@ StatusOr<TrackCategoryRequest> ParseTrackCategoryRequest(const Json& body) {
 }
 
 StatusOr<std::string> ParseTrackAffordanceRequest(const Json& body) {
-  RETURN_IF_ERROR(ExpectObject(body, "", {"affordance"}));
+  RETURN_IF_ERROR(ExpectObject(body, "", {"affordance", "epoch"}));
   ASSIGN_OR_RETURN(std::string a, GetString(body, "affordance", ""));
   RETURN_IF_ERROR(ValidateName(a, "/affordance"));
   if (a == kUnknown) {
@@ -576,7 +605,7 @@ StatusOr<std::string> ParseTrackAffordanceRequest(const Json& body) {
 }
 
 StatusOr<TrackGraspRequest> ParseTrackGraspRequest(const Json& body) {
-  RETURN_IF_ERROR(ExpectObject(body, "", {"pose", "affordance"}));
+  RETURN_IF_ERROR(ExpectObject(body, "", {"pose", "affordance", "epoch"}));
   TrackGraspRequest r;
   const Json* pose = Find(body, "pose");
   if (pose == nullptr) return FieldError("/pose", "required");
@@ -587,10 +616,11 @@ StatusOr<TrackGraspRequest> ParseTrackGraspRequest(const Json& body) {
 }
 
 StatusOr<TrackPlanRequest> ParseTrackPlanRequest(const Json& body) {
-  RETURN_IF_ERROR(ExpectObject(body, "", {"affordance", "workspace"}));
+  RETURN_IF_ERROR(ExpectObject(body, "", {"affordance", "workspace", "epoch"}));
   // The workspace rules are those of /v1/grasps/plan: parse through it with
   // a placeholder cloud, so that both endpoints accept exactly the same.
   Json plan = body;
+  plan.erase("epoch");
   plan["cloud"] = {{"points", {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}};
   ASSIGN_OR_RETURN(PlanGraspRequest p, ParsePlanGraspRequest(plan, {}));
   TrackPlanRequest r;
@@ -600,7 +630,7 @@ StatusOr<TrackPlanRequest> ParseTrackPlanRequest(const Json& body) {
 }
 
 StatusOr<int> ParseTrackRecognizeRequest(const Json& body) {
-  RETURN_IF_ERROR(ExpectObject(body, "", {"top"}));
+  RETURN_IF_ERROR(ExpectObject(body, "", {"top", "epoch"}));
   ASSIGN_OR_RETURN(std::optional<int64_t> top,
                    GetOptionalInt(body, "top", "", 1, 100));
   return static_cast<int>(top.value_or(5));

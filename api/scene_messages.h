@@ -104,6 +104,9 @@ struct SceneObjectWire {
   int missed = 0;
   /// Indices into the request's cloud (only with include_indices).
   std::optional<std::vector<int64_t>> indices;
+  /// The epoch of the robot's working memory (docs/fleet.md): only in the
+  /// answer for one object, GET .../objects/{track_id}; optional on parse.
+  std::optional<std::string> epoch;
 };
 Json ToJson(const SceneObjectWire& o);
 StatusOr<SceneObjectWire> ParseSceneObject(const Json& v,
@@ -122,6 +125,10 @@ struct SceneTimingWire {
 
 struct SceneResponse {
   std::string robot;
+  /// The epoch of the robot's working memory, whose TrackIDs these are; a
+  /// by-TrackID request may send it back (ParseTrackEpoch). Optional on
+  /// parse (empty when absent).
+  std::string epoch;
   int64_t frame = 0;
   std::optional<TableWire> table;
   std::vector<SceneObjectWire> objects;
@@ -133,6 +140,8 @@ StatusOr<SceneResponse> ParseSceneResponse(const Json& v);
 /// GET /v1/robots/{robot}/objects.
 struct ObjectListResponse {
   std::string robot;
+  /// As SceneResponse::epoch.
+  std::string epoch;
   int64_t frame = 0;
   std::vector<SceneObjectWire> objects;
 };
@@ -154,6 +163,14 @@ Json ToJson(const std::vector<RobotSummaryWire>& robots);
 /// The client's side of GET /v1/robots/{robot}; InvalidArgument naming the
 /// field.
 StatusOr<RobotSummaryWire> ParseRobotSummary(const Json& body);
+
+/// The epoch a by-TrackID request sends back (body field "epoch", or the
+/// query parameter of the same name): nullopt when absent; InvalidArgument
+/// "/epoch: ..." unless it is a string of 1 to 64 letters, digits, '.' and
+/// '-'. Every Parse*Track*Request below accepts the field beside its own.
+StatusOr<std::optional<std::string>> ParseTrackEpoch(const Json& body);
+/// The same check for the value of the query parameter.
+Status ValidateTrackEpoch(std::string_view epoch);
 
 /// POST .../objects/{track_id}/category.
 struct TrackCategoryRequest {

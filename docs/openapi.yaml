@@ -559,6 +559,7 @@ paths:
                 type: object
                 properties:
                   robot: {type: string}
+                  epoch: {$ref: "#/components/schemas/Epoch"}
                   frame: {type: integer}
                   objects:
                     type: array
@@ -567,17 +568,20 @@ paths:
   /v1/robots/{robot}/objects/{track_id}:
     get:
       tags: [scenes]
-      summary: One tracked object (role reader)
+      summary: One tracked object, with the epoch (role reader)
       parameters:
         - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
         - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+        - {name: epoch, in: query, required: false, description: "the epoch the TrackID came with: 409 when it is not the current one", schema: {$ref: "#/components/schemas/Epoch"}}
       responses:
         "200":
           description: the object
           content:
             application/json:
               schema: {$ref: "#/components/schemas/SceneObject"}
+        "400": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/StaleEpoch"}
   /v1/robots/{robot}/scene:
     get:
       tags: [scenes]
@@ -608,6 +612,7 @@ paths:
       parameters:
         - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
         - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+        - {name: epoch, in: query, required: false, description: "as the body's epoch", schema: {$ref: "#/components/schemas/Epoch"}}
       requestBody:
         required: true
         content:
@@ -617,6 +622,7 @@ paths:
               additionalProperties: false
               required: [category]
               properties:
+                epoch: {$ref: "#/components/schemas/Epoch"}
                 category: {$ref: "#/components/schemas/NameString"}
                 correction: {type: boolean, default: false}
       responses:
@@ -628,6 +634,7 @@ paths:
         "400": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/StaleEpoch"}
   /v1/robots/{robot}/objects/{track_id}/recognize:
     post:
       tags: [scenes]
@@ -635,6 +642,7 @@ paths:
       parameters:
         - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
         - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+        - {name: epoch, in: query, required: false, description: "as the body's epoch", schema: {$ref: "#/components/schemas/Epoch"}}
       requestBody:
         required: true
         content:
@@ -643,6 +651,7 @@ paths:
               type: object
               additionalProperties: false
               properties:
+                epoch: {$ref: "#/components/schemas/Epoch"}
                 top: {type: integer, minimum: 1, maximum: 100, default: 5}
       responses:
         "200":
@@ -653,6 +662,7 @@ paths:
         "400": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/StaleEpoch"}
   /v1/robots/{robot}/objects/{track_id}/affordance:
     post:
       tags: [scenes]
@@ -660,6 +670,7 @@ paths:
       parameters:
         - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
         - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+        - {name: epoch, in: query, required: false, description: "as the body's epoch", schema: {$ref: "#/components/schemas/Epoch"}}
       requestBody:
         required: true
         content:
@@ -669,6 +680,7 @@ paths:
               additionalProperties: false
               required: [affordance]
               properties:
+                epoch: {$ref: "#/components/schemas/Epoch"}
                 affordance: {$ref: "#/components/schemas/NameString"}
       responses:
         "201":
@@ -679,6 +691,7 @@ paths:
         "400": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/StaleEpoch"}
   /v1/robots/{robot}/objects/{track_id}/grasps:
     post:
       tags: [scenes]
@@ -686,6 +699,7 @@ paths:
       parameters:
         - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
         - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+        - {name: epoch, in: query, required: false, description: "as the body's epoch", schema: {$ref: "#/components/schemas/Epoch"}}
       requestBody:
         required: true
         content:
@@ -695,6 +709,7 @@ paths:
               additionalProperties: false
               required: [pose, affordance]
               properties:
+                epoch: {$ref: "#/components/schemas/Epoch"}
                 pose: {$ref: "#/components/schemas/Pose"}
                 affordance: {$ref: "#/components/schemas/NameString"}
       responses:
@@ -706,6 +721,7 @@ paths:
         "400": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/StaleEpoch"}
   /v1/robots/{robot}/objects/{track_id}/grasps/plan:
     post:
       tags: [scenes]
@@ -713,6 +729,7 @@ paths:
       parameters:
         - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
         - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+        - {name: epoch, in: query, required: false, description: "as the body's epoch", schema: {$ref: "#/components/schemas/Epoch"}}
       requestBody:
         required: true
         content:
@@ -721,6 +738,7 @@ paths:
               type: object
               additionalProperties: false
               properties:
+                epoch: {$ref: "#/components/schemas/Epoch"}
                 affordance: {$ref: "#/components/schemas/NameString"}
                 workspace: {$ref: "#/components/schemas/Workspace"}
       responses:
@@ -732,6 +750,7 @@ paths:
         "400": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/StaleEpoch"}
 components:
   securitySchemes:
     bearer:
@@ -744,6 +763,15 @@ components:
       required: true
       schema: {$ref: "#/components/schemas/NameString"}
   responses:
+    StaleEpoch:
+      description: >
+        ABORTED: the request's epoch is not the robot's current one (its
+        working memory is new: engramd restarted, another replica answers,
+        or the robot was forgotten); the message names both epochs and
+        nothing was done. Post a scene for new TrackIDs.
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
     Error:
       description: >
         The error body; the message starts with the JSON pointer of the bad
@@ -1070,10 +1098,24 @@ components:
         last_frame: {type: integer}
         missed: {type: integer}
         indices: {type: array, items: {type: integer}, description: "only with include_indices"}
+        epoch:
+          description: only in the answer for one object (GET .../objects/{track_id})
+          allOf: [{$ref: "#/components/schemas/Epoch"}]
+    Epoch:
+      type: string
+      pattern: "^[A-Za-z0-9.-]{1,64}$"
+      description: >
+        The robot's working memory on the engramd that answered: 24 hex
+        digits of the process (start time, 64 random bits), a dot, the
+        count of robot memories it has made. A by-TrackID request may send
+        it back (body field or ?epoch=) to be refused with 409 once that
+        memory is gone (docs/fleet.md).
+      example: "6763a1f29f3c0d1e2a4b5c6d.1"
     SceneResponse:
       type: object
       properties:
         robot: {type: string}
+        epoch: {$ref: "#/components/schemas/Epoch"}
         frame: {type: integer}
         table:
           type: object

@@ -59,6 +59,9 @@ struct ObjectSnapshot {
   /// Indices of the object's points in the latest scene (only when the
   /// request asked for them).
   std::optional<std::vector<int>> indices;
+  /// The epoch of the working memory the TrackID is of: only in the answer
+  /// for one object (SceneService::GetObject); lists carry one for all.
+  std::optional<std::string> epoch;
 };
 
 /// The table detection found, in the cloud's frame.
@@ -78,6 +81,9 @@ struct SceneTimings {
 /// scene, in detection order.
 struct SceneResult {
   std::string robot;
+  /// The epoch of the robot's working memory (server/working_memory.h): its
+  /// TrackIDs are of this epoch.
+  std::string epoch;
   int64_t frame = 0;
   /// Absent when detection found no table.
   std::optional<TableEstimate> table;
@@ -88,6 +94,7 @@ struct SceneResult {
 /// SceneService::ListObjects: the robot's world model, by TrackID.
 struct ObjectList {
   std::string robot;
+  std::string epoch;
   int64_t frame = 0;
   std::vector<ObjectSnapshot> objects;
 };

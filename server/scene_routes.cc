@@ -71,8 +71,11 @@ void AddSceneHandlers(const RouteContext& c, HandlerMap* handlers) {
   add(RouteId::kGetObject,
       [scenes](const HttpRequest& req, const Principal&) -> StatusOr<Reply> {
         ASSIGN_OR_RETURN(const std::string robot, wire::RobotParam(req));
-        ASSIGN_OR_RETURN(ObjectSnapshot out,
-                         scenes->GetObject(robot, wire::TrackIdParam(req)));
+        ASSIGN_OR_RETURN(const std::optional<std::string> epoch,
+                         wire::EpochParam(req, nullptr));
+        ASSIGN_OR_RETURN(
+            ObjectSnapshot out,
+            scenes->GetObject(robot, wire::TrackIdParam(req), epoch));
         return JsonReply(SuccessStatus(RouteId::kGetObject),
                          api::ToJson(wire::ToWire(out)));
       });
@@ -93,33 +96,34 @@ void AddSceneHandlers(const RouteContext& c, HandlerMap* handlers) {
           RouteId::kTrackCategory, wire::DecodeTrackCategory,
           [scenes](const wire::TrackCategoryInput& in, const Principal& who) {
             return scenes->TeachCategory(in.robot, in.track_id, in.category,
-                                         in.correction, who.name);
+                                         in.correction, who.name, in.epoch);
           }));
   add(RouteId::kTrackRecognize,
       TrackAction(
           RouteId::kTrackRecognize, wire::DecodeTrackRecognize,
           [scenes](const wire::TrackRecognizeInput& in, const Principal&) {
-            return scenes->Recognize(in.robot, in.track_id, in.top);
+            return scenes->Recognize(in.robot, in.track_id, in.top, in.epoch);
           }));
   add(RouteId::kTrackAffordance,
       TrackAction(
           RouteId::kTrackAffordance, wire::DecodeTrackAffordance,
           [scenes](const wire::TrackAffordanceInput& in, const Principal& who) {
             return scenes->TeachAffordance(in.robot, in.track_id, in.affordance,
-                                           who.name);
+                                           who.name, in.epoch);
           }));
   add(RouteId::kTrackPlanGrasp,
       TrackAction(RouteId::kTrackPlanGrasp, wire::DecodeTrackPlan,
                   [scenes](const wire::TrackPlanInput& in, const Principal&) {
                     return scenes->PlanGrasp(in.robot, in.track_id,
-                                             in.affordance, in.workspace);
+                                             in.affordance, in.workspace,
+                                             in.epoch);
                   }));
   add(RouteId::kTrackGrasp,
       TrackAction(
           RouteId::kTrackGrasp, wire::DecodeTrackGrasp,
           [scenes](const wire::TrackGraspInput& in, const Principal& who) {
             return scenes->TeachGrasp(in.robot, in.track_id, in.affordance,
-                                      in.X_WG, who.name);
+                                      in.X_WG, who.name, in.epoch);
           }));
 }
 

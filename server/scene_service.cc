@@ -119,6 +119,7 @@ StatusOr<SceneResult> SceneService::PostScene(const std::string& robot,
   memory->scene = std::move(scene);
   memory->scene_frame = input.frame;
   memory->updated = std::chrono::system_clock::now();
+  out.epoch = memory->epoch;
   out.frame = update.frame;
   out.objects.reserve(update.track_ids.size());
   for (size_t i = 0; i < update.track_ids.size(); ++i) {
@@ -156,9 +157,19 @@ ObjectSnapshot SceneService::Snapshot(const TrackedObject& o, bool indices) {
 }
 
 StatusOr<std::shared_ptr<RobotMemory>> SceneService::FindRobot(
-    const std::string& robot) const {
+    const std::string& robot, const std::optional<std::string>& epoch) const {
   KS_CHECK(IsValidName(robot)) << "robot '" << robot << "'";
   std::shared_ptr<RobotMemory> memory = memory_.Find(robot);
+  if (epoch && (memory == nullptr || memory->epoch != *epoch)) {
+    const std::string current = memory == nullptr
+                                    ? "none: it has sent no scene here"
+                                    : "'" + memory->epoch + "'";
+    return AbortedError("stale epoch: the request's epoch '" + *epoch +
+                        "' is not the current epoch of robot '" + robot +
+                        "' (" + current +
+                        "); its tracks are gone, post a scene for new "
+                        "TrackIDs");
+  }
   if (memory == nullptr) {
     return NotFoundError("robot '" + robot + "' has sent no scene");
   }
@@ -170,6 +181,7 @@ StatusOr<ObjectList> SceneService::ListObjects(const std::string& robot) const {
   std::lock_guard<std::mutex> lock(memory->mu);
   ObjectList out;
   out.robot = robot;
+  out.epoch = memory->epoch;
   out.frame = memory->tracker.frame();
   for (const auto& [id, object] : memory->objects) {
     out.objects.push_back(Snapshot(object, false));
@@ -177,15 +189,19 @@ StatusOr<ObjectList> SceneService::ListObjects(const std::string& robot) const {
   return out;
 }
 
-StatusOr<ObjectSnapshot> SceneService::GetObject(const std::string& robot,
-                                                 int64_t track_id) const {
-  ASSIGN_OR_RETURN(std::shared_ptr<RobotMemory> memory, FindRobot(robot));
+StatusOr<ObjectSnapshot> SceneService::GetObject(
+    const std::string& robot, int64_t track_id,
+    const std::optional<std::string>& epoch) const {
+  ASSIGN_OR_RETURN(std::shared_ptr<RobotMemory> memory,
+                   FindRobot(robot, epoch));
   std::lock_guard<std::mutex> lock(memory->mu);
   auto it = memory->objects.find(track_id);
   if (it == memory->objects.end()) {
     return NotFoundError("robot '" + robot + "' has no " + TrackName(track_id));
   }
-  return Snapshot(it->second, false);
+  ObjectSnapshot out = Snapshot(it->second, false);
+  out.epoch = memory->epoch;
+  return out;
 }
 
 namespace {
@@ -267,25 +283,29 @@ StatusOr<std::shared_ptr<const DisplayScene>> SceneService::LatestScene(
 }
 
 StatusOr<SceneService::ViewCopy> SceneService::CopyView(
-    const std::string& robot, int64_t track_id) const {
-  ASSIGN_OR_RETURN(std::shared_ptr<RobotMemory> memory, FindRobot(robot));
+    const std::string& robot, int64_t track_id,
+    const std::optional<std::string>& epoch) const {
+  ASSIGN_OR_RETURN(std::shared_ptr<RobotMemory> memory,
+                   FindRobot(robot, epoch));
   std::lock_guard<std::mutex> lock(memory->mu);
   auto it = memory->objects.find(track_id);
   if (it == memory->objects.end()) {
     return NotFoundError("robot '" + robot + "' has no " + TrackName(track_id));
   }
-  return ViewCopy{it->second.view, it->second.table_normal, it->second.frame};
+  return ViewCopy{it->second.view, it->second.table_normal, it->second.frame,
+                  memory->epoch};
 }
 
-void SceneService::Refresh(const std::string& robot, int64_t track_id) {
-  StatusOr<ViewCopy> view = CopyView(robot, track_id);
+void SceneService::Refresh(const std::string& robot, int64_t track_id,
+                           const std::string& epoch) {
+  StatusOr<ViewCopy> view = CopyView(robot, track_id, epoch);
   if (!view.ok()) return;
   const uint64_t generation = KnowledgeGeneration();
   StatusOr<Recognition> r = knowledge_->Recognize(
       view->view, view->frame, view->table_normal, options_.top);
   if (!r.ok()) return;
   std::shared_ptr<RobotMemory> memory = memory_.Find(robot);
-  if (memory == nullptr) return;
+  if (memory == nullptr || memory->epoch != epoch) return;
   std::lock_guard<std::mutex> lock(memory->mu);
   auto it = memory->objects.find(track_id);
   if (it == memory->objects.end()) return;
@@ -297,36 +317,39 @@ void SceneService::Refresh(const std::string& robot, int64_t track_id) {
 
 StatusOr<TeachViewResult> SceneService::TeachCategory(
     const std::string& robot, int64_t track_id, const std::string& category,
-    bool correction, const std::string& actor) {
-  ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id));
+    bool correction, const std::string& actor,
+    const std::optional<std::string>& epoch) {
+  ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id, epoch));
   ASSIGN_OR_RETURN(
       TeachViewResult out,
       knowledge_->TeachView(category, v.view, v.frame, correction, actor));
-  Refresh(robot, track_id);
+  Refresh(robot, track_id, v.epoch);
   return out;
 }
 
-StatusOr<Recognition> SceneService::Recognize(const std::string& robot,
-                                              int64_t track_id, int top) {
-  ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id));
+StatusOr<Recognition> SceneService::Recognize(
+    const std::string& robot, int64_t track_id, int top,
+    const std::optional<std::string>& epoch) {
+  ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id, epoch));
   return knowledge_->Recognize(v.view, v.frame, v.table_normal, top);
 }
 
 StatusOr<AffordanceTeachResult> SceneService::TeachAffordance(
     const std::string& robot, int64_t track_id, const std::string& affordance,
-    const std::string& actor) {
-  ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id));
+    const std::string& actor, const std::optional<std::string>& epoch) {
+  ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id, epoch));
   ASSIGN_OR_RETURN(AffordanceTeachResult out,
                    knowledge_->TeachAffordance(affordance, v.view, v.frame,
                                                v.table_normal, actor));
-  Refresh(robot, track_id);
+  Refresh(robot, track_id, v.epoch);
   return out;
 }
 
 StatusOr<GraspTeachResult> SceneService::TeachGrasp(
     const std::string& robot, int64_t track_id, const std::string& affordance,
-    const perception::Pose& X_WG, const std::string& actor) {
-  ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id));
+    const perception::Pose& X_WG, const std::string& actor,
+    const std::optional<std::string>& epoch) {
+  ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id, epoch));
   return knowledge_->TeachGrasp(affordance, v.view, v.frame, v.table_normal,
                                 X_WG, actor);
 }
@@ -334,8 +357,9 @@ StatusOr<GraspTeachResult> SceneService::TeachGrasp(
 StatusOr<GraspPlanResult> SceneService::PlanGrasp(
     const std::string& robot, int64_t track_id,
     const std::optional<std::string>& affordance,
-    const std::optional<models::Workspace>& workspace) const {
-  ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id));
+    const std::optional<models::Workspace>& workspace,
+    const std::optional<std::string>& epoch) const {
+  ASSIGN_OR_RETURN(ViewCopy v, CopyView(robot, track_id, epoch));
   return knowledge_->PlanGrasp(v.view, v.frame, v.table_normal, affordance,
                                workspace);
 }

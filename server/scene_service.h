@@ -14,6 +14,14 @@
 // layer (server/wire_scene.h) decodes the requests and encodes the
 // answers.
 //
+// Epochs (server/working_memory.h): every answer about a robot's tracks
+// names the epoch of its working memory. The by-TrackID use cases take the
+// epoch the robot last saw, optionally: when given and it is not the
+// current one (this process was restarted, another replica answers now, or
+// the robot was forgotten), they fail with Aborted "stale epoch: ..."
+// naming both (HTTP 409), before looking the track up; without one they act
+// on whatever track has the number now.
+//
 // Thread-safe: robots are independent (one mutex each, held for the whole
 // processing of that robot's scene or teaching action); the knowledge
 // service has its own locking.
@@ -72,9 +80,11 @@ class SceneService {
 
   /// The robot's world model. NotFound when the robot has sent no scene.
   StatusOr<ObjectList> ListObjects(const std::string& robot) const;
-  /// One tracked object; NotFound naming the robot or the track.
-  StatusOr<ObjectSnapshot> GetObject(const std::string& robot,
-                                     int64_t track_id) const;
+  /// One tracked object, with its epoch; Aborted for a stale `epoch`, then
+  /// NotFound naming the robot or the track.
+  StatusOr<ObjectSnapshot> GetObject(
+      const std::string& robot, int64_t track_id,
+      const std::optional<std::string>& epoch = std::nullopt) const;
   /// Every robot that has sent a scene, sorted by name.
   std::vector<RobotSummary> ListRobots() const;
   /// One robot's summary; NotFound when it has sent no scene.
@@ -85,44 +95,56 @@ class SceneService {
   StatusOr<std::shared_ptr<const DisplayScene>> LatestScene(
       const std::string& robot, std::optional<int64_t> after) const;
 
-  /// By TrackID, each with the track's latest view. Errors: NotFound for an
-  /// unknown robot or track, then those of the KnowledgeService call, whose
-  /// preconditions hold for the names here too.
-  StatusOr<TeachViewResult> TeachCategory(const std::string& robot,
-                                          int64_t track_id,
-                                          const std::string& category,
-                                          bool correction,
-                                          const std::string& actor);
-  StatusOr<Recognition> Recognize(const std::string& robot, int64_t track_id,
-                                  int top);
-  StatusOr<AffordanceTeachResult> TeachAffordance(const std::string& robot,
-                                                  int64_t track_id,
-                                                  const std::string& affordance,
-                                                  const std::string& actor);
+  /// By TrackID, each with the track's latest view. Errors: Aborted for a
+  /// stale `epoch`, NotFound for an unknown robot or track, then those of
+  /// the KnowledgeService call, whose preconditions hold for the names here
+  /// too.
+  StatusOr<TeachViewResult> TeachCategory(
+      const std::string& robot, int64_t track_id, const std::string& category,
+      bool correction, const std::string& actor,
+      const std::optional<std::string>& epoch = std::nullopt);
+  StatusOr<Recognition> Recognize(
+      const std::string& robot, int64_t track_id, int top,
+      const std::optional<std::string>& epoch = std::nullopt);
+  StatusOr<AffordanceTeachResult> TeachAffordance(
+      const std::string& robot, int64_t track_id, const std::string& affordance,
+      const std::string& actor,
+      const std::optional<std::string>& epoch = std::nullopt);
   /// X_WG in the frame of the robot's scene cloud.
-  StatusOr<GraspTeachResult> TeachGrasp(const std::string& robot,
-                                        int64_t track_id,
-                                        const std::string& affordance,
-                                        const perception::Pose& X_WG,
-                                        const std::string& actor);
+  StatusOr<GraspTeachResult> TeachGrasp(
+      const std::string& robot, int64_t track_id, const std::string& affordance,
+      const perception::Pose& X_WG, const std::string& actor,
+      const std::optional<std::string>& epoch = std::nullopt);
   StatusOr<GraspPlanResult> PlanGrasp(
       const std::string& robot, int64_t track_id,
       const std::optional<std::string>& affordance,
-      const std::optional<models::Workspace>& workspace) const;
+      const std::optional<models::Workspace>& workspace,
+      const std::optional<std::string>& epoch = std::nullopt) const;
+
+  /// The process part of every epoch this service gives
+  /// (WorkingMemory::epoch).
+  const std::string& process_epoch() const { return memory_.epoch(); }
 
  private:
   struct ViewCopy {
     perception::PointCloud view;
     Eigen::Vector3d table_normal;
     std::string frame;
+    std::string epoch;
   };
-  StatusOr<ViewCopy> CopyView(const std::string& robot, int64_t track_id) const;
-  // Recognises the track again now (after a teach through it).
-  void Refresh(const std::string& robot, int64_t track_id);
+  StatusOr<ViewCopy> CopyView(const std::string& robot, int64_t track_id,
+                              const std::optional<std::string>& epoch) const;
+  // Recognises the track again now (after a teach through it), if the
+  // robot's memory is still that of `epoch`.
+  void Refresh(const std::string& robot, int64_t track_id,
+               const std::string& epoch);
   uint64_t KnowledgeGeneration() const;
   static ObjectSnapshot Snapshot(const TrackedObject& o, bool indices);
+  // The robot's memory: Aborted for an `epoch` that is not its, then
+  // NotFound when it has sent no scene.
   StatusOr<std::shared_ptr<RobotMemory>> FindRobot(
-      const std::string& robot) const;
+      const std::string& robot,
+      const std::optional<std::string>& epoch = std::nullopt) const;
 
   KnowledgeService* knowledge_;
   SceneOptions options_;

@@ -88,12 +88,19 @@ StatusOr<perception::PointCloud> SceneCloud(const api::SceneCloudWire& wire,
   return cloud;
 }
 
-// A teaching action's body (content type, JSON) decoded by `parse`.
+// A teaching action's body (content type, JSON) decoded by `parse`, with
+// the body itself (for its epoch).
 template <typename Request>
-StatusOr<Request> TrackBody(const HttpRequest& request,
-                            StatusOr<Request> (*parse)(const api::Json&)) {
+struct TrackBodyOf {
+  Request request;
+  api::Json body;
+};
+template <typename Request>
+StatusOr<TrackBodyOf<Request>> TrackBody(
+    const HttpRequest& request, StatusOr<Request> (*parse)(const api::Json&)) {
   ASSIGN_OR_RETURN(api::Json body, JsonBody(request));
-  return parse(body);
+  ASSIGN_OR_RETURN(Request r, parse(body));
+  return TrackBodyOf<Request>{std::move(r), std::move(body)};
 }
 
 }  // namespace
@@ -142,6 +149,7 @@ StatusOr<DecodedScene> DecodeScene(const HttpRequest& request,
 api::SceneResponse ToWire(const SceneResult& r, const DecodedScene& decoded) {
   api::SceneResponse w;
   w.robot = r.robot;
+  w.epoch = r.epoch;
   w.frame = r.frame;
   if (r.table) {
     w.table = api::TableWire{ToVec3(r.table->normal), ToVec3(r.table->point)};
@@ -174,51 +182,75 @@ int64_t TrackIdParam(const HttpRequest& request) {
   return std::stoll(request.param(1));
 }
 
+StatusOr<std::optional<std::string>> EpochParam(const HttpRequest& request,
+                                                const api::Json* body) {
+  std::optional<std::string> epoch;
+  if (body != nullptr) {
+    ASSIGN_OR_RETURN(epoch, api::ParseTrackEpoch(*body));
+  }
+  const std::optional<std::string> query = request.query_value("epoch");
+  if (query) {
+    RETURN_IF_ERROR(api::ValidateTrackEpoch(*query));
+    if (epoch && *epoch != *query) {
+      return InvalidArgumentError("/epoch: the body's '" + *epoch +
+                                  "' and the query's '" + *query + "' differ");
+    }
+    epoch = query;
+  }
+  return epoch;
+}
+
 StatusOr<TrackCategoryInput> DecodeTrackCategory(const HttpRequest& request) {
-  ASSIGN_OR_RETURN(api::TrackCategoryRequest r,
-                   TrackBody(request, api::ParseTrackCategoryRequest));
+  ASSIGN_OR_RETURN(auto r, TrackBody(request, api::ParseTrackCategoryRequest));
   ASSIGN_OR_RETURN(std::string robot, RobotParam(request));
+  ASSIGN_OR_RETURN(std::optional<std::string> epoch,
+                   EpochParam(request, &r.body));
   return TrackCategoryInput{std::move(robot), TrackIdParam(request),
-                            std::move(r.category), r.correction};
+                            std::move(r.request.category), r.request.correction,
+                            std::move(epoch)};
 }
 
 StatusOr<TrackRecognizeInput> DecodeTrackRecognize(const HttpRequest& request) {
-  ASSIGN_OR_RETURN(const int top,
-                   TrackBody(request, api::ParseTrackRecognizeRequest));
+  ASSIGN_OR_RETURN(auto r, TrackBody(request, api::ParseTrackRecognizeRequest));
   ASSIGN_OR_RETURN(std::string robot, RobotParam(request));
-  return TrackRecognizeInput{std::move(robot), TrackIdParam(request), top};
+  ASSIGN_OR_RETURN(std::optional<std::string> epoch,
+                   EpochParam(request, &r.body));
+  return TrackRecognizeInput{std::move(robot), TrackIdParam(request), r.request,
+                             std::move(epoch)};
 }
 
 StatusOr<TrackAffordanceInput> DecodeTrackAffordance(
     const HttpRequest& request) {
-  ASSIGN_OR_RETURN(std::string affordance,
+  ASSIGN_OR_RETURN(auto r,
                    TrackBody(request, api::ParseTrackAffordanceRequest));
   ASSIGN_OR_RETURN(std::string robot, RobotParam(request));
+  ASSIGN_OR_RETURN(std::optional<std::string> epoch,
+                   EpochParam(request, &r.body));
   return TrackAffordanceInput{std::move(robot), TrackIdParam(request),
-                              std::move(affordance)};
+                              std::move(r.request), std::move(epoch)};
 }
 
 StatusOr<TrackGraspInput> DecodeTrackGrasp(const HttpRequest& request) {
-  ASSIGN_OR_RETURN(api::TrackGraspRequest r,
-                   TrackBody(request, api::ParseTrackGraspRequest));
+  ASSIGN_OR_RETURN(auto r, TrackBody(request, api::ParseTrackGraspRequest));
   TrackGraspInput in;
-  ASSIGN_OR_RETURN(in.X_WG, ToPose(r.pose));
+  ASSIGN_OR_RETURN(in.X_WG, ToPose(r.request.pose));
   ASSIGN_OR_RETURN(in.robot, RobotParam(request));
   in.track_id = TrackIdParam(request);
-  in.affordance = std::move(r.affordance);
+  in.affordance = std::move(r.request.affordance);
+  ASSIGN_OR_RETURN(in.epoch, EpochParam(request, &r.body));
   return in;
 }
 
 StatusOr<TrackPlanInput> DecodeTrackPlan(const HttpRequest& request) {
-  ASSIGN_OR_RETURN(api::TrackPlanRequest r,
-                   TrackBody(request, api::ParseTrackPlanRequest));
+  ASSIGN_OR_RETURN(auto r, TrackBody(request, api::ParseTrackPlanRequest));
   TrackPlanInput in;
-  if (r.workspace) {
-    ASSIGN_OR_RETURN(in.workspace, ToWorkspace(*r.workspace));
+  if (r.request.workspace) {
+    ASSIGN_OR_RETURN(in.workspace, ToWorkspace(*r.request.workspace));
   }
   ASSIGN_OR_RETURN(in.robot, RobotParam(request));
   in.track_id = TrackIdParam(request);
-  in.affordance = std::move(r.affordance);
+  in.affordance = std::move(r.request.affordance);
+  ASSIGN_OR_RETURN(in.epoch, EpochParam(request, &r.body));
   return in;
 }
 
@@ -243,12 +275,14 @@ api::SceneObjectWire ToWire(const ObjectSnapshot& o) {
   if (o.indices) {
     w.indices = std::vector<int64_t>(o.indices->begin(), o.indices->end());
   }
+  w.epoch = o.epoch;
   return w;
 }
 
 api::ObjectListResponse ToWire(const ObjectList& list) {
   api::ObjectListResponse w;
   w.robot = list.robot;
+  w.epoch = list.epoch;
   w.frame = list.frame;
   w.objects.reserve(list.objects.size());
   for (const ObjectSnapshot& o : list.objects) w.objects.push_back(ToWire(o));

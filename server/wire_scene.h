@@ -58,26 +58,37 @@ StatusOr<std::optional<int64_t>> AfterParam(const HttpRequest& request);
 /// digits only, so it cannot overflow.
 int64_t TrackIdParam(const HttpRequest& request);
 
+/// The epoch a by-TrackID request sends back: the query parameter `epoch`,
+/// or the body's "epoch" field when `body` is given (a POST); nullopt when
+/// neither is there. InvalidArgument "/epoch: ..." for a malformed one or
+/// for both given and different.
+StatusOr<std::optional<std::string>> EpochParam(const HttpRequest& request,
+                                                const api::Json* body);
+
 /// The teaching actions on one tracked object, POST
 /// /v1/robots/{robot}/objects/{track_id}/...: the body (content type, JSON,
-/// fields; names are validated there), then the robot.
+/// fields; names are validated there), then the robot, then the epoch
+/// (EpochParam).
 struct TrackCategoryInput {
   std::string robot;
   int64_t track_id = 0;
   std::string category;
   bool correction = false;
+  std::optional<std::string> epoch;
 };
 StatusOr<TrackCategoryInput> DecodeTrackCategory(const HttpRequest& request);
 struct TrackRecognizeInput {
   std::string robot;
   int64_t track_id = 0;
   int top = 5;
+  std::optional<std::string> epoch;
 };
 StatusOr<TrackRecognizeInput> DecodeTrackRecognize(const HttpRequest& request);
 struct TrackAffordanceInput {
   std::string robot;
   int64_t track_id = 0;
   std::string affordance;
+  std::optional<std::string> epoch;
 };
 StatusOr<TrackAffordanceInput> DecodeTrackAffordance(
     const HttpRequest& request);
@@ -87,6 +98,7 @@ struct TrackGraspInput {
   std::string affordance;
   /// In the frame of the robot's scene cloud.
   perception::Pose X_WG;
+  std::optional<std::string> epoch;
 };
 StatusOr<TrackGraspInput> DecodeTrackGrasp(const HttpRequest& request);
 struct TrackPlanInput {
@@ -94,6 +106,7 @@ struct TrackPlanInput {
   int64_t track_id = 0;
   std::optional<std::string> affordance;
   std::optional<models::Workspace> workspace;
+  std::optional<std::string> epoch;
 };
 StatusOr<TrackPlanInput> DecodeTrackPlan(const HttpRequest& request);
 

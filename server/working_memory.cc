@@ -1,6 +1,8 @@
 #include "server/working_memory.h"
 
 #include <cmath>
+#include <cstdio>
+#include <random>
 
 namespace engram::server {
 
@@ -22,6 +24,18 @@ bool NeedsRecognition(const TrackedObject& object, uint64_t generation,
          params.min_points_change * std::max(before, 1.0);
 }
 
+std::string WorkingMemory::NewProcessEpoch() {
+  std::random_device device;
+  const uint64_t random = (static_cast<uint64_t>(device()) << 32) ^ device();
+  const auto start = std::chrono::duration_cast<std::chrono::seconds>(
+      std::chrono::system_clock::now().time_since_epoch());
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%08llx%016llx",
+                static_cast<unsigned long long>(start.count() & 0xffffffffu),
+                static_cast<unsigned long long>(random));
+  return buf;
+}
+
 std::shared_ptr<RobotMemory> WorkingMemory::GetOrCreate(
     const std::string& robot) {
   const std::chrono::steady_clock::time_point now = clock_();
@@ -36,7 +50,10 @@ std::shared_ptr<RobotMemory> WorkingMemory::GetOrCreate(
     }
   }
   Entry& e = robots_[robot];
-  if (!e.memory) e.memory = std::make_shared<RobotMemory>(tracker_params_);
+  if (!e.memory) {
+    e.memory = std::make_shared<RobotMemory>(
+        tracker_params_, epoch_ + "." + std::to_string(++made_));
+  }
   e.last_scene = now;
   return e.memory;
 }

@@ -17,6 +17,17 @@
 // (a robot name costs what its scenes hold, up to the point limit each, and
 // any robot token may name a new one).
 //
+// Epochs: a robot's TrackIDs mean something only in the memory that gave
+// them. Each RobotMemory carries an epoch, "<process>.<n>": <process> is
+// this WorkingMemory's own, drawn once when it is made (the start time in
+// Unix seconds, 8 hex digits, then 64 bits of std::random_device, 16 hex
+// digits), so that no two engramd processes, replicas of one fleet or one
+// replica before and after a restart, share one; <n> counts the robot
+// memories this WorkingMemory has made (1, 2, ...), so that a robot that is
+// forgotten and comes back gets a new epoch too. A robot that sends an
+// epoch back with a TrackID learns that its tracks are gone instead of
+// acting on another track of the same number (docs/fleet.md).
+//
 // Thread-safety: WorkingMemory's map is guarded by its own mutex; each
 // RobotMemory is guarded by its `mu`, which callers hold while they read or
 // change it, so robots never wait for each other.
@@ -81,8 +92,12 @@ bool NeedsRecognition(const TrackedObject& object, uint64_t generation,
                       const RefreshParams& params);
 
 struct RobotMemory {
-  explicit RobotMemory(const perception::TrackerParams& tracker_params)
-      : tracker(tracker_params) {}
+  RobotMemory(const perception::TrackerParams& tracker_params,
+              std::string epoch_in)
+      : epoch(std::move(epoch_in)), tracker(tracker_params) {}
+
+  /// This memory's epoch (see above); never changes, read without `mu`.
+  const std::string epoch;
 
   /// Guards everything below.
   mutable std::mutex mu;
@@ -112,12 +127,19 @@ class WorkingMemory {
       Clock clock = std::chrono::steady_clock::now)
       : tracker_params_(tracker_params),
         forget_after_(forget_after),
-        clock_(std::move(clock)) {}
+        clock_(std::move(clock)),
+        epoch_(NewProcessEpoch()) {}
 
-  /// The memory of `robot` for a scene it posts now, created empty on first
-  /// use; first forgets every other robot idle for longer than
-  /// forget_after. A caller's pointer keeps a forgotten robot's memory alive
-  /// until it lets go.
+  /// The process part of every epoch this WorkingMemory gives: 24 hex
+  /// digits, the start time then 64 random bits.
+  const std::string& epoch() const { return epoch_; }
+  /// A new process epoch (what the constructor draws).
+  static std::string NewProcessEpoch();
+
+  /// The memory of `robot` for a scene it posts now, created empty (with a
+  /// new epoch) on first use; first forgets every other robot idle for longer
+  /// than forget_after. A caller's pointer keeps a forgotten robot's memory
+  /// alive until it lets go.
   std::shared_ptr<RobotMemory> GetOrCreate(const std::string& robot);
   /// The memory of `robot`, or null if it has sent no scene (or was
   /// forgotten). Reading does not count as activity.
@@ -134,8 +156,11 @@ class WorkingMemory {
   perception::TrackerParams tracker_params_;
   std::chrono::milliseconds forget_after_;
   Clock clock_;
+  const std::string epoch_;
   mutable std::mutex mu_;
   std::map<std::string, Entry> robots_;
+  /// Robot memories made so far (the <n> of their epochs).
+  uint64_t made_ = 0;
 };
 
 }  // namespace engram::server

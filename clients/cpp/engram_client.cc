@@ -57,6 +57,12 @@ StatusOr<std::string> TrackPath(RouteId id, const std::string& robot,
   return PathOf(id, {{"robot", robot}, {"track_id", std::to_string(track_id)}});
 }
 
+// A by-TrackID body with the epoch the caller sends back, if any.
+Json WithEpoch(Json body, const std::optional<std::string>& epoch) {
+  if (epoch) body["epoch"] = *epoch;
+  return body;
+}
+
 Json WorkspaceJson(const api::WireWorkspace& w) {
   Json ws = Json::object();
   if (w.base) {
@@ -259,11 +265,13 @@ StatusOr<api::ObjectListResponse> Client::ListObjects(
   return api::ParseObjectListResponse(out);
 }
 
-StatusOr<api::SceneObjectWire> Client::GetObject(const std::string& robot,
-                                                 int64_t track_id) {
+StatusOr<api::SceneObjectWire> Client::GetObject(
+    const std::string& robot, int64_t track_id,
+    const std::optional<std::string>& epoch) {
   last_ = Exchange();  // a refused TrackID sends nothing
-  ASSIGN_OR_RETURN(const std::string path,
+  ASSIGN_OR_RETURN(std::string path,
                    TrackPath(RouteId::kGetObject, robot, track_id));
+  if (epoch) path += "?epoch=" + EncodePathSegment(*epoch);
   ASSIGN_OR_RETURN(Json out,
                    Call(MethodOf(RouteId::kGetObject), path, nullptr));
   return api::ParseSceneObject(out, "");
@@ -290,36 +298,38 @@ StatusOr<std::optional<Json>> Client::LatestScene(
   return std::optional<Json>(*std::move(parsed));
 }
 
-StatusOr<api::TeachViewResponse> Client::TeachTrack(const std::string& robot,
-                                                    int64_t track_id,
-                                                    const std::string& category,
-                                                    bool correction) {
+StatusOr<api::TeachViewResponse> Client::TeachTrack(
+    const std::string& robot, int64_t track_id, const std::string& category,
+    bool correction, const std::optional<std::string>& epoch) {
   last_ = Exchange();  // a refused TrackID sends nothing
   ASSIGN_OR_RETURN(const std::string path,
                    TrackPath(RouteId::kTrackCategory, robot, track_id));
-  const Json body = {{"category", category}, {"correction", correction}};
+  const Json body =
+      WithEpoch({{"category", category}, {"correction", correction}}, epoch);
   ASSIGN_OR_RETURN(Json out,
                    Call(MethodOf(RouteId::kTrackCategory), path, &body));
   return api::ParseTeachViewResponse(out);
 }
 
 StatusOr<api::RecognizeResponse> Client::RecognizeTrack(
-    const std::string& robot, int64_t track_id) {
+    const std::string& robot, int64_t track_id,
+    const std::optional<std::string>& epoch) {
   last_ = Exchange();  // a refused TrackID sends nothing
   ASSIGN_OR_RETURN(const std::string path,
                    TrackPath(RouteId::kTrackRecognize, robot, track_id));
-  const Json body = Json::object();
+  const Json body = WithEpoch(Json::object(), epoch);
   ASSIGN_OR_RETURN(Json out,
                    Call(MethodOf(RouteId::kTrackRecognize), path, &body));
   return api::ParseRecognizeResponse(out);
 }
 
 StatusOr<api::TeachAffordanceResponse> Client::TeachTrackAffordance(
-    const std::string& robot, int64_t track_id, const std::string& affordance) {
+    const std::string& robot, int64_t track_id, const std::string& affordance,
+    const std::optional<std::string>& epoch) {
   last_ = Exchange();  // a refused TrackID sends nothing
   ASSIGN_OR_RETURN(const std::string path,
                    TrackPath(RouteId::kTrackAffordance, robot, track_id));
-  const Json body = {{"affordance", affordance}};
+  const Json body = WithEpoch({{"affordance", affordance}}, epoch);
   ASSIGN_OR_RETURN(Json out,
                    Call(MethodOf(RouteId::kTrackAffordance), path, &body));
   return api::ParseTeachAffordanceResponse(out);
@@ -327,11 +337,12 @@ StatusOr<api::TeachAffordanceResponse> Client::TeachTrackAffordance(
 
 StatusOr<api::TeachGraspResponse> Client::TeachTrackGrasp(
     const std::string& robot, int64_t track_id, const api::WirePose& X_WG,
-    const std::string& affordance) {
+    const std::string& affordance, const std::optional<std::string>& epoch) {
   last_ = Exchange();  // a refused TrackID sends nothing
   ASSIGN_OR_RETURN(const std::string path,
                    TrackPath(RouteId::kTrackGrasp, robot, track_id));
-  const Json body = {{"pose", api::ToJson(X_WG)}, {"affordance", affordance}};
+  const Json body = WithEpoch(
+      {{"pose", api::ToJson(X_WG)}, {"affordance", affordance}}, epoch);
   ASSIGN_OR_RETURN(Json out, Call(MethodOf(RouteId::kTrackGrasp), path, &body));
   return api::ParseTeachGraspResponse(out);
 }
@@ -339,11 +350,12 @@ StatusOr<api::TeachGraspResponse> Client::TeachTrackGrasp(
 StatusOr<api::PlanGraspResponse> Client::PlanTrackGrasp(
     const std::string& robot, int64_t track_id,
     const std::optional<std::string>& affordance,
-    const std::optional<api::WireWorkspace>& workspace) {
+    const std::optional<api::WireWorkspace>& workspace,
+    const std::optional<std::string>& epoch) {
   last_ = Exchange();  // a refused TrackID sends nothing
   ASSIGN_OR_RETURN(const std::string path,
                    TrackPath(RouteId::kTrackPlanGrasp, robot, track_id));
-  Json body = Json::object();
+  Json body = WithEpoch(Json::object(), epoch);
   if (affordance) body["affordance"] = *affordance;
   if (workspace) body["workspace"] = WorkspaceJson(*workspace);
   ASSIGN_OR_RETURN(Json out,

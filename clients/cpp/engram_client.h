@@ -114,39 +114,47 @@ class Client {
   /// GET /v1/robots/{robot}/objects: the world model. NotFound naming a
   /// robot that has sent no scene.
   StatusOr<api::ObjectListResponse> ListObjects(const std::string& robot);
-  /// GET /v1/robots/{robot}/objects/{track_id}. NotFound naming the track.
-  StatusOr<api::SceneObjectWire> GetObject(const std::string& robot,
-                                           int64_t track_id);
+  /// GET /v1/robots/{robot}/objects/{track_id}[?epoch=E]. NotFound naming
+  /// the track.
+  StatusOr<api::SceneObjectWire> GetObject(
+      const std::string& robot, int64_t track_id,
+      const std::optional<std::string>& epoch = std::nullopt);
   /// GET /v1/robots/{robot}/scene[?after=N]: {"frame", "encoding", "count",
   /// "data"} for display, or nullopt when `after` is the latest frame (the
   /// server's 204).
   StatusOr<std::optional<api::Json>> LatestScene(
       const std::string& robot, std::optional<int64_t> after = std::nullopt);
   /// By TrackID, each with the track's latest view; answers as the
-  /// cloud-carrying endpoints. teach-category (correct-category when
-  /// `correction`).
-  StatusOr<api::TeachViewResponse> TeachTrack(const std::string& robot,
-                                              int64_t track_id,
-                                              const std::string& category,
-                                              bool correction = false);
+  /// cloud-carrying endpoints. `epoch`, when given, is the epoch of the
+  /// scene answer the TrackID came from (api::SceneResponse::epoch): the
+  /// server refuses the request with Aborted (409, "stale epoch: ...") when
+  /// the robot's working memory is no longer that one (docs/fleet.md).
+  /// teach-category (correct-category when `correction`).
+  StatusOr<api::TeachViewResponse> TeachTrack(
+      const std::string& robot, int64_t track_id, const std::string& category,
+      bool correction = false,
+      const std::optional<std::string>& epoch = std::nullopt);
   /// ask-category.
-  StatusOr<api::RecognizeResponse> RecognizeTrack(const std::string& robot,
-                                                  int64_t track_id);
+  StatusOr<api::RecognizeResponse> RecognizeTrack(
+      const std::string& robot, int64_t track_id,
+      const std::optional<std::string>& epoch = std::nullopt);
   /// teach-affordance.
   StatusOr<api::TeachAffordanceResponse> TeachTrackAffordance(
-      const std::string& robot, int64_t track_id,
-      const std::string& affordance);
+      const std::string& robot, int64_t track_id, const std::string& affordance,
+      const std::optional<std::string>& epoch = std::nullopt);
   /// teach-grasp: X_WG in the frame of the robot's scene cloud (kinesthetic
   /// teaching), approaching along its +z.
   StatusOr<api::TeachGraspResponse> TeachTrackGrasp(
       const std::string& robot, int64_t track_id, const api::WirePose& X_WG,
-      const std::string& affordance);
+      const std::string& affordance,
+      const std::optional<std::string>& epoch = std::nullopt);
   /// grasp: plans for the track's latest view (templates of `affordance`
   /// when given, else of the recognised one), within `workspace`.
   StatusOr<api::PlanGraspResponse> PlanTrackGrasp(
       const std::string& robot, int64_t track_id,
       const std::optional<std::string>& affordance = std::nullopt,
-      const std::optional<api::WireWorkspace>& workspace = std::nullopt);
+      const std::optional<api::WireWorkspace>& workspace = std::nullopt,
+      const std::optional<std::string>& epoch = std::nullopt);
 
   /// Admin: creates a token and returns {"name", "role", "token"}.
   StatusOr<api::Json> CreateToken(const std::string& name,

@@ -95,8 +95,14 @@ class SceneTest(LiveServerTest):
         self.assertEqual(sorted(o["track_id"] for o in world["objects"]),
                          sorted(o["track_id"] for o in out["objects"]))
         first = world["objects"][0]
-        self.assertEqual(self.reader.object("pcd_bot", first["track_id"]),
-                         first)
+        # One object answers as in the list, with the epoch the list and the
+        # scenes carry once for all.
+        self.assertRegex(out["epoch"], r"^[0-9a-f]{24}\.\d+$")
+        self.assertEqual(again["epoch"], out["epoch"])
+        self.assertEqual(world["epoch"], out["epoch"])
+        one = self.reader.object("pcd_bot", first["track_id"])
+        self.assertEqual(one.pop("epoch"), out["epoch"])
+        self.assertEqual(one, first)
         robots = {r["robot"]: r for r in self.reader.robots()["robots"]}
         self.assertEqual(robots["pcd_bot"]["frames"], 2)
         self.assertEqual(robots["pcd_bot"]["objects"], len(out["objects"]))
@@ -251,6 +257,35 @@ class SceneTest(LiveServerTest):
                                           max_reach=0.1)
         self.assertFalse(far["found"])
         self.assertTrue(far["reason"])
+
+    def test_stale_epoch_is_409_naming_both(self):
+        out = self.post("epoch_bot", self.teacher)
+        track = out["objects"][0]["track_id"]
+        epoch = out["epoch"]
+        # The current epoch is accepted, in the body or the query.
+        self.assertIn("scores", self.robot.recognize_track(
+            "epoch_bot", track, epoch=epoch))
+        self.assertEqual(self.reader.object("epoch_bot", track,
+                                            epoch=epoch)["epoch"], epoch)
+        stale = "0" * 24 + ".1"
+        for call, args in (
+                (self.reader.object, ("epoch_bot", track)),
+                (self.teacher.teach_track, ("epoch_bot", track, "x")),
+                (self.robot.recognize_track, ("epoch_bot", track)),
+                (self.teacher.teach_track_affordance,
+                 ("epoch_bot", track, "x")),
+                (self.teacher.teach_track_grasp,
+                 ("epoch_bot", track, ((0, 0, 1), (0, 0, 0, 1)), "x")),
+                (self.robot.plan_track_grasp, ("epoch_bot", track))):
+            e = self.assertEngramError("ABORTED", 409, call, *args,
+                                       epoch=stale)
+            self.assertIn(stale, e.message)
+            self.assertIn(epoch, e.message)
+        # A robot this server has no memory of: stale too, whatever the
+        # TrackID.
+        e = self.assertEngramError("ABORTED", 409, self.robot.recognize_track,
+                                   "never_bot", 1, epoch=epoch)
+        self.assertIn("never_bot", e.message)
 
     def test_404_names_the_robot_or_the_track(self):
         e = self.assertEngramError("NOT_FOUND", 404, self.reader.objects,

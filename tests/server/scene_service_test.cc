@@ -253,6 +253,85 @@ TEST_F(SceneServiceTest, TeachAffordanceAndGraspByTrackThenPlan) {
   EXPECT_EQ(ask->affordance.name, "top_grasp");
 }
 
+// Every answer about a robot's tracks names its memory's epoch; a
+// by-TrackID call with another epoch fails as Aborted naming both, before
+// the track is looked up, and one without an epoch acts as before.
+TEST_F(SceneServiceTest, StaleEpochIsAbortedNamingBothEpochs) {
+  StatusOr<SceneResult> out =
+      scenes_->PostScene("r1", InputOf(Sequence().front()));
+  ASSERT_OK(out.status());
+  ASSERT_FALSE(out->objects.empty());
+  const std::string epoch = out->epoch;
+  EXPECT_THAT(epoch, ::testing::MatchesRegex("[0-9a-f]{24}\\.1"));
+  EXPECT_EQ(epoch.substr(0, 24), scenes_->process_epoch());
+  const int64_t id = out->objects.front().track_id;
+  StatusOr<SceneResult> again =
+      scenes_->PostScene("r1", InputOf(Sequence()[1]));
+  ASSERT_OK(again.status());
+  EXPECT_EQ(again->epoch, epoch);
+  StatusOr<ObjectList> list = scenes_->ListObjects("r1");
+  ASSERT_OK(list.status());
+  EXPECT_EQ(list->epoch, epoch);
+  for (const ObjectSnapshot& o : list->objects) EXPECT_FALSE(o.epoch);
+  StatusOr<ObjectSnapshot> one = scenes_->GetObject("r1", id, epoch);
+  ASSERT_OK(one.status());
+  EXPECT_EQ(one->epoch.value_or(""), epoch);
+  ASSERT_OK(scenes_->Recognize("r1", id, 5, epoch).status());
+  ASSERT_OK(scenes_->Recognize("r1", id, 5).status());
+
+  // Another robot's memory is new: the same process, another epoch.
+  StatusOr<SceneResult> other =
+      scenes_->PostScene("r2", InputOf(Sequence().front()));
+  ASSERT_OK(other.status());
+  EXPECT_NE(other->epoch, epoch);
+  EXPECT_EQ(other->epoch.substr(0, 24), scenes_->process_epoch());
+
+  const std::string stale = other->epoch;
+  auto stale_error =
+      StatusIs(StatusCode::kAborted,
+               ::testing::AllOf(HasSubstr("stale epoch"), HasSubstr(stale),
+                                HasSubstr(epoch)));
+  EXPECT_THAT(scenes_->GetObject("r1", id, stale).status(), stale_error);
+  // Before the track: an unknown TrackID of a stale epoch is stale too.
+  EXPECT_THAT(scenes_->GetObject("r1", 99, stale).status(), stale_error);
+  EXPECT_THAT(scenes_->Recognize("r1", id, 5, stale).status(), stale_error);
+  EXPECT_THAT(
+      scenes_->TeachCategory("r1", id, "mug", false, "t", stale).status(),
+      stale_error);
+  EXPECT_THAT(
+      scenes_->TeachAffordance("r1", id, "top_grasp", "t", stale).status(),
+      stale_error);
+  EXPECT_THAT(
+      scenes_->TeachGrasp("r1", id, "top_grasp", perception::Pose(), "t", stale)
+          .status(),
+      stale_error);
+  EXPECT_THAT(
+      scenes_->PlanGrasp("r1", id, std::nullopt, std::nullopt, stale).status(),
+      stale_error);
+  // Nothing was taught through the refused calls.
+  EXPECT_EQ(knowledge_->Summary().views, 0u);
+  // A robot with no memory here: any epoch is stale.
+  EXPECT_THAT(scenes_->Recognize("r3", 1, 5, epoch).status(),
+              StatusIs(StatusCode::kAborted,
+                       ::testing::AllOf(HasSubstr("r3"), HasSubstr(epoch))));
+}
+
+// A new service (a restart, another replica) gives other epochs.
+TEST_F(SceneServiceTest, EachServiceHasItsOwnEpoch) {
+  SceneService second(knowledge_.get());
+  EXPECT_NE(second.process_epoch(), scenes_->process_epoch());
+  StatusOr<SceneResult> a =
+      scenes_->PostScene("r1", InputOf(Sequence().front()));
+  StatusOr<SceneResult> b = second.PostScene("r1", InputOf(Sequence().front()));
+  ASSERT_OK(a.status());
+  ASSERT_OK(b.status());
+  EXPECT_NE(a->epoch, b->epoch);
+  ASSERT_FALSE(a->objects.empty());
+  EXPECT_THAT(
+      second.GetObject("r1", a->objects.front().track_id, a->epoch).status(),
+      StatusIs(StatusCode::kAborted, HasSubstr(a->epoch)));
+}
+
 TEST_F(SceneServiceTest, UnknownRobotAndTrackAreClearErrors) {
   EXPECT_THAT(scenes_->GetObject("r1", 1).status(),
               StatusIs(StatusCode::kNotFound, HasSubstr("r1")));

@@ -140,6 +140,107 @@ TEST(WireSceneTest, SnapshotEncodesAsTheWireObject) {
   EXPECT_FALSE(ToWire(o).confidence.has_value());
 }
 
+// A POST on robot r1's track 3 with `body` (a literal: HttpRequest::body
+// is a view).
+HttpRequest TrackRequestOf(const char* body) {
+  HttpRequest r;
+  r.params = {"r1", "3"};
+  r.content_type = kJsonContentType;
+  r.body = body;
+  return r;
+}
+
+// A by-TrackID request's epoch: the body's "epoch" field or the query's
+// ?epoch=, either or both when they agree; a malformed one names /epoch.
+TEST(WireSceneTest, TheEpochComesFromTheBodyOrTheQuery) {
+  HttpRequest r = TrackRequestOf(R"({"category": "mug"})");
+  StatusOr<TrackCategoryInput> in = DecodeTrackCategory(r);
+  ASSERT_OK(in.status());
+  EXPECT_FALSE(in->epoch.has_value());
+  EXPECT_EQ(in->track_id, 3);
+
+  r.body = R"({"category": "mug", "epoch": "00ab.1"})";
+  in = DecodeTrackCategory(r);
+  ASSERT_OK(in.status());
+  EXPECT_EQ(in->epoch.value_or(""), "00ab.1");
+  r.query.emplace("epoch", "00ab.1");
+  in = DecodeTrackCategory(r);
+  ASSERT_OK(in.status());
+  EXPECT_EQ(in->epoch.value_or(""), "00ab.1");
+  r.body = R"({"category": "mug", "epoch": "00ab.2"})";
+  EXPECT_THAT(DecodeTrackCategory(r).status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("/epoch")));
+  r.body = R"({"category": "mug"})";
+  in = DecodeTrackCategory(r);
+  ASSERT_OK(in.status());
+  EXPECT_EQ(in->epoch.value_or(""), "00ab.1");
+
+  for (const char* body :
+       {R"({"epoch": 7})", R"({"epoch": ""})", R"({"epoch": "a b"})"}) {
+    HttpRequest bad = TrackRequestOf(body);
+    EXPECT_THAT(DecodeTrackRecognize(bad).status(),
+                StatusIs(StatusCode::kInvalidArgument, HasSubstr("/epoch")))
+        << body;
+  }
+  HttpRequest get;
+  get.params = {"r1", "3"};
+  get.query.emplace("epoch", "x/y");
+  EXPECT_THAT(EpochParam(get, nullptr).status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("/epoch")));
+
+  // Every action takes it beside its own fields.
+  HttpRequest plan = TrackRequestOf(R"({"epoch": "e.1"})");
+  StatusOr<TrackPlanInput> p = DecodeTrackPlan(plan);
+  ASSERT_OK(p.status());
+  EXPECT_EQ(p->epoch.value_or(""), "e.1");
+  HttpRequest aff = TrackRequestOf(R"({"affordance": "top", "epoch": "e.1"})");
+  StatusOr<TrackAffordanceInput> a = DecodeTrackAffordance(aff);
+  ASSERT_OK(a.status());
+  EXPECT_EQ(a->epoch.value_or(""), "e.1");
+  HttpRequest grasp = TrackRequestOf(
+      R"({"pose": {"position": [0, 0, 1], "orientation": [0, 0, 0, 1]},)"
+      R"( "affordance": "top", "epoch": "e.1"})");
+  StatusOr<TrackGraspInput> g = DecodeTrackGrasp(grasp);
+  ASSERT_OK(g.status());
+  EXPECT_EQ(g->epoch.value_or(""), "e.1");
+}
+
+// The epoch is in the scene answer and the listing once, and in the answer
+// for one object.
+TEST(WireSceneTest, AnswersCarryTheEpoch) {
+  SceneResult result;
+  result.robot = "r1";
+  result.epoch = "abc.1";
+  result.objects.emplace_back();
+  result.objects.back().track_id = 1;
+  DecodedScene decoded;
+  decoded.decode_ms = 1.0;
+  const api::Json scene = api::ToJson(ToWire(result, decoded));
+  EXPECT_EQ(scene.at("epoch"), "abc.1");
+  EXPECT_FALSE(scene.at("objects").at(0).contains("epoch"));
+  StatusOr<api::SceneResponse> parsed = api::ParseSceneResponse(scene);
+  ASSERT_OK(parsed.status());
+  EXPECT_EQ(parsed->epoch, "abc.1");
+
+  ObjectList list;
+  list.robot = "r1";
+  list.epoch = "abc.1";
+  const api::Json listing = api::ToJson(ToWire(list));
+  EXPECT_EQ(listing.at("epoch"), "abc.1");
+  StatusOr<api::ObjectListResponse> l = api::ParseObjectListResponse(listing);
+  ASSERT_OK(l.status());
+  EXPECT_EQ(l->epoch, "abc.1");
+
+  ObjectSnapshot one;
+  one.track_id = 1;
+  one.epoch = "abc.1";
+  const api::Json object = api::ToJson(ToWire(one));
+  EXPECT_EQ(object.at("epoch"), "abc.1");
+  StatusOr<api::SceneObjectWire> o = api::ParseSceneObject(object, "");
+  ASSERT_OK(o.status());
+  EXPECT_EQ(o->epoch.value_or(""), "abc.1");
+}
+
 TEST(WireSceneTest, ThePreconditionRuleIsTheWiresRule) {
   for (const char* name : {"mug", "Mug_2.b-x", "9lives", "", " mug", "_mug",
                            "mug/cup", "tasse\xc3\xa9", "a b",

@@ -45,6 +45,26 @@ TEST(WorkingMemoryTest, IdleRobotIsForgottenWithItsMemory) {
   EXPECT_EQ(memory.GetOrCreate("r1")->scene, nullptr);
 }
 
+// A forgotten robot's TrackIDs start again from 1: its new memory has a new
+// epoch, so that a TrackID of the old one is told apart. Epochs of one
+// WorkingMemory share its process part; another WorkingMemory (a restart,
+// another replica) has its own.
+TEST(WorkingMemoryTest, ANewMemoryHasANewEpoch) {
+  std::chrono::steady_clock::time_point now{};
+  WorkingMemory memory({}, seconds(10), [&] { return now; });
+  EXPECT_THAT(memory.epoch(), ::testing::MatchesRegex("[0-9a-f]{24}"));
+  const std::string first = memory.GetOrCreate("r1")->epoch;
+  EXPECT_EQ(first, memory.epoch() + ".1");
+  EXPECT_EQ(memory.GetOrCreate("r1")->epoch, first);
+  EXPECT_EQ(memory.GetOrCreate("r2")->epoch, memory.epoch() + ".2");
+  now += seconds(11);
+  memory.GetOrCreate("r2");  // r1 is forgotten
+  ASSERT_EQ(memory.Find("r1"), nullptr);
+  EXPECT_EQ(memory.GetOrCreate("r1")->epoch, memory.epoch() + ".3");
+  WorkingMemory other;
+  EXPECT_NE(other.epoch(), memory.epoch());
+}
+
 TEST(WorkingMemoryTest, ARobotInUseOutlivesItsForgetting) {
   std::chrono::steady_clock::time_point now{};
   WorkingMemory memory({}, seconds(10), [&] { return now; });

@@ -327,11 +327,17 @@ class Client:
                 frame; give ``table_normal`` in that frame too). Default: the
                 origin.
 
-        Returns ``{"robot", "frame", "table": {"normal", "point"} or None,
+        Returns ``{"robot", "epoch", "frame", "table": {"normal", "point"} or
+        None,
         "objects": [{"track_id", "box": {"center", "dimensions",
         "orientation"}, "points", "category", "confidence", "scores",
         "affordance", "first_frame", "last_frame", "missed"}], "timing_ms"}``;
         ``table`` is None (and ``objects`` empty) when no table is found.
+        ``epoch`` names the robot's working memory on the server that
+        answered: pass it back (``epoch=``) with a TrackID of this answer and
+        the server answers 409 ``ABORTED`` ("stale epoch: ...") instead of
+        acting on another object once that memory is gone (a restart, a
+        failover to another replica; docs/fleet.md).
         """
         if (width is None) != (height is None):
             raise ValueError("width and height: give both or neither")
@@ -359,16 +365,22 @@ class Client:
 
     def objects(self, robot: str) -> Json:
         """``GET /v1/robots/{robot}/objects``: the robot's world model,
-        ``{"robot", "frame", "objects": [Object...]}`` (objects as in
+        ``{"robot", "epoch", "frame", "objects": [Object...]}`` (objects as in
         :meth:`post_scene`; ``missed`` > 0 for a track not seen in the latest
         frames, kept a few frames). NOT_FOUND for a robot that has sent no
         scene."""
         return self._call("GET", self._robot_path(robot) + "/objects")
 
-    def object(self, robot: str, track_id: int) -> Json:
-        """``GET /v1/robots/{robot}/objects/{track_id}``: one tracked object.
-        NOT_FOUND naming the robot or the track."""
-        return self._call("GET", self._track_path(robot, track_id))
+    def object(self, robot: str, track_id: int, *,
+               epoch: Optional[str] = None) -> Json:
+        """``GET /v1/robots/{robot}/objects/{track_id}``: one tracked object,
+        with the ``epoch`` of the robot's working memory. NOT_FOUND naming
+        the robot or the track; with ``epoch`` (sent as ``?epoch=``), 409
+        ``ABORTED`` when it is not the current one."""
+        path = self._track_path(robot, track_id)
+        if epoch is not None:
+            path += "?epoch=" + urllib.parse.quote(str(epoch), safe="")
+        return self._call("GET", path)
 
     def latest_scene(self, robot: str,
                      after: Optional[int] = None) -> Optional[Json]:
@@ -385,35 +397,48 @@ class Client:
             path += f"?after={after}"
         return self._call("GET", path, allow_empty=True)
 
+    # Every by-TrackID call takes ``epoch``: the ``epoch`` of the scene
+    # answer the TrackID came from. Given, the server refuses the call with
+    # 409 ``ABORTED`` ("stale epoch: ...") when the robot's working memory
+    # is no longer that one; omitted, it acts on whatever track has the
+    # number now.
+
     def teach_track(self, robot: str, track_id: int, category: str,
-                    correction: bool = False) -> Json:
+                    correction: bool = False, *,
+                    epoch: Optional[str] = None) -> Json:
         """teach-category (or correct-category with ``correction``) by
         TrackID, with the track's latest view. Answers as :meth:`teach`."""
         body: Json = {"category": category, "correction": bool(correction)}
         return self._call("POST",
-                          self._track_path(robot, track_id) + "/category", body)
+                          self._track_path(robot, track_id) + "/category",
+                          self._with_epoch(body, epoch))
 
-    def recognize_track(self, robot: str, track_id: int) -> Json:
+    def recognize_track(self, robot: str, track_id: int, *,
+                        epoch: Optional[str] = None) -> Json:
         """ask-category by TrackID. Answers as :meth:`recognize`."""
         return self._call("POST",
-                          self._track_path(robot, track_id) + "/recognize", {})
+                          self._track_path(robot, track_id) + "/recognize",
+                          self._with_epoch({}, epoch))
 
     def teach_track_affordance(self, robot: str, track_id: int,
-                               affordance: str) -> Json:
+                               affordance: str, *,
+                               epoch: Optional[str] = None) -> Json:
         """teach-affordance by TrackID. Answers as
         :meth:`teach_affordance`."""
         return self._call("POST",
                           self._track_path(robot, track_id) + "/affordance",
-                          {"affordance": affordance})
+                          self._with_epoch({"affordance": affordance}, epoch))
 
     def teach_track_grasp(self, robot: str, track_id: int, pose: PoseLike,
-                          affordance: str) -> Json:
+                          affordance: str, *,
+                          epoch: Optional[str] = None) -> Json:
         """teach-grasp by TrackID: ``pose`` (X_WG in the frame of the robot's
         scene cloud, approaching along +z; kinesthetic teaching) grasps the
         track's object. Answers as :meth:`teach_grasp`."""
         body: Json = {"pose": as_pose(pose).to_json(), "affordance": affordance}
         return self._call("POST",
-                          self._track_path(robot, track_id) + "/grasps", body)
+                          self._track_path(robot, track_id) + "/grasps",
+                          self._with_epoch(body, epoch))
 
     def plan_track_grasp(
         self,
@@ -425,11 +450,12 @@ class Client:
         max_reach: Optional[float] = None,
         box_min: Optional[Sequence[float]] = None,
         box_max: Optional[Sequence[float]] = None,
+        epoch: Optional[str] = None,
     ) -> Json:
         """grasp by TrackID: plans for the track's latest view, in the frame
         of the robot's scene cloud. Arguments and answer as
         :meth:`plan_grasp`."""
-        body: Json = {}
+        body: Json = self._with_epoch({}, epoch)
         if affordance is not None:
             body["affordance"] = affordance
         workspace = self._workspace(base, max_reach, box_min, box_max)
@@ -536,6 +562,12 @@ class Client:
             workspace["box"] = {"min": list(vector(box_min, "box_min")),
                                 "max": list(vector(box_max, "box_max"))}
         return workspace
+
+    @staticmethod
+    def _with_epoch(body: Json, epoch: Optional[str]) -> Json:
+        if epoch is not None:
+            body["epoch"] = str(epoch)
+        return body
 
     @staticmethod
     def _robot_path(robot: str) -> str:
