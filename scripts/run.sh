@@ -10,19 +10,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
 scripts/build.sh build Release -DENGRAM_WERROR=OFF
-mkdir -p var
-if [[ ! -f var/tokens.txt ]]; then
-  umask 077
-  {
-    echo "# name role secret (engramd --tokens); keep this file private"
-    for role in admin teacher robot reader; do
-      echo "$role $role egt_$(od -An -N32 -tx1 /dev/urandom | tr -d ' \n')"
-    done
-  } > var/tokens.txt
-fi
+source scripts/lib.sh
+ensure_tokens var/tokens.txt
 LISTEN=${ENGRAM_LISTEN:-127.0.0.1:8080}
 URL="http://${LISTEN}"
-token() { awk -v r="$1" '$2 == r { print $3 }' var/tokens.txt; }
+token() { token_of var/tokens.txt "$1"; }
 cat <<MSG
 
 engramd: knowledge base var/engram.db, listening on ${URL}

@@ -39,14 +39,8 @@ stop() {
 }
 trap stop EXIT
 trap 'exit 143' INT TERM
-"$engramd" --listen 127.0.0.1:0 --port-file "$run/port" \
-  --trusted-proxy 127.0.0.1 "$@" &
-for _ in $(seq 300); do
-  [[ -s "$run/port" ]] && break
-  kill -0 $! 2>/dev/null || { echo "engramd did not start" >&2; exit 1; }
-  sleep 0.1
-done
-[[ -s "$run/port" ]] || { echo "engramd did not listen in 30 s" >&2; exit 1; }
+source "$root/scripts/lib.sh"
+start_engramd "$run/port" "$engramd" --trusted-proxy 127.0.0.1 "$@"
 export ENGRAM_PUBLIC=$public
 export ENGRAM_BACKEND=127.0.0.1:$(cat "$run/port")
 export ENGRAM_ERRORS=$root/deploy/haproxy/errors
