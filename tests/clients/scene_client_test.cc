@@ -137,6 +137,24 @@ TEST_F(SceneClientTest, OrganizedScenesWorldModelAndDisplay) {
   ASSERT_OK(one);
   EXPECT_EQ(one->track_id, id);
   EXPECT_EQ(one->last_frame, 2);
+  // One epoch for the robot's memory; sent back, it is accepted while
+  // current and a stale one is ABORTED (409), on a GET and on an action.
+  EXPECT_FALSE(out->epoch.empty());
+  EXPECT_EQ(next->epoch, out->epoch);
+  EXPECT_EQ(world->epoch, out->epoch);
+  EXPECT_EQ(one->epoch.value_or(""), out->epoch);
+  ASSERT_OK(robot.GetObject("c_bot", id, out->epoch));
+  EXPECT_EQ(robot.last_exchange().path, "/v1/robots/c_bot/objects/" +
+                                            std::to_string(id) +
+                                            "?epoch=" + out->epoch);
+  ASSERT_OK(robot.RecognizeTrack("c_bot", id, out->epoch));
+  const std::string stale = "000000000000000000000000.1";
+  EXPECT_THAT(robot.GetObject("c_bot", id, stale),
+              StatusIs(StatusCode::kAborted, HasSubstr(out->epoch)));
+  EXPECT_EQ(robot.last_exchange().response.status, 409);
+  EXPECT_THAT(
+      robot.PlanTrackGrasp("c_bot", id, std::nullopt, std::nullopt, stale),
+      StatusIs(StatusCode::kAborted, HasSubstr(stale)));
 
   StatusOr<api::Json> robots = robot.ListRobots();
   ASSERT_OK(robots);
