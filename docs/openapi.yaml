@@ -575,6 +575,7 @@ paths:
                 type: object
                 properties:
                   robot: {type: string}
+                  epoch: {$ref: "#/components/schemas/Epoch"}
                   frame: {type: integer}
                   objects:
                     type: array
@@ -583,17 +584,20 @@ paths:
   /v1/robots/{robot}/objects/{track_id}:
     get:
       tags: [scenes]
-      summary: One tracked object (role reader)
+      summary: One tracked object, with the epoch (role reader)
       parameters:
         - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
         - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+        - {name: epoch, in: query, required: false, description: "the epoch the TrackID came with: 409 when it is not the current one", schema: {$ref: "#/components/schemas/Epoch"}}
       responses:
         "200":
           description: the object
           content:
             application/json:
               schema: {$ref: "#/components/schemas/SceneObject"}
+        "400": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/StaleEpoch"}
   /v1/robots/{robot}/scene:
     get:
       tags: [scenes]
@@ -624,6 +628,7 @@ paths:
       parameters:
         - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
         - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+        - {name: epoch, in: query, required: false, description: "as the body's epoch", schema: {$ref: "#/components/schemas/Epoch"}}
       requestBody:
         required: true
         content:
@@ -633,6 +638,7 @@ paths:
               additionalProperties: false
               required: [category]
               properties:
+                epoch: {$ref: "#/components/schemas/Epoch"}
                 category: {$ref: "#/components/schemas/NameString"}
                 correction: {type: boolean, default: false}
       responses:
@@ -644,6 +650,7 @@ paths:
         "400": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/StaleEpoch"}
   /v1/robots/{robot}/objects/{track_id}/recognize:
     post:
       tags: [scenes]
@@ -651,6 +658,7 @@ paths:
       parameters:
         - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
         - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+        - {name: epoch, in: query, required: false, description: "as the body's epoch", schema: {$ref: "#/components/schemas/Epoch"}}
       requestBody:
         required: true
         content:
@@ -659,6 +667,7 @@ paths:
               type: object
               additionalProperties: false
               properties:
+                epoch: {$ref: "#/components/schemas/Epoch"}
                 top: {type: integer, minimum: 1, maximum: 100, default: 5}
       responses:
         "200":
@@ -669,6 +678,7 @@ paths:
         "400": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/StaleEpoch"}
   /v1/robots/{robot}/objects/{track_id}/affordance:
     post:
       tags: [scenes]
@@ -676,6 +686,7 @@ paths:
       parameters:
         - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
         - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+        - {name: epoch, in: query, required: false, description: "as the body's epoch", schema: {$ref: "#/components/schemas/Epoch"}}
       requestBody:
         required: true
         content:
@@ -685,6 +696,7 @@ paths:
               additionalProperties: false
               required: [affordance]
               properties:
+                epoch: {$ref: "#/components/schemas/Epoch"}
                 affordance: {$ref: "#/components/schemas/NameString"}
       responses:
         "201":
@@ -695,6 +707,7 @@ paths:
         "400": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/StaleEpoch"}
   /v1/robots/{robot}/objects/{track_id}/grasps:
     post:
       tags: [scenes]
@@ -702,6 +715,7 @@ paths:
       parameters:
         - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
         - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+        - {name: epoch, in: query, required: false, description: "as the body's epoch", schema: {$ref: "#/components/schemas/Epoch"}}
       requestBody:
         required: true
         content:
@@ -711,6 +725,7 @@ paths:
               additionalProperties: false
               required: [pose, affordance]
               properties:
+                epoch: {$ref: "#/components/schemas/Epoch"}
                 pose: {$ref: "#/components/schemas/Pose"}
                 affordance: {$ref: "#/components/schemas/NameString"}
       responses:
@@ -722,6 +737,7 @@ paths:
         "400": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/StaleEpoch"}
   /v1/robots/{robot}/objects/{track_id}/grasps/plan:
     post:
       tags: [scenes]
@@ -729,6 +745,7 @@ paths:
       parameters:
         - {name: robot, in: path, required: true, schema: {$ref: "#/components/schemas/NameString"}}
         - {name: track_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+        - {name: epoch, in: query, required: false, description: "as the body's epoch", schema: {$ref: "#/components/schemas/Epoch"}}
       requestBody:
         required: true
         content:
@@ -737,6 +754,7 @@ paths:
               type: object
               additionalProperties: false
               properties:
+                epoch: {$ref: "#/components/schemas/Epoch"}
                 affordance: {$ref: "#/components/schemas/NameString"}
                 workspace: {$ref: "#/components/schemas/Workspace"}
       responses:
@@ -748,6 +766,7 @@ paths:
         "400": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/StaleEpoch"}
 components:
   securitySchemes:
     bearer:
@@ -760,6 +779,15 @@ components:
       required: true
       schema: {$ref: "#/components/schemas/NameString"}
   responses:
+    StaleEpoch:
+      description: >
+        ABORTED: the request's epoch is not the robot's current one (its
+        working memory is new: engramd restarted, another replica answers,
+        or the robot was forgotten); the message names both epochs and
+        nothing was done. Post a scene for new TrackIDs.
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
     Error:
       description: >
         The error body; the message starts with the JSON pointer of the bad
@@ -1094,10 +1122,24 @@ components:
         last_frame: {type: integer}
         missed: {type: integer}
         indices: {type: array, items: {type: integer}, description: "only with include_indices"}
+        epoch:
+          description: only in the answer for one object (GET .../objects/{track_id})
+          allOf: [{$ref: "#/components/schemas/Epoch"}]
+    Epoch:
+      type: string
+      pattern: "^[A-Za-z0-9.-]{1,64}$"
+      description: >
+        The robot's working memory on the engramd that answered: 24 hex
+        digits of the process (start time, 64 random bits), a dot, the
+        count of robot memories it has made. A by-TrackID request may send
+        it back (body field or ?epoch=) to be refused with 409 once that
+        memory is gone (docs/fleet.md).
+      example: "6763a1f29f3c0d1e2a4b5c6d.1"
     SceneResponse:
       type: object
       properties:
         robot: {type: string}
+        epoch: {$ref: "#/components/schemas/Epoch"}
         frame: {type: integer}
         table:
           type: object
