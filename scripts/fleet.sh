@@ -24,50 +24,22 @@ command -v haproxy >/dev/null || {
   echo "haproxy is not installed (scripts/install_deps.sh installs it)" >&2
   exit 1
 }
-pgbin=/usr/lib/postgresql/15/bin
-[[ -x $pgbin/postgres ]] || {
-  echo "PostgreSQL 15 is not installed (scripts/install_deps.sh installs it)" >&2
-  exit 1
-}
 listen=${ENGRAM_FLEET_LISTEN:-127.0.0.1:8090}
 fleet=$root/var/fleet
 pg=$fleet/pg
 pgport=5432  # names the socket file only: the server has no TCP listener
 ensure_tokens var/tokens.txt
-mkdir -p "$pg"
-
-# initdb and postgres refuse to run as root: as root they run as the
-# unprivileged "postgres" user, which owns the directory.
-as_pg() {
-  if ((EUID == 0)); then
-    runuser -u postgres -- "$@"
-  else
-    "$@"
-  fi
-}
-((EUID == 0)) && chown postgres: "$pg"
-if [[ ! -f $pg/data/PG_VERSION ]]; then
-  as_pg "$pgbin/initdb" -D "$pg/data" -U postgres --auth=trust \
-    --encoding=UTF8 >"$pg/initdb.log" ||
-    { cat "$pg/initdb.log" >&2; exit 1; }
-fi
 
 stop() {
   trap - EXIT INT TERM
   kill -TERM $(jobs -p) 2>/dev/null || true
   wait || true
-  as_pg "$pgbin/pg_ctl" -D "$pg/data" -m fast -w stop >/dev/null 2>&1 || true
+  stop_private_postgres "$pg"
 }
 trap stop EXIT
 trap 'exit 143' INT TERM
-as_pg "$pgbin/pg_ctl" -D "$pg/data" -l "$pg/postgres.log" -w -t 30 \
-  -o "-k $pg -p $pgport -c listen_addresses=" start >/dev/null ||
-  { tail -20 "$pg/postgres.log" >&2; exit 1; }
-psql=(psql -h "$pg" -p "$pgport" -U postgres -X -q -tA)
-if [[ -z $("${psql[@]}" -c "SELECT 1 FROM pg_database WHERE datname = 'engram'") ]]; then
-  "${psql[@]}" -c "CREATE DATABASE engram"
-fi
-db="postgresql://postgres@/engram?host=$pg&port=$pgport"
+start_private_postgres "$pg" "$pgport"
+db=$(private_postgres_database "$pg" "$pgport" engram)
 
 # One replica after the other: the first brings the schema up to date.
 # Each one's log (a line per request, health checks included) goes to

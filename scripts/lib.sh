@@ -39,3 +39,55 @@ start_engramd() {
   echo "engramd did not listen in 30 s" >&2
   exit 1
 }
+
+# PostgreSQL 15's programs (Debian's postgresql-15).
+pg_bin=/usr/lib/postgresql/15/bin
+
+# as_pg CMD...: runs CMD as the unprivileged "postgres" user when root
+# (initdb and postgres refuse to run as root), as is otherwise.
+as_pg() {
+  if ((EUID == 0)); then
+    runuser -u postgres -- "$@"
+  else
+    "$@"
+  fi
+}
+
+# start_private_postgres DIR PORT: a PostgreSQL server of its own in DIR
+# (initdb on the first run, trust authentication for "postgres"), on a Unix
+# socket in DIR only (PORT names the socket file; no TCP listener), started
+# and waited for (30 s at most). Exits 1 with the server's log when it does
+# not start. The data stays in DIR/data for the next run.
+start_private_postgres() {
+  local dir=$1 port=$2
+  [[ -x $pg_bin/postgres ]] || {
+    echo "PostgreSQL 15 is not installed (scripts/install_deps.sh installs it)" >&2
+    exit 1
+  }
+  mkdir -p "$dir"
+  ((EUID == 0)) && chown postgres: "$dir"
+  if [[ ! -f $dir/data/PG_VERSION ]]; then
+    as_pg "$pg_bin/initdb" -D "$dir/data" -U postgres --auth=trust \
+      --encoding=UTF8 >"$dir/initdb.log" ||
+      { cat "$dir/initdb.log" >&2; exit 1; }
+  fi
+  as_pg "$pg_bin/pg_ctl" -D "$dir/data" -l "$dir/postgres.log" -w -t 30 \
+    -o "-k $dir -p $port -c listen_addresses=" start >/dev/null ||
+    { tail -20 "$dir/postgres.log" >&2; exit 1; }
+}
+
+# stop_private_postgres DIR: stops start_private_postgres's server (fast).
+stop_private_postgres() {
+  as_pg "$pg_bin/pg_ctl" -D "$1/data" -m fast -w stop >/dev/null 2>&1 || true
+}
+
+# private_postgres_database DIR PORT NAME: creates database NAME on the
+# server of DIR unless it exists, and prints its libpq URI.
+private_postgres_database() {
+  local dir=$1 port=$2 name=$3
+  local psql=(psql -h "$dir" -p "$port" -U postgres -X -q -tA)
+  if [[ -z $("${psql[@]}" -c "SELECT 1 FROM pg_database WHERE datname = '$name'") ]]; then
+    "${psql[@]}" -c "CREATE DATABASE $name"
+  fi
+  echo "postgresql://postgres@/$name?host=$dir&port=$port"
+}

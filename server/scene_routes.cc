@@ -3,6 +3,8 @@
 // TrackID follows the teach endpoints, planning is a robot's. Posting and
 // acting by TrackID is acting as the robot: a token bound to robots
 // (MayActAs) may do it only as those.
+#include <type_traits>
+
 #include "server/routes.h"
 #include "server/wire.h"
 #include "server/wire_knowledge.h"
@@ -12,6 +14,17 @@ namespace engram::server {
 namespace {
 
 using api::RouteId;
+
+// The change-log id of a teach's answer (X-Engram-Change); 0 for answers
+// that change nothing.
+template <typename T, typename = void>
+struct ChangeOf {
+  static int64_t Get(const T&) { return 0; }
+};
+template <typename T>
+struct ChangeOf<T, std::void_t<decltype(T::change)>> {
+  static int64_t Get(const T& t) { return t.change; }
+};
 
 // An action on one tracked object, POST
 // /v1/robots/{robot}/objects/{track_id}/ACTION: the request is decoded by
@@ -25,7 +38,8 @@ Handler TrackAction(RouteId id, StatusOr<Input> (*decode)(const HttpRequest&),
     ASSIGN_OR_RETURN(Input in, decode(req));
     RETURN_IF_ERROR(MayActAs(who, in.robot));
     ASSIGN_OR_RETURN(auto out, wire::NameInput(act(in, who)));
-    return JsonReply(SuccessStatus(id), api::ToJson(wire::ToWire(out)));
+    return JsonReply(SuccessStatus(id), api::ToJson(wire::ToWire(out)),
+                     ChangeOf<decltype(out)>::Get(out));
   };
 }
 

@@ -24,16 +24,9 @@ SceneService::SceneService(KnowledgeService* knowledge, SceneOptions options)
       memory_(options_.tracker, options_.forget_robots_after) {}
 
 uint64_t SceneService::KnowledgeGeneration() const {
-  // Any teach, correction, deletion or import changes one of these counts;
-  // the combination changes with them (a delete followed by exactly
-  // compensating teaches between two frames is the blind spot).
-  const KnowledgeSummary k = knowledge_->Summary();
-  uint64_t h = 1469598103934665603ull;
-  for (size_t v : {k.categories, k.views, k.corrections, k.affordance_instances,
-                   k.grasp_templates}) {
-    h = (h ^ static_cast<uint64_t>(v)) * 1099511628211ull;
-  }
-  return h;
+  // Every teach, correction, deletion and import, of this replica or
+  // another, is a change of the log the learners apply in order.
+  return static_cast<uint64_t>(knowledge_->applied_change());
 }
 
 StatusOr<SceneResult> SceneService::PostScene(const std::string& robot,
