@@ -47,7 +47,11 @@ void Replicator::Step() {
   // The log's end first: once the learners hold it, every change
   // committed before this look is applied.
   StatusOr<int64_t> last = store_->LastChange();
-  Status caught = last.ok() ? knowledge_->CatchUp() : last.status();
+  // Woken by this replica's own commits too, which its writes have
+  // applied already: read the log only when it holds more.
+  Status caught = !last.ok()                             ? last.status()
+                  : *last > knowledge_->applied_change() ? knowledge_->CatchUp()
+                                                         : OkStatus();
   const int64_t applied = knowledge_->applied_change();
   std::lock_guard<std::mutex> lock(mu_);
   const bool was_reachable = state_.database_reachable;

@@ -363,26 +363,33 @@ class PostgresStore final : public KnowledgeStore {
       const PgParams range =
           PgParams().Int(after_id).Int(batch.changes.back().id);
       const DecodeHook& hook = options_.on_cloud_decode;
-      ASSIGN_OR_RETURN(
-          batch.views,
-          ReadViews(*conn_,
-                    SelectViews(internal::AddedByChanges(
-                                    "v.id", ChangeKind::kView, "$1", "$2")
-                                    .c_str()),
-                    range, /*with_clouds=*/false, hook));
-      ASSIGN_OR_RETURN(
-          batch.affordance_instances,
-          ReadAffordances(
-              *conn_, /*with_clouds=*/false, hook,
-              internal::AddedByChanges("id", ChangeKind::kAffordanceInstance,
-                                       "$1", "$2"),
-              range));
-      ASSIGN_OR_RETURN(
-          batch.grasp_templates,
-          ReadGrasps(*conn_, /*with_clouds=*/true, hook,
-                     internal::AddedByChanges("id", ChangeKind::kGraspTemplate,
-                                              "$1", "$2"),
-                     range));
+      // Only the tables the changes added rows to: a teach reads one.
+      if (internal::Has(batch, ChangeKind::kView)) {
+        ASSIGN_OR_RETURN(
+            batch.views,
+            ReadViews(*conn_,
+                      SelectViews(internal::AddedByChanges(
+                                      "v.id", ChangeKind::kView, "$1", "$2")
+                                      .c_str()),
+                      range, /*with_clouds=*/false, hook));
+      }
+      if (internal::Has(batch, ChangeKind::kAffordanceInstance)) {
+        ASSIGN_OR_RETURN(
+            batch.affordance_instances,
+            ReadAffordances(
+                *conn_, /*with_clouds=*/false, hook,
+                internal::AddedByChanges("id", ChangeKind::kAffordanceInstance,
+                                         "$1", "$2"),
+                range));
+      }
+      if (internal::Has(batch, ChangeKind::kGraspTemplate)) {
+        ASSIGN_OR_RETURN(
+            batch.grasp_templates,
+            ReadGrasps(*conn_, /*with_clouds=*/true, hook,
+                       internal::AddedByChanges(
+                           "id", ChangeKind::kGraspTemplate, "$1", "$2"),
+                       range));
+      }
       RETURN_IF_ERROR(tx.Commit());
       return batch;
     });

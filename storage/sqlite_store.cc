@@ -333,7 +333,8 @@ class SqliteStore final : public KnowledgeStore {
     if (batch.changes.empty()) return batch;
     const int64_t last = batch.changes.back().id;
     const DecodeHook& hook = options_.on_cloud_decode;
-    {
+    // Only the tables the changes added rows to: a teach reads one.
+    if (internal::Has(batch, ChangeKind::kView)) {
       Statement st(db_, SelectViews(internal::AddedByChanges(
                                         "v.id", ChangeKind::kView, "?1", "?2")
                                         .c_str())
@@ -342,18 +343,23 @@ class SqliteStore final : public KnowledgeStore {
       st.Bind(2, last);
       ASSIGN_OR_RETURN(batch.views, ReadViews(st, /*with_clouds=*/false, hook));
     }
-    ASSIGN_OR_RETURN(
-        batch.affordance_instances,
-        ReadAffordances(db_, /*with_clouds=*/false, hook,
-                        internal::AddedByChanges(
-                            "id", ChangeKind::kAffordanceInstance, "?1", "?2"),
-                        after_id, last));
-    ASSIGN_OR_RETURN(
-        batch.grasp_templates,
-        ReadGrasps(db_, /*with_clouds=*/true, hook,
-                   internal::AddedByChanges("id", ChangeKind::kGraspTemplate,
-                                            "?1", "?2"),
-                   after_id, last));
+    if (internal::Has(batch, ChangeKind::kAffordanceInstance)) {
+      ASSIGN_OR_RETURN(
+          batch.affordance_instances,
+          ReadAffordances(
+              db_, /*with_clouds=*/false, hook,
+              internal::AddedByChanges("id", ChangeKind::kAffordanceInstance,
+                                       "?1", "?2"),
+              after_id, last));
+    }
+    if (internal::Has(batch, ChangeKind::kGraspTemplate)) {
+      ASSIGN_OR_RETURN(
+          batch.grasp_templates,
+          ReadGrasps(db_, /*with_clouds=*/true, hook,
+                     internal::AddedByChanges("id", ChangeKind::kGraspTemplate,
+                                              "?1", "?2"),
+                     after_id, last));
+    }
     RETURN_IF_ERROR(tx.Commit());
     return batch;
   }

@@ -146,6 +146,14 @@ StatusOr<ChangeRecord> ChangeFromRow(const Row& row) {
   return r;
 }
 
+/// Whether `batch` has a change of `kind`.
+inline bool Has(const ChangeBatch& batch, ChangeKind kind) {
+  for (const ChangeRecord& c : batch.changes) {
+    if (c.kind == kind) return true;
+  }
+  return false;
+}
+
 /// The WHERE clause of the rows of `table` (views v, affordance_instances,
 /// grasp_templates) that the changes with id in (`$1`, `$2`] (`?1`, `?2` in
 /// SQLite: `p1`, `p2`) added, by increasing id.
