@@ -23,21 +23,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-const std::vector<SceneFrame>& Frames() {
-  static const std::vector<SceneFrame>* frames = [] {
-    SceneSequenceParams p;
-    p.seed = 21;
-    p.frames = 3;
-    p.initial_objects = 3;
-    p.drop_every = 0;
-    p.remove_at = {};
-    p.add_at = {};
-    auto f = GenerateSceneSequence(p);
-    KS_CHECK(f.ok());
-    return new std::vector<SceneFrame>(*std::move(f));
-  }();
-  return *frames;
-}
+const std::vector<SceneFrame>& Frames() { return StillSceneFrames(21); }
 
 api::SceneRequest Organized(const SceneFrame& frame, bool indices = false) {
   api::SceneRequest r;

@@ -142,6 +142,28 @@ class ServerAndCategoryTest(LiveServerTest):
             self.teacher.teach("orange_box", as_json)["category_views"], 2)
 
 
+class ReadYourWritesTest(LiveServerTest):
+    def test_writes_name_their_change_and_reads_can_wait_for_one(self):
+        teacher = Client(self.url, TEACHER, timeout=600,
+                         read_your_writes=True)
+        self.addCleanup(teacher.close)
+        before = teacher.last_change
+        teacher.teach("ryw_box", view("box", 61))
+        first = teacher.last_change
+        self.assertGreater(first, before)
+        teacher.teach("ryw_box", view("box", 62))
+        self.assertGreater(teacher.last_change, first)
+        # Its next read waits for its own writes: here, already applied.
+        self.assertEqual(teacher.category("ryw_box")["views"], 2)
+        # A change no one has made yet: 503 once the wait is over, with how
+        # far the server is.
+        ahead = Client(self.url, READER, timeout=600, retries=0)
+        self.addCleanup(ahead.close)
+        ahead.read_after = teacher.last_change + 1000
+        e = self.assertEngramError("UNAVAILABLE", 503, ahead.categories)
+        self.assertIn("has applied changes up to", str(e))
+
+
 class AffordanceAndGraspTest(LiveServerTest):
     def test_teach_affordance_grasp_and_plan(self):
         block = grasp_block()

@@ -26,13 +26,8 @@ struct Scored {
 // n + 1).
 Scored DetectAndScore(const std::vector<std::string>& categories, uint64_t seed,
                       const DetectionParams& params = {}) {
-  testing::SceneSequenceParams p;
-  p.seed = seed;
-  p.frames = 6;
-  p.initial_objects = 4;
-  p.drop_every = 0;
-  p.remove_at = {};
-  p.add_at = {};
+  testing::SceneSequenceParams p =
+      testing::StillScene(seed, /*frames=*/6, /*objects=*/4);
   p.categories = categories;
   StatusOr<std::vector<testing::SceneFrame>> frames =
       testing::GenerateSceneSequence(p);

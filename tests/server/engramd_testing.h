@@ -210,6 +210,19 @@ inline perception::Pose SideGrasp() {
 }
 
 /// A socket connected to 127.0.0.1:`port`, whose reads wait at most 30 s.
+// A free TCP port on 127.0.0.1 (bound, read, released).
+inline int FreePort() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  KS_CHECK(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
+  socklen_t len = sizeof a;
+  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  close(fd);
+  return ntohs(a.sin_port);
+}
+
 inline int ConnectLoopback(int port) {
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
   KS_CHECK(fd >= 0);

@@ -37,21 +37,7 @@ using ::testing::HasSubstr;
 constexpr size_t kProcessEpochChars = 24;
 
 // Three household objects on a table, three frames (all sent).
-const std::vector<SceneFrame>& Frames() {
-  static const std::vector<SceneFrame>* frames = [] {
-    SceneSequenceParams params;
-    params.seed = 5;
-    params.frames = 3;
-    params.initial_objects = 3;
-    params.drop_every = 0;
-    params.remove_at = {};
-    params.add_at = {};
-    auto f = GenerateSceneSequence(params);
-    KS_CHECK(f.ok());
-    return new std::vector<SceneFrame>(*std::move(f));
-  }();
-  return *frames;
-}
+const std::vector<SceneFrame>& Frames() { return StillSceneFrames(5); }
 
 api::SceneRequest SceneOf(const SceneFrame& frame) {
   api::SceneRequest r;

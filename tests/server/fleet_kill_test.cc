@@ -30,26 +30,6 @@ using Clock = std::chrono::steady_clock;
 constexpr int kTeachers = 8;
 const char* const kKinds[] = {"box", "can", "cone", "plate"};
 
-// The answers of a fixed set of questions, as the server wrote them.
-std::vector<std::string> Answers(client::Client& robot) {
-  std::vector<std::string> out;
-  for (const char* kind : kKinds) {
-    for (uint64_t seed = 301; seed <= 303; ++seed) {
-      api::RecognizeRequest ask;
-      ask.cloud = ToWire(SyntheticView(kind, seed));
-      StatusOr<api::RecognizeResponse> r = robot.Recognize(ask);
-      out.push_back(r.ok() ? robot.last_exchange().response.body
-                           : r.status().ToString());
-    }
-  }
-  api::PlanGraspRequest plan;
-  plan.cloud = ToWire(GraspObject(5));
-  StatusOr<api::PlanGraspResponse> p = robot.PlanGrasp(plan);
-  out.push_back(p.ok() ? robot.last_exchange().response.body
-                       : p.status().ToString());
-  return out;
-}
-
 bool WaitReady(int port, std::chrono::seconds bound) {
   client::Client c = ClientOn(port, "");
   for (const auto deadline = Clock::now() + bound; Clock::now() < deadline;) {
@@ -177,7 +157,7 @@ TEST(FleetKillTest, TeachersLoseNothingWhileAReplicaIsKilledTwice) {
   const std::string listed_a = robot_a.last_exchange().response.body;
   ASSERT_OK(robot_b.ListCategories());
   EXPECT_EQ(listed_a, robot_b.last_exchange().response.body);
-  EXPECT_EQ(Answers(robot_a), Answers(robot_b));
+  EXPECT_EQ(FixedAnswers(robot_a, 301), FixedAnswers(robot_b, 301));
   std::printf("acknowledged %d teaches; errors:", total);
   for (const auto& [status, count] : errors) {
     std::printf(" %d x HTTP %s", count, status.c_str());

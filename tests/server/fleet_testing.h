@@ -1,4 +1,4 @@
-// What the fleet tests share: a free loopback port, and haproxy started
+// What the fleet tests share: haproxy started
 // from deploy/haproxy/fleet.cfg in front of engramd replicas
 // (docs/fleet.md). Header-only, like engramd_testing.h.
 #ifndef ENGRAM_TESTS_SERVER_FLEET_TESTING_H_
@@ -17,7 +17,9 @@
 #include <string>
 #include <vector>
 
+#include "clients/cpp/engram_client.h"
 #include "common/check.h"
+#include "tests/server/engramd_testing.h"
 #include "tests/testing/paths.h"
 
 extern char** environ;
@@ -25,18 +27,6 @@ extern char** environ;
 namespace engram::testing {
 
 inline constexpr const char* kHaproxy = "/usr/sbin/haproxy";
-// A free TCP port on 127.0.0.1 (bound, read, released).
-inline int FreePort() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  KS_CHECK(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
-  socklen_t len = sizeof a;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  close(fd);
-  return ntohs(a.sin_port);
-}
 
 // haproxy -db -f deploy/haproxy/fleet.cfg with the template's variables in
 // its environment; killed and waited for by the destructor.
@@ -88,6 +78,30 @@ class HaproxyProcess {
   pid_t pid_ = -1;
   std::string log_path_;
 };
+
+/// What `robot`'s replica answers, as it wrote it, to a fixed set of
+/// questions: recognize views of four shapes (seeds first_seed to
+/// first_seed + 2) and plan a grasp. Two replicas that agree give the same
+/// strings.
+inline std::vector<std::string> FixedAnswers(client::Client& robot,
+                                             uint64_t first_seed = 101) {
+  std::vector<std::string> out;
+  for (const char* kind : {"box", "can", "cone", "plate"}) {
+    for (uint64_t seed = first_seed; seed < first_seed + 3; ++seed) {
+      api::RecognizeRequest ask;
+      ask.cloud = ToWire(SyntheticView(kind, seed));
+      StatusOr<api::RecognizeResponse> r = robot.Recognize(ask);
+      out.push_back(r.ok() ? robot.last_exchange().response.body
+                           : r.status().ToString());
+    }
+  }
+  api::PlanGraspRequest plan;
+  plan.cloud = ToWire(GraspObject(5));
+  StatusOr<api::PlanGraspResponse> p = robot.PlanGrasp(plan);
+  out.push_back(p.ok() ? robot.last_exchange().response.body
+                       : p.status().ToString());
+  return out;
+}
 
 }  // namespace engram::testing
 

@@ -36,19 +36,6 @@ bool HaproxyInstalled() {
   return std::system("command -v haproxy >/dev/null 2>&1") == 0;
 }
 
-// A free TCP port on 127.0.0.1 (bound, read, released).
-int FreePort() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  KS_CHECK(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
-  socklen_t len = sizeof a;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  close(fd);
-  return ntohs(a.sin_port);
-}
-
 // A connection to 127.0.0.1:`port` from 127.0.0.`host`, which has sent half
 // a request head; -1 if it could not connect.
 int SlowConnection(int port, int host) {

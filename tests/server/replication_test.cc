@@ -16,6 +16,7 @@
 
 #include "clients/cpp/engram_client.h"
 #include "tests/server/engramd_testing.h"
+#include "tests/server/fleet_testing.h"
 #include "tests/testing/postgres_cluster.h"
 #include "tests/testing/status_matchers.h"
 
@@ -37,24 +38,6 @@ Status Teach(client::Client& teacher, const std::string& category,
   api::TeachViewRequest teach;
   teach.cloud = ToWire(SyntheticView(kind, seed));
   return teacher.TeachView(category, teach).status();
-}
-
-// The answers of a fixed set of questions, as the server wrote them.
-std::vector<std::string> Answers(client::Client& robot) {
-  std::vector<std::string> out;
-  for (const std::string kind : {"box", "can", "cone", "plate"}) {
-    for (uint64_t seed = 101; seed <= 103; ++seed) {
-      StatusOr<api::RecognizeResponse> r = robot.Recognize(Ask(kind, seed));
-      out.push_back(r.ok() ? robot.last_exchange().response.body
-                           : r.status().ToString());
-    }
-  }
-  api::PlanGraspRequest plan;
-  plan.cloud = ToWire(GraspObject(5));
-  StatusOr<api::PlanGraspResponse> p = robot.PlanGrasp(plan);
-  out.push_back(p.ok() ? robot.last_exchange().response.body
-                       : p.status().ToString());
-  return out;
 }
 
 // GET /readyz: the status code, and the body.
@@ -103,7 +86,7 @@ TEST(ReplicationTest, WhatOneReplicaIsTaughtTheOtherAnswersAlike) {
 
   // Both replicas give the same answers, byte for byte.
   client::Client robot_a = ClientOn((*a)->port(), kRobotToken);
-  EXPECT_EQ(Answers(robot_a), Answers(robot_b));
+  EXPECT_EQ(FixedAnswers(robot_a), FixedAnswers(robot_b));
 
   // Without the header, the other replica learns it by itself (its
   // replication thread is woken by the commit's notification).
@@ -119,7 +102,7 @@ TEST(ReplicationTest, WhatOneReplicaIsTaughtTheOtherAnswersAlike) {
     if (!seen) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   EXPECT_TRUE(seen) << "replica B never applied the plate views";
-  EXPECT_EQ(Answers(robot_a), Answers(plain_b));
+  EXPECT_EQ(FixedAnswers(robot_a), FixedAnswers(plain_b));
 
   // Both are ready, and say how far they are.
   for (int port : {(*a)->port(), (*b)->port()}) {
@@ -156,7 +139,7 @@ TEST(ReplicationTest, WhatOneReplicaIsTaughtTheOtherAnswersAlike) {
   categories = robot_b.ListCategories();
   ASSERT_OK(categories);
   EXPECT_EQ(categories->total_views, 9u);
-  EXPECT_EQ(Answers(robot_a), Answers(robot_b));
+  EXPECT_EQ(FixedAnswers(robot_a), FixedAnswers(robot_b));
 }
 
 // A replica started while another serves is ready only once it has caught
@@ -184,7 +167,7 @@ TEST(ReplicationTest, AReplicaStartedLaterAgreesFromItsFirstAnswer) {
   ASSERT_EQ(Ready((*b)->port()).first, 200) << Ready((*b)->port()).second;
   client::Client robot_a = ClientOn((*a)->port(), kRobotToken);
   client::Client robot_b = ClientOn((*b)->port(), kRobotToken);
-  EXPECT_EQ(Answers(robot_a), Answers(robot_b));
+  EXPECT_EQ(FixedAnswers(robot_a), FixedAnswers(robot_b));
 }
 
 // PostgreSQL stopped in immediate mode (as a crash) and started again while
@@ -293,7 +276,7 @@ TEST(ReplicationTest, ReadsGoOnAndWritesWaitWhilePostgresIsDown) {
   const std::string listed_a = robot_a.last_exchange().response.body;
   ASSERT_OK(robot_b.ListCategories());
   EXPECT_EQ(listed_a, robot_b.last_exchange().response.body);
-  EXPECT_EQ(Answers(robot_a), Answers(robot_b));
+  EXPECT_EQ(FixedAnswers(robot_a), FixedAnswers(robot_b));
 }
 
 }  // namespace

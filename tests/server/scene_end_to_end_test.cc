@@ -23,21 +23,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-const std::vector<SceneFrame>& Frames() {
-  static const std::vector<SceneFrame>* frames = [] {
-    SceneSequenceParams params;
-    params.seed = 11;
-    params.frames = 3;  // all three sent
-    params.initial_objects = 3;
-    params.drop_every = 0;
-    params.remove_at = {};
-    params.add_at = {};
-    auto f = GenerateSceneSequence(params);
-    KS_CHECK(f.ok());
-    return new std::vector<SceneFrame>(*std::move(f));
-  }();
-  return *frames;
-}
+const std::vector<SceneFrame>& Frames() { return StillSceneFrames(11); }
 
 // The frame as a request body: xyz32 (organized, NaN kept) or the raw PCD.
 std::string Body(const SceneFrame& frame, bool pcd) {

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <mutex>
 
+#include "common/check.h"
 #include "common/random.h"
 #include "tools/datagen/depth_camera.h"
 #include "tools/datagen/household.h"
@@ -173,6 +175,31 @@ int MajorityObject(const SceneFrame& frame,
     }
   }
   return static_cast<int>(best);
+}
+
+SceneSequenceParams StillScene(uint64_t seed, int frames, int objects) {
+  SceneSequenceParams p;
+  p.seed = seed;
+  p.frames = frames;
+  p.initial_objects = objects;
+  p.drop_every = 0;
+  p.remove_at = {};
+  p.add_at = {};
+  return p;
+}
+
+const std::vector<SceneFrame>& StillSceneFrames(uint64_t seed) {
+  static std::mutex mu;
+  static auto* made = new std::map<uint64_t, std::vector<SceneFrame>>();
+  std::lock_guard<std::mutex> lock(mu);
+  auto it = made->find(seed);
+  if (it == made->end()) {
+    StatusOr<std::vector<SceneFrame>> f =
+        GenerateSceneSequence(StillScene(seed));
+    KS_CHECK(f.ok()) << f.status().ToString();
+    it = made->emplace(seed, *std::move(f)).first;
+  }
+  return it->second;
 }
 
 }  // namespace engram::testing

@@ -59,6 +59,15 @@ struct SceneFrame {
 StatusOr<std::vector<SceneFrame>> GenerateSceneSequence(
     const SceneSequenceParams& params);
 
+/// A still table: `objects` objects in `frames` frames, none dropped,
+/// removed or added (the other parameters as SceneSequenceParams').
+SceneSequenceParams StillScene(uint64_t seed, int frames = 3, int objects = 3);
+
+/// StillScene(seed)'s frames, generated once per seed for the process (the
+/// end-to-end tests post them). Stops the test program if they cannot be
+/// made. Thread-safe.
+const std::vector<SceneFrame>& StillSceneFrames(uint64_t seed);
+
 /// The object name most of `indices` see in `frame` (0 if none).
 int MajorityObject(const SceneFrame& frame,
                    const std::vector<int64_t>& indices);

@@ -29,14 +29,7 @@ class RemoteSceneCliTest : public RemoteCliFixture {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir();
-    SceneSequenceParams p;
-    p.seed = 5;
-    p.frames = 1;
-    p.initial_objects = 3;
-    p.drop_every = 0;
-    p.remove_at = {};
-    p.add_at = {};
-    auto frames = GenerateSceneSequence(p);
+    auto frames = GenerateSceneSequence(StillScene(5, /*frames=*/1));
     KS_CHECK(frames.ok());
     frame_ = new SceneFrame((*frames)[0]);
     perception::PointCloud cloud = frame_->cloud;

@@ -60,6 +60,12 @@ class Client:
         max_retry_delay: upper bound of one wait between retries, seconds.
         encoding: how clouds given as rows of numbers are sent: ``xyz32``
             (float32, default) or ``points`` (JSON numbers, exact doubles).
+        read_your_writes: every request carries ``X-Engram-After-Change``
+            with the newest change this client's own writes made
+            (``last_change``), so that whichever replica of a fleet answers
+            has applied them (docs/fleet.md). ``read_after`` sets a floor
+            of its own (another client's change); a replica that has not
+            applied it within its bound answers 503, retried as any 503.
 
     Raises:
         ValueError: a URL that is not http(s)://host[:port][/prefix], or a
@@ -76,6 +82,7 @@ class Client:
         retry_backoff: float = 0.2,
         max_retry_delay: float = 5.0,
         encoding: str = "xyz32",
+        read_your_writes: bool = False,
     ) -> None:
         parts = urllib.parse.urlsplit(url)
         if parts.scheme not in ("http", "https") or not parts.hostname:
@@ -99,6 +106,11 @@ class Client:
         self.retry_backoff = float(retry_backoff)
         self.max_retry_delay = float(max_retry_delay)
         self.encoding = encoding
+        self.read_your_writes = bool(read_your_writes)
+        #: The newest change id a write answer carried (X-Engram-Change).
+        self.last_change = 0
+        #: Requests wait for this change (X-Engram-After-Change); 0: none.
+        self.read_after = 0
         self._https = parts.scheme == "https"
         self._host = parts.hostname
         self._port = port or (443 if self._https else 80)
@@ -603,6 +615,10 @@ class Client:
             data = json.dumps(body, separators=(",", ":"),
                               allow_nan=False).encode("utf-8")
             headers["Content-Type"] = "application/json"
+        after = max(self.read_after,
+                    self.last_change if self.read_your_writes else 0)
+        if after > 0:
+            headers["X-Engram-After-Change"] = str(after)
         attempt = 0
         while True:
             status, reason, answer_headers, payload = self._exchange(
@@ -612,6 +628,9 @@ class Client:
             time.sleep(self._retry_delay(attempt,
                                          answer_headers.get("retry-after")))
             attempt += 1
+        change = answer_headers.get("x-engram-change")
+        if change is not None and change.isdigit():
+            self.last_change = max(self.last_change, int(change))
         if 200 <= status < 300:
             if allow_empty and status == 204:
                 return None
