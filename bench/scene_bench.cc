@@ -19,6 +19,7 @@
 // and 20 synthetic ones) and 5 affordance instances.
 #include <benchmark/benchmark.h>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <tuple>
@@ -48,87 +49,98 @@ struct SceneFixture {
   size_t objects = 0;
 };
 
-SceneFixture& Fixture() {
-  static SceneFixture* f = [] {
-    auto* fx = new SceneFixture;
-    testing::SceneSequenceParams params;
-    params.seed = 3;
-    params.frames = 1;
-    params.initial_objects = 5;
-    auto frames = testing::GenerateSceneSequence(params);
-    KS_CHECK(frames.ok());
-    const testing::SceneFrame& frame = frames->front();
-    KS_CHECK(frame.objects.size() == 5);
-    auto store = storage::OpenSqliteStore(":memory:");
-    KS_CHECK(store.ok());
-    fx->store = *std::move(store);
-    auto k = server::KnowledgeService::Open(fx->store.get(), {});
-    KS_CHECK(k.ok());
-    fx->knowledge = *std::move(k);
-    api::SceneRequest r;
-    r.cloud.cloud.frame = "camera";
-    for (const perception::Point& p : frame.cloud.points) {
-      r.cloud.cloud.points.push_back({p.x(), p.y(), p.z()});
-    }
-    r.cloud.width = frame.cloud.width;
-    r.cloud.height = frame.cloud.height;
-    fx->body = api::ToJson(r, api::CloudEncoding::kXyz32).dump();
-    perception::PointCloud rgb = frame.cloud;
-    rgb.labels.clear();
-    if (!rgb.has_colors()) {
-      rgb.colors.assign(rgb.size(), perception::Rgb{200, 180, 160});
-    }
-    fx->cloud = rgb;
-    fx->cloud.colors.clear();
-    for (auto [encoding, file, body] :
-         {std::tuple{perception::PcdEncoding::kBinary, &fx->pcd, &fx->body_pcd},
-          std::tuple{perception::PcdEncoding::kBinaryCompressed, &fx->pcd_z,
-                     &fx->body_pcd_z}}) {
-      StatusOr<std::string> bytes = perception::EncodePcd(rgb, encoding);
-      KS_CHECK(bytes.ok());
-      *file = *bytes;
-      api::SceneRequest p;
-      p.cloud.cloud.frame = "camera";
-      p.cloud.cloud.encoding = api::CloudEncoding::kPcd;
-      p.cloud.cloud.pcd = *bytes;
-      *body = api::ToJson(p, api::CloudEncoding::kPcd).dump();
-    }
-    // Teach the scene's objects through a scratch robot, then 20 more
-    // categories.
-    server::SceneService teach(fx->knowledge.get());
-    auto in = server::wire::DecodeSceneBody(fx->body, {});
-    KS_CHECK(in.ok());
-    auto out = teach.PostScene("teacher", std::move(in->input));
-    KS_CHECK(out.ok());
-    fx->objects = out->objects.size();
-    for (const server::ObjectSnapshot& o : out->objects) {
-      KS_CHECK(teach
-                   .TeachCategory("teacher", o.track_id,
-                                  "object" + std::to_string(o.track_id), false,
-                                  "bench")
-                   .ok());
-      KS_CHECK(teach
-                   .TeachAffordance("teacher", o.track_id,
-                                    o.track_id % 2 ? "side_grasp" : "top_grasp",
-                                    "bench")
-                   .ok());
-    }
-    for (int c = 0; c < 20; ++c) {
-      KS_CHECK(fx->knowledge
-                   ->TeachView(
-                       "synthetic" + std::to_string(c),
-                       bench::SyntheticView(1500, static_cast<uint64_t>(c + 1)),
-                       "world", false, "bench")
-                   .ok());
-    }
-    return fx;
-  }();
+// One generated 640x480 scene of `objects` objects (5, or as many of 20
+// as fit), its
+// encodings, and a knowledge base taught its objects and 20 more
+// categories; made once per object count.
+SceneFixture& Fixture(int objects = 5) {
+  static std::map<int, SceneFixture*>* made = new std::map<int, SceneFixture*>;
+  SceneFixture*& f = (*made)[objects];
+  if (f == nullptr)
+    f = [objects] {
+      auto* fx = new SceneFixture;
+      testing::SceneSequenceParams params;
+      params.seed = 3;
+      params.frames = 1;
+      params.initial_objects = objects;
+      auto frames = testing::GenerateSceneSequence(params);
+      KS_CHECK(frames.ok());
+      const testing::SceneFrame& frame = frames->front();
+      // The generator keeps objects apart on a 1 x 0.7 m table: asked for
+      // 20, it places as many as fit (the "objects" counter says how many).
+      KS_CHECK(frame.objects.size() >= 5);
+      auto store = storage::OpenSqliteStore(":memory:");
+      KS_CHECK(store.ok());
+      fx->store = *std::move(store);
+      auto k = server::KnowledgeService::Open(fx->store.get(), {});
+      KS_CHECK(k.ok());
+      fx->knowledge = *std::move(k);
+      api::SceneRequest r;
+      r.cloud.cloud.frame = "camera";
+      for (const perception::Point& p : frame.cloud.points) {
+        r.cloud.cloud.points.push_back({p.x(), p.y(), p.z()});
+      }
+      r.cloud.width = frame.cloud.width;
+      r.cloud.height = frame.cloud.height;
+      fx->body = api::ToJson(r, api::CloudEncoding::kXyz32).dump();
+      perception::PointCloud rgb = frame.cloud;
+      rgb.labels.clear();
+      if (!rgb.has_colors()) {
+        rgb.colors.assign(rgb.size(), perception::Rgb{200, 180, 160});
+      }
+      fx->cloud = rgb;
+      fx->cloud.colors.clear();
+      for (auto [encoding, file, body] :
+           {std::tuple{perception::PcdEncoding::kBinary, &fx->pcd,
+                       &fx->body_pcd},
+            std::tuple{perception::PcdEncoding::kBinaryCompressed, &fx->pcd_z,
+                       &fx->body_pcd_z}}) {
+        StatusOr<std::string> bytes = perception::EncodePcd(rgb, encoding);
+        KS_CHECK(bytes.ok());
+        *file = *bytes;
+        api::SceneRequest p;
+        p.cloud.cloud.frame = "camera";
+        p.cloud.cloud.encoding = api::CloudEncoding::kPcd;
+        p.cloud.cloud.pcd = *bytes;
+        *body = api::ToJson(p, api::CloudEncoding::kPcd).dump();
+      }
+      // Teach the scene's objects through a scratch robot, then 20 more
+      // categories.
+      server::SceneService teach(fx->knowledge.get());
+      auto in = server::wire::DecodeSceneBody(fx->body, {});
+      KS_CHECK(in.ok());
+      auto out = teach.PostScene("teacher", std::move(in->input));
+      KS_CHECK(out.ok());
+      fx->objects = out->objects.size();
+      for (const server::ObjectSnapshot& o : out->objects) {
+        KS_CHECK(teach
+                     .TeachCategory("teacher", o.track_id,
+                                    "object" + std::to_string(o.track_id),
+                                    false, "bench")
+                     .ok());
+        KS_CHECK(teach
+                     .TeachAffordance(
+                         "teacher", o.track_id,
+                         o.track_id % 2 ? "side_grasp" : "top_grasp", "bench")
+                     .ok());
+      }
+      for (int c = 0; c < 20; ++c) {
+        KS_CHECK(fx->knowledge
+                     ->TeachView("synthetic" + std::to_string(c),
+                                 bench::SyntheticView(
+                                     1500, static_cast<uint64_t>(c + 1)),
+                                 "world", false, "bench")
+                     .ok());
+      }
+      return fx;
+    }();
   return *f;
 }
 
 void RunScene(benchmark::State& state, bool force_refresh,
-              const std::string SceneFixture::*body = &SceneFixture::body) {
-  SceneFixture& fx = Fixture();
+              const std::string SceneFixture::*body = &SceneFixture::body,
+              int objects = 5) {
+  SceneFixture& fx = Fixture(objects);
   server::SceneOptions options;
   if (force_refresh) options.refresh.min_move = -1.0;
   server::SceneService scenes(fx.knowledge.get(), options);
@@ -168,6 +180,13 @@ void BM_SceneFirstSight640x480x5(benchmark::State& state) {
   RunScene(state, true);
 }
 BENCHMARK(BM_SceneFirstSight640x480x5)->Unit(benchmark::kMillisecond);
+
+// As many of twenty objects as fit on the table, every one recognised in
+// every frame: the recognition stage of a crowded table.
+void BM_SceneFirstSight640x480x20(benchmark::State& state) {
+  RunScene(state, true, &SceneFixture::body, 20);
+}
+BENCHMARK(BM_SceneFirstSight640x480x20)->Unit(benchmark::kMillisecond);
 
 void BM_SceneTracking640x480x5(benchmark::State& state) {
   RunScene(state, false);
