@@ -18,9 +18,12 @@ tags:
   - name: knowledge
   - name: tokens
   - name: scenes
+  - name: console
+    description: the web console's files (docs/web.md)
 paths:
   /healthz:
     get:
+      operationId: health
       tags: [service]
       summary: Liveness
       security: []
@@ -32,8 +35,12 @@ paths:
               schema:
                 type: object
                 properties: {status: {type: string, enum: [ok]}}
+        "400": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /readyz:
     get:
+      operationId: ready
       tags: [service]
       summary: Readiness (caught up with the knowledge base's change log)
       security: []
@@ -43,6 +50,8 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/Readiness"}
+        "400": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
         "503":
           description: still catching up
           content:
@@ -50,6 +59,7 @@ paths:
               schema: {$ref: "#/components/schemas/Readiness"}
   /metrics:
     get:
+      operationId: metrics
       tags: [service]
       summary: Prometheus metrics (requests, latencies, errors, knowledge counts)
       responses:
@@ -57,9 +67,14 @@ paths:
           description: exposition format 0.0.4
           content:
             text/plain: {schema: {type: string}}
+        "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/info:
     get:
+      operationId: info
       tags: [service]
       summary: Version, parameters, thresholds, limits, counts
       responses:
@@ -68,9 +83,14 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/Info"}
+        "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/recognize:
     post:
+      operationId: recognize
       tags: [categories]
       summary: ask-category (role reader)
       requestBody:
@@ -86,9 +106,13 @@ paths:
               schema: {$ref: "#/components/schemas/RecognizeResponse"}
         "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/categories:
     get:
+      operationId: listCategories
       tags: [categories]
       summary: Every category with its view and correction counts (role reader)
       responses:
@@ -97,10 +121,16 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/CategoryList"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/categories/{name}:
     parameters:
       - $ref: "#/components/parameters/Name"
     get:
+      operationId: getCategory
       tags: [categories]
       summary: One category and its views (role reader)
       responses:
@@ -109,8 +139,14 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/CategoryDetail"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
     delete:
+      operationId: deleteCategory
       tags: [categories]
       summary: Delete a category and its views (role admin)
       responses:
@@ -123,12 +159,17 @@ paths:
                 properties:
                   deleted: {type: string}
                   views_removed: {type: integer}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/categories/{name}/views:
     parameters:
       - $ref: "#/components/parameters/Name"
     get:
+      operationId: categoryViews
       tags: [categories]
       summary: The newest stored views with thinned xyz32 points (role reader; the web console)
       parameters:
@@ -163,8 +204,13 @@ paths:
                             count: {type: integer}
                             data: {type: string, format: byte}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
     post:
+      operationId: teachView
       tags: [categories]
       summary: teach-category / correct-category (role teacher)
       requestBody:
@@ -179,10 +225,14 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/TeachViewResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/affordances:
     get:
+      operationId: listAffordances
       tags: [affordances]
       summary: Affordance classes with instance and template counts (role reader)
       responses:
@@ -204,10 +254,16 @@ paths:
                   instances: {type: integer}
                   unknown_rule: {type: string, enum: [absolute, relative_to_spread]}
                   unknown_threshold: {type: number}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/affordances/{name}/views:
     parameters:
       - $ref: "#/components/parameters/Name"
     post:
+      operationId: teachAffordance
       tags: [affordances]
       summary: teach-affordance (role teacher)
       requestBody:
@@ -233,8 +289,14 @@ paths:
                   affordance: {type: string}
                   affordance_instances: {type: integer}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/grasps:
     get:
+      operationId: listGrasps
       tags: [grasps]
       summary: Every grasp template as taught (role reader)
       responses:
@@ -258,7 +320,13 @@ paths:
                         table_normal: {$ref: "#/components/schemas/Vec3"}
                         taught_by: {type: string}
                         taught_at: {type: string}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
     post:
+      operationId: teachGrasp
       tags: [grasps]
       summary: teach-grasp (role teacher)
       requestBody:
@@ -287,8 +355,14 @@ paths:
                   key_point: {$ref: "#/components/schemas/Vec3"}
                   radius: {type: number}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/grasps/plan:
     post:
+      operationId: planGrasp
       tags: [grasps]
       summary: grasp (role robot)
       requestBody:
@@ -311,8 +385,14 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/PlanResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/export:
     get:
+      operationId: export
       tags: [knowledge]
       summary: The whole knowledge base as one bundle (role teacher)
       responses:
@@ -321,8 +401,14 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/Bundle"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/import:
     post:
+      operationId: import
       tags: [knowledge]
       summary: Add a bundle, all or nothing (role teacher)
       requestBody:
@@ -343,8 +429,14 @@ paths:
                   affordance_instances: {type: integer}
                   grasp_templates: {type: integer}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/tokens:
     get:
+      operationId: listTokens
       tags: [tokens]
       summary: Token names and roles, never secrets (role admin)
       responses:
@@ -368,7 +460,13 @@ paths:
                           type: array
                           description: the robots the token may act as (absent for any)
                           items: {$ref: "#/components/schemas/NameString"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
     post:
+      operationId: createToken
       tags: [tokens]
       summary: Create a token; its secret is shown only in this answer (role admin)
       requestBody:
@@ -401,18 +499,32 @@ paths:
                   robots:
                     type: array
                     items: {type: string}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/tokens/{name}:
     parameters:
       - $ref: "#/components/parameters/Name"
     delete:
+      operationId: deleteToken
       tags: [tokens]
       summary: Revoke a token (role admin)
       responses:
         "200":
           description: deleted
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/whoami:
     get:
+      operationId: whoAmI
       tags: [service]
       summary: The token's name, role and what it may do (the web console)
       responses:
@@ -433,9 +545,14 @@ paths:
                       teach: {type: boolean}
                       transfer: {type: boolean}
                       admin: {type: boolean}
+        "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/audit:
     get:
+      operationId: audit
       tags: [service]
       summary: The audit log, newest first, paged backwards (role teacher)
       parameters:
@@ -462,9 +579,14 @@ paths:
                         detail: {type: object}
                   next_before: {type: integer, nullable: true}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "501": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /:
     get:
+      operationId: consoleIndex
       tags: [console]
       summary: The web console's index.html (docs/web.md)
       security: []
@@ -473,12 +595,16 @@ paths:
           description: the console
           content:
             text/html: {schema: {type: string}}
+        "400": {$ref: "#/components/responses/Error"}
         "404":
           description: the console is not built; a plain page says how to build it
           content:
             text/plain: {schema: {type: string}}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /assets/{file}:
     get:
+      operationId: consoleAsset
       tags: [console]
       summary: The web console's built assets (js, css, images)
       security: []
@@ -487,9 +613,13 @@ paths:
       responses:
         "200":
           description: the file, with its content type
+        "400": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/scenes:
     post:
+      operationId: postScene
       tags: [scenes]
       summary: Post what the robot's camera sees; the objects on the table with TrackIDs (role robot)
       description: >
@@ -511,6 +641,7 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/SceneResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404":
           description: no table found in the scene (the robot's tracks count a missed frame)
@@ -518,8 +649,11 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/Error"}
         "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots:
     get:
+      operationId: listRobots
       tags: [scenes]
       summary: The robots that have posted scenes (role reader)
       responses:
@@ -539,8 +673,14 @@ paths:
                         frames: {type: integer}
                         objects: {type: integer}
                         updated: {type: string, format: date-time}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}:
     get:
+      operationId: getRobot
       tags: [scenes]
       summary: One robot's summary, as in the list (role reader)
       parameters:
@@ -559,9 +699,13 @@ paths:
                   updated: {type: string, format: date-time}
         "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects:
     get:
+      operationId: listObjects
       tags: [scenes]
       summary: The robot's world model, every active track (role reader)
       parameters:
@@ -580,9 +724,15 @@ paths:
                   objects:
                     type: array
                     items: {$ref: "#/components/schemas/SceneObject"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects/{track_id}:
     get:
+      operationId: getObject
       tags: [scenes]
       summary: One tracked object, with the epoch (role reader)
       parameters:
@@ -596,10 +746,15 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/SceneObject"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
         "409": {$ref: "#/components/responses/StaleEpoch"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/scene:
     get:
+      operationId: latestScene
       tags: [scenes]
       summary: The latest scene for display, thinned to at most 60,000 points (role reader)
       parameters:
@@ -620,9 +775,14 @@ paths:
         "204":
           description: no newer frame than `after`
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects/{track_id}/category:
     post:
+      operationId: trackCategory
       tags: [scenes]
       summary: teach-category or correct-category by TrackID (role teacher)
       parameters:
@@ -648,11 +808,16 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/TeachViewResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
         "409": {$ref: "#/components/responses/StaleEpoch"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects/{track_id}/recognize:
     post:
+      operationId: trackRecognize
       tags: [scenes]
       summary: ask-category by TrackID (role reader)
       parameters:
@@ -676,11 +841,16 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/RecognizeResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
         "409": {$ref: "#/components/responses/StaleEpoch"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects/{track_id}/affordance:
     post:
+      operationId: trackAffordance
       tags: [scenes]
       summary: teach-affordance by TrackID (role teacher)
       parameters:
@@ -705,11 +875,16 @@ paths:
             application/json:
               schema: {type: object}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
         "409": {$ref: "#/components/responses/StaleEpoch"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects/{track_id}/grasps:
     post:
+      operationId: trackGrasp
       tags: [scenes]
       summary: teach-grasp by TrackID, X_WG in the scene cloud's frame (role teacher)
       parameters:
@@ -735,11 +910,16 @@ paths:
             application/json:
               schema: {type: object}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
         "409": {$ref: "#/components/responses/StaleEpoch"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects/{track_id}/grasps/plan:
     post:
+      operationId: trackPlanGrasp
       tags: [scenes]
       summary: grasp (plan) by TrackID (role robot)
       parameters:
@@ -764,9 +944,13 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/PlanResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
         "409": {$ref: "#/components/responses/StaleEpoch"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
 components:
   securitySchemes:
     bearer:
