@@ -53,10 +53,16 @@ paths:
         "400": {$ref: "#/components/responses/Error"}
         "500": {$ref: "#/components/responses/Error"}
         "503":
-          description: still catching up
+          description: >
+            still catching up (a Readiness body with status catching_up), or,
+            as on every route, an X-Engram-After-Change not applied within
+            its bound or a store that cannot answer (an Error body)
           content:
             application/json:
-              schema: {$ref: "#/components/schemas/Readiness"}
+              schema:
+                oneOf:
+                  - {$ref: "#/components/schemas/Readiness"}
+                  - {$ref: "#/components/schemas/Error"}
   /metrics:
     get:
       operationId: metrics
@@ -192,12 +198,17 @@ paths:
                       properties:
                         id: {type: integer}
                         points: {type: integer, description: points stored}
-                        frame: {type: string}
+                        frame: {type: string, description: the coordinate frame the view was taught in}
                         correction: {type: boolean}
                         taught_by: {type: string}
                         taught_at: {type: string}
                         cloud:
+                          description: >
+                            The thinned points. Not a Cloud: "count" is no
+                            field of a request's cloud (400), so drop it to
+                            post the view back.
                           type: object
+                          required: [frame, encoding, count, data]
                           properties:
                             frame: {type: string}
                             encoding: {type: string, enum: [xyz32]}
@@ -469,6 +480,10 @@ paths:
       operationId: createToken
       tags: [tokens]
       summary: Create a token; its secret is shown only in this answer (role admin)
+      description: >
+        A name that is already a token's is not refused: that token is
+        replaced (new role, robots and secret; its old secret no longer
+        authenticates) and the answer is 201 as for a new one.
       requestBody:
         required: true
         content:
@@ -502,7 +517,6 @@ paths:
         "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
-        "409": {$ref: "#/components/responses/Error"}
         "413": {$ref: "#/components/responses/Error"}
         "500": {$ref: "#/components/responses/Error"}
         "503": {$ref: "#/components/responses/Error"}
@@ -516,6 +530,13 @@ paths:
       responses:
         "200":
           description: deleted
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [deleted]
+                properties:
+                  deleted: {type: string, description: the token's name}
         "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
@@ -636,18 +657,16 @@ paths:
             schema: {$ref: "#/components/schemas/SceneRequest"}
       responses:
         "200":
-          description: the objects of this frame
+          description: >
+            the objects of this frame; when no table is found in the scene
+            the answer is 200 too, with "table": null and "objects": [] (the
+            robot's tracks count a missed frame)
           content:
             application/json:
               schema: {$ref: "#/components/schemas/SceneResponse"}
         "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
-        "404":
-          description: no table found in the scene (the robot's tracks count a missed frame)
-          content:
-            application/json:
-              schema: {$ref: "#/components/schemas/Error"}
         "413": {$ref: "#/components/responses/Error"}
         "500": {$ref: "#/components/responses/Error"}
         "503": {$ref: "#/components/responses/Error"}
@@ -720,7 +739,7 @@ paths:
                 properties:
                   robot: {type: string}
                   epoch: {$ref: "#/components/schemas/Epoch"}
-                  frame: {type: integer}
+                  frame: {type: integer, description: "the number of the robot's latest scene (SceneResponse.frame)"}
                   objects:
                     type: array
                     items: {$ref: "#/components/schemas/SceneObject"}
@@ -978,7 +997,9 @@ components:
         field. Status from the code: INVALID_ARGUMENT, FAILED_PRECONDITION,
         OUT_OF_RANGE 400; UNAUTHENTICATED 401; PERMISSION_DENIED 403;
         NOT_FOUND 404; ALREADY_EXISTS, ABORTED 409; RESOURCE_EXHAUSTED 413;
-        UNAVAILABLE 503; INTERNAL, DATA_LOSS, UNKNOWN 500.
+        CANCELLED 499; UNIMPLEMENTED 501; UNAVAILABLE 503 (with Retry-After);
+        DEADLINE_EXCEEDED 504; INTERNAL, DATA_LOSS, UNKNOWN 500 (message
+        "internal error").
       content:
         application/json:
           schema: {$ref: "#/components/schemas/Error"}
@@ -1050,6 +1071,30 @@ components:
             minItems: 3
             maxItems: 6
         data: {type: string, format: byte}
+    SceneCloud:
+      description: >
+        A Cloud plus, for an organized cloud from an RGB-D camera, width
+        and height (width * height points, row-major). The binary
+        encodings and PCD keep NaN points in an organized cloud, so that
+        point indices are pixel indices; a PCD's own layout is used when
+        width and height are not given. Only a scene's cloud takes width
+        and height: elsewhere a Cloud with them is refused (400).
+      type: object
+      additionalProperties: false
+      properties:
+        frame: {type: string, minLength: 1, maxLength: 256, default: world}
+        encoding: {type: string, enum: [points, xyz32, xyzrgb32, pcd], default: points}
+        points:
+          type: array
+          minItems: 3
+          items:
+            type: array
+            items: {type: number}
+            minItems: 3
+            maxItems: 6
+        data: {type: string, format: byte}
+        width: {type: integer, minimum: 1, maximum: 100000}
+        height: {type: integer, minimum: 1, maximum: 100000}
     TeachViewRequest:
       type: object
       additionalProperties: false
@@ -1100,14 +1145,19 @@ components:
               category: {type: string}
               posterior: {type: number}
               log_likelihood: {type: number}
-        affordance: {$ref: "#/components/schemas/Affordance"}
+        affordance:
+          description: >
+            An object here (name, known, distance, nearest_instance); a
+            scene's tracked object (SceneObject) answers its affordance as a
+            bare name string instead.
+          allOf: [{$ref: "#/components/schemas/Affordance"}]
         object:
           type: object
           properties:
             box_center: {$ref: "#/components/schemas/Vec3"}
             box_dimensions: {$ref: "#/components/schemas/Vec3"}
             points: {type: integer}
-        frame: {type: string}
+        frame: {type: string, description: "the coordinate frame of the request's cloud (Cloud.frame), the frame of object.box_center"}
     CategoryList:
       type: object
       properties:
@@ -1170,7 +1220,7 @@ components:
         alternatives:
           type: array
           items: {$ref: "#/components/schemas/Candidate"}
-        frame: {type: string}
+        frame: {type: string, description: "the coordinate frame of the request's cloud (Cloud.frame), the frame of the poses"}
     Bundle:
       type: object
       additionalProperties: false
@@ -1255,19 +1305,7 @@ components:
       additionalProperties: false
       required: [cloud]
       properties:
-        cloud:
-          description: >
-            A Cloud plus, for an organized cloud from an RGB-D camera, width
-            and height (width * height points, row-major). The binary
-            encodings and PCD keep NaN points in an organized cloud, so that
-            point indices are pixel indices; a PCD's own layout is used when
-            width and height are not given.
-          allOf:
-            - {$ref: "#/components/schemas/Cloud"}
-            - type: object
-              properties:
-                width: {type: integer, minimum: 1, maximum: 100000}
-                height: {type: integer, minimum: 1, maximum: 100000}
+        cloud: {$ref: "#/components/schemas/SceneCloud"}
         sensor_pose:
           description: X_WS, the sensor in a gravity-aligned world, for a cloud in the sensor's frame (gives the up direction).
           allOf: [{$ref: "#/components/schemas/Pose"}]
@@ -1301,7 +1339,13 @@ components:
             properties:
               category: {type: string}
               posterior: {type: number}
-        affordance: {type: string, nullable: true}
+        affordance:
+          type: string
+          nullable: true
+          description: >
+            The affordance's bare name ("Unknown" when no taught instance is
+            near), null until the track is first recognised; not the
+            Affordance object of RecognizeResponse and PlanResponse.
         first_frame: {type: integer}
         last_frame: {type: integer}
         missed: {type: integer}
@@ -1324,7 +1368,13 @@ components:
       properties:
         robot: {type: string}
         epoch: {$ref: "#/components/schemas/Epoch"}
-        frame: {type: integer}
+        frame:
+          type: integer
+          description: >
+            The number of this scene among the robot's (1, 2, ...), not a
+            coordinate frame: the cloud's coordinate frame is the request's
+            cloud.frame, and answers of /v1/recognize and /v1/grasps/plan
+            use "frame" for that string.
         table:
           type: object
           nullable: true

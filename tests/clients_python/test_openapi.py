@@ -37,7 +37,9 @@ except ImportError as e:  # pragma: no cover - depends on the machine
     raise unittest.SkipTest(f"{e.name} is not installed "
                             "(scripts/install_deps.sh)") from None
 
-SPEC_PATH = os.path.join(SOURCE_DIR, "docs", "openapi.yaml")
+# ENGRAM_OPENAPI checks another copy of the spec (a draft) instead.
+SPEC_PATH = os.environ.get("ENGRAM_OPENAPI") or os.path.join(
+    SOURCE_DIR, "docs", "openapi.yaml")
 ROUTES_PATH = os.path.join(SOURCE_DIR, "api", "routes.cc")
 METHODS = ("get", "post", "put", "patch", "delete", "options")
 
@@ -47,15 +49,23 @@ def load_spec() -> Dict[str, Any]:
         return yaml.safe_load(f)
 
 
-def to_json_schema(node: Any) -> Any:
+def to_json_schema(node: Any, closed: bool = False) -> Any:
     """An OpenAPI 3.0 document with every schema in JSON Schema draft 7
     form: `nullable` becomes a null alternative, a boolean
-    `exclusiveMinimum`/`exclusiveMaximum` the number form."""
+    `exclusiveMinimum`/`exclusiveMaximum` the number form. With `closed`,
+    an object schema that lists properties and says nothing of others
+    admits no others: an answer's field the spec does not name is a
+    disagreement."""
     if isinstance(node, list):
-        return [to_json_schema(v) for v in node]
+        return [to_json_schema(v, closed) for v in node]
     if not isinstance(node, dict):
         return node
-    out = {k: to_json_schema(v) for k, v in node.items()}
+    out = {k: (to_json_schema(v, closed) if k != "properties" else
+               {name: to_json_schema(p, closed) for name, p in v.items()})
+           for k, v in node.items()}
+    if closed and isinstance(out.get("properties"), dict) and \
+            "additionalProperties" not in out:
+        out["additionalProperties"] = False
     for bound, limit in (("exclusiveMinimum", "minimum"),
                          ("exclusiveMaximum", "maximum")):
         if isinstance(out.get(bound), bool):
@@ -121,7 +131,6 @@ HANDLER_STATUSES = {
     "kGetCategory": {404},
     "kDeleteCategory": {404},
     "kCategoryViews": {404},
-    "kCreateToken": {409},
     "kDeleteToken": {404},
     "kAudit": {501},
     "kConsoleIndex": {404},
@@ -154,11 +163,14 @@ class SpecChecker:
     def __init__(self, spec: Dict[str, Any]) -> None:
         self.spec = spec
         self.doc = to_json_schema(spec)
+        # Answers are held to the closed form: every field documented.
+        self.closed = to_json_schema(spec, closed=True)
         with warnings.catch_warnings():
             # RefResolver is deprecated from jsonschema 4.18 on; Debian 12
             # ships 4.10, which has nothing else.
             warnings.simplefilter("ignore", DeprecationWarning)
             self.resolver = jsonschema.RefResolver("", self.doc)
+            self.closed_resolver = jsonschema.RefResolver("", self.closed)
         self.templates = sorted(spec["paths"], key=literal_characters,
                                 reverse=True)
         self.problems: List[str] = []
@@ -179,7 +191,8 @@ class SpecChecker:
 
     def validate(self, where: str, schema: Dict[str, Any], value: Any,
                  what: str) -> None:
-        validator = jsonschema.Draft7Validator(schema, resolver=self.resolver)
+        resolver = self.closed_resolver if what == "answer" else self.resolver
+        validator = jsonschema.Draft7Validator(schema, resolver=resolver)
         for e in sorted(validator.iter_errors(value), key=lambda e: list(
                 e.absolute_path)):
             self.problems.append(
@@ -201,7 +214,8 @@ class SpecChecker:
         op = self.doc["paths"][t][method.lower()]
         where = f"{method} {t} {status}"
         self.seen.add((method, t, status))
-        if body:
+        # A request refused on purpose (4xx) need not be valid.
+        if body and 200 <= status < 300:
             request = self.resolve(op.get("requestBody", {}))
             schema = request.get("content", {}).get(
                 "application/json", {}).get("schema")
@@ -215,8 +229,12 @@ class SpecChecker:
             self.problems.append(f"{where}: status not in the responses")
             return
         response = self.resolve(response)
+        op = self.closed["paths"][t][method.lower()]
+        response = op["responses"][str(status)]
+        while "$ref" in response:
+            _, response = self.closed_resolver.resolve(response["$ref"])
         content = response.get("content", {})
-        if "application/json" not in content_type:
+        if "application/json" not in content_type or not payload:
             return
         if "application/json" not in content:
             self.problems.append(f"{where}: a JSON answer, none documented")
@@ -425,9 +443,18 @@ class LiveSpecTest(unittest.TestCase):
         self.robot.post_scene("spec_organized", pts, 100, len(pts) // 100,
                               table_normal=normal, viewpoint=[0, 0, 1.5],
                               include_indices=True)
-        # No table in the scene.
-        self.robot.post_scene("spec_bot", [[0, 0, 0], [0, 1, 0], [1, 0, 0],
-                                           [.3, .3, .4]])
+        # No table in the scene: 200 with no table and no objects, which
+        # the spec must not give as an error status.
+        none = self.robot.post_scene("spec_bot", [[0, 0, 0], [0, 1, 0],
+                                                  [1, 0, 0], [.3, .3, .4]])
+        self.assertIsNone(none["table"])
+        self.assertEqual(none["objects"], [])
+        post = self.checker.spec["paths"]["/v1/robots/{robot}/scenes"]["post"]
+        for status, response in post["responses"].items():
+            if not status.startswith("2"):
+                self.assertNotIn("no table", json.dumps(response),
+                                 f"POST /v1/robots/{{robot}}/scenes {status}:"
+                                 " engramd answers no table with 200")
         out = self.robot.post_scene("spec_bot", table_scene(1),
                                     table_normal=normal, viewpoint=[0, 0, 1.5])
         a, b = sorted(o["track_id"] for o in out["objects"])[:2]
@@ -470,9 +497,6 @@ class LiveSpecTest(unittest.TestCase):
         self.expect_error(404, self.admin.delete_token, "spec_no_such")
         self.expect_error(404, self.reader.objects, "spec_no_bot")
         self.expect_error(404, self.reader.request, "GET", "/v1/no_such")
-        self.admin.create_token("spec_twice", "reader")
-        self.expect_error(409, self.admin.create_token, "spec_twice",
-                          "reader")
         out = self.robot.post_scene("spec_err_bot", table_scene(3),
                                     table_normal=[0, 0, 1],
                                     viewpoint=[0, 0, 1.5])
