@@ -17,6 +17,7 @@ PACKAGES=(
   libembree-dev libtinyobjloader-dev
   libmujoco-dev
   python3 python3-pip python3-venv python3-numpy
+  python3-yaml python3-jsonschema
   chromium
 )
 # The web console builds with node and npm (Debian 12's nodejs is 18); a

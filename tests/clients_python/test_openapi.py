@@ -33,9 +33,9 @@ from engram_client import Client, EngramError
 try:
     import jsonschema
     import yaml
+    MISSING = None
 except ImportError as e:  # pragma: no cover - depends on the machine
-    raise unittest.SkipTest(f"{e.name} is not installed "
-                            "(scripts/install_deps.sh)") from None
+    MISSING = f"{e.name} is not installed (scripts/install_deps.sh)"
 
 # ENGRAM_OPENAPI checks another copy of the spec (a draft) instead.
 SPEC_PATH = os.environ.get("ENGRAM_OPENAPI") or os.path.join(
@@ -270,6 +270,7 @@ def table_scene(seed: int) -> List[List[float]]:
     return pts
 
 
+@unittest.skipIf(MISSING, MISSING)
 class StaticSpecTest(unittest.TestCase):
     """What the spec says without a server."""
 
@@ -341,6 +342,7 @@ class StaticSpecTest(unittest.TestCase):
         self.assertEqual(problems, [], "\n".join(problems))
 
 
+@unittest.skipIf(MISSING, MISSING)
 class LiveSpecTest(unittest.TestCase):
     """Real requests and answers of a live engramd against the spec."""
 
