@@ -18,9 +18,12 @@ tags:
   - name: knowledge
   - name: tokens
   - name: scenes
+  - name: console
+    description: the web console's files (docs/web.md)
 paths:
   /healthz:
     get:
+      operationId: health
       tags: [service]
       summary: Liveness
       security: []
@@ -32,8 +35,12 @@ paths:
               schema:
                 type: object
                 properties: {status: {type: string, enum: [ok]}}
+        "400": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /readyz:
     get:
+      operationId: ready
       tags: [service]
       summary: Readiness (caught up with the knowledge base's change log)
       security: []
@@ -43,13 +50,22 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/Readiness"}
+        "400": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
         "503":
-          description: still catching up
+          description: >
+            still catching up (a Readiness body with status catching_up), or,
+            as on every route, an X-Engram-After-Change not applied within
+            its bound or a store that cannot answer (an Error body)
           content:
             application/json:
-              schema: {$ref: "#/components/schemas/Readiness"}
+              schema:
+                oneOf:
+                  - {$ref: "#/components/schemas/Readiness"}
+                  - {$ref: "#/components/schemas/Error"}
   /metrics:
     get:
+      operationId: metrics
       tags: [service]
       summary: Prometheus metrics (requests, latencies, errors, knowledge counts)
       responses:
@@ -57,9 +73,14 @@ paths:
           description: exposition format 0.0.4
           content:
             text/plain: {schema: {type: string}}
+        "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/info:
     get:
+      operationId: info
       tags: [service]
       summary: Version, parameters, thresholds, limits, counts
       responses:
@@ -68,9 +89,14 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/Info"}
+        "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/recognize:
     post:
+      operationId: recognize
       tags: [categories]
       summary: ask-category (role reader)
       requestBody:
@@ -86,9 +112,13 @@ paths:
               schema: {$ref: "#/components/schemas/RecognizeResponse"}
         "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/categories:
     get:
+      operationId: listCategories
       tags: [categories]
       summary: Every category with its view and correction counts (role reader)
       responses:
@@ -97,10 +127,16 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/CategoryList"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/categories/{name}:
     parameters:
       - $ref: "#/components/parameters/Name"
     get:
+      operationId: getCategory
       tags: [categories]
       summary: One category and its views (role reader)
       responses:
@@ -109,8 +145,14 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/CategoryDetail"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
     delete:
+      operationId: deleteCategory
       tags: [categories]
       summary: Delete a category and its views (role admin)
       responses:
@@ -123,12 +165,17 @@ paths:
                 properties:
                   deleted: {type: string}
                   views_removed: {type: integer}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/categories/{name}/views:
     parameters:
       - $ref: "#/components/parameters/Name"
     get:
+      operationId: categoryViews
       tags: [categories]
       summary: The newest stored views with thinned xyz32 points (role reader; the web console)
       parameters:
@@ -151,20 +198,30 @@ paths:
                       properties:
                         id: {type: integer}
                         points: {type: integer, description: points stored}
-                        frame: {type: string}
+                        frame: {type: string, description: the coordinate frame the view was taught in}
                         correction: {type: boolean}
                         taught_by: {type: string}
                         taught_at: {type: string}
                         cloud:
+                          description: >
+                            The thinned points. Not a Cloud: "count" is no
+                            field of a request's cloud (400), so drop it to
+                            post the view back.
                           type: object
+                          required: [frame, encoding, count, data]
                           properties:
                             frame: {type: string}
                             encoding: {type: string, enum: [xyz32]}
                             count: {type: integer}
                             data: {type: string, format: byte}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
     post:
+      operationId: teachView
       tags: [categories]
       summary: teach-category / correct-category (role teacher)
       requestBody:
@@ -179,10 +236,14 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/TeachViewResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/affordances:
     get:
+      operationId: listAffordances
       tags: [affordances]
       summary: Affordance classes with instance and template counts (role reader)
       responses:
@@ -204,10 +265,16 @@ paths:
                   instances: {type: integer}
                   unknown_rule: {type: string, enum: [absolute, relative_to_spread]}
                   unknown_threshold: {type: number}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/affordances/{name}/views:
     parameters:
       - $ref: "#/components/parameters/Name"
     post:
+      operationId: teachAffordance
       tags: [affordances]
       summary: teach-affordance (role teacher)
       requestBody:
@@ -233,8 +300,14 @@ paths:
                   affordance: {type: string}
                   affordance_instances: {type: integer}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/grasps:
     get:
+      operationId: listGrasps
       tags: [grasps]
       summary: Every grasp template as taught (role reader)
       responses:
@@ -258,7 +331,13 @@ paths:
                         table_normal: {$ref: "#/components/schemas/Vec3"}
                         taught_by: {type: string}
                         taught_at: {type: string}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
     post:
+      operationId: teachGrasp
       tags: [grasps]
       summary: teach-grasp (role teacher)
       requestBody:
@@ -287,8 +366,14 @@ paths:
                   key_point: {$ref: "#/components/schemas/Vec3"}
                   radius: {type: number}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/grasps/plan:
     post:
+      operationId: planGrasp
       tags: [grasps]
       summary: grasp (role robot)
       requestBody:
@@ -311,8 +396,14 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/PlanResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/export:
     get:
+      operationId: export
       tags: [knowledge]
       summary: The whole knowledge base as one bundle (role teacher)
       responses:
@@ -321,8 +412,14 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/Bundle"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/import:
     post:
+      operationId: import
       tags: [knowledge]
       summary: Add a bundle, all or nothing (role teacher)
       requestBody:
@@ -343,8 +440,14 @@ paths:
                   affordance_instances: {type: integer}
                   grasp_templates: {type: integer}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/tokens:
     get:
+      operationId: listTokens
       tags: [tokens]
       summary: Token names and roles, never secrets (role admin)
       responses:
@@ -368,9 +471,19 @@ paths:
                           type: array
                           description: the robots the token may act as (absent for any)
                           items: {$ref: "#/components/schemas/NameString"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
     post:
+      operationId: createToken
       tags: [tokens]
       summary: Create a token; its secret is shown only in this answer (role admin)
+      description: >
+        A name that is already a token's is not refused: that token is
+        replaced (new role, robots and secret; its old secret no longer
+        authenticates) and the answer is 201 as for a new one.
       requestBody:
         required: true
         content:
@@ -401,18 +514,38 @@ paths:
                   robots:
                     type: array
                     items: {type: string}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/tokens/{name}:
     parameters:
       - $ref: "#/components/parameters/Name"
     delete:
+      operationId: deleteToken
       tags: [tokens]
       summary: Revoke a token (role admin)
       responses:
         "200":
           description: deleted
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [deleted]
+                properties:
+                  deleted: {type: string, description: the token's name}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/whoami:
     get:
+      operationId: whoAmI
       tags: [service]
       summary: The token's name, role and what it may do (the web console)
       responses:
@@ -433,9 +566,14 @@ paths:
                       teach: {type: boolean}
                       transfer: {type: boolean}
                       admin: {type: boolean}
+        "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/audit:
     get:
+      operationId: audit
       tags: [service]
       summary: The audit log, newest first, paged backwards (role teacher)
       parameters:
@@ -462,9 +600,14 @@ paths:
                         detail: {type: object}
                   next_before: {type: integer, nullable: true}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "501": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /:
     get:
+      operationId: consoleIndex
       tags: [console]
       summary: The web console's index.html (docs/web.md)
       security: []
@@ -473,12 +616,16 @@ paths:
           description: the console
           content:
             text/html: {schema: {type: string}}
+        "400": {$ref: "#/components/responses/Error"}
         "404":
           description: the console is not built; a plain page says how to build it
           content:
             text/plain: {schema: {type: string}}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /assets/{file}:
     get:
+      operationId: consoleAsset
       tags: [console]
       summary: The web console's built assets (js, css, images)
       security: []
@@ -487,9 +634,13 @@ paths:
       responses:
         "200":
           description: the file, with its content type
+        "400": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/scenes:
     post:
+      operationId: postScene
       tags: [scenes]
       summary: Post what the robot's camera sees; the objects on the table with TrackIDs (role robot)
       description: >
@@ -506,20 +657,22 @@ paths:
             schema: {$ref: "#/components/schemas/SceneRequest"}
       responses:
         "200":
-          description: the objects of this frame
+          description: >
+            the objects of this frame; when no table is found in the scene
+            the answer is 200 too, with "table": null and "objects": [] (the
+            robot's tracks count a missed frame)
           content:
             application/json:
               schema: {$ref: "#/components/schemas/SceneResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
-        "404":
-          description: no table found in the scene (the robot's tracks count a missed frame)
-          content:
-            application/json:
-              schema: {$ref: "#/components/schemas/Error"}
         "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots:
     get:
+      operationId: listRobots
       tags: [scenes]
       summary: The robots that have posted scenes (role reader)
       responses:
@@ -539,8 +692,14 @@ paths:
                         frames: {type: integer}
                         objects: {type: integer}
                         updated: {type: string, format: date-time}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}:
     get:
+      operationId: getRobot
       tags: [scenes]
       summary: One robot's summary, as in the list (role reader)
       parameters:
@@ -559,9 +718,13 @@ paths:
                   updated: {type: string, format: date-time}
         "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects:
     get:
+      operationId: listObjects
       tags: [scenes]
       summary: The robot's world model, every active track (role reader)
       parameters:
@@ -576,13 +739,19 @@ paths:
                 properties:
                   robot: {type: string}
                   epoch: {$ref: "#/components/schemas/Epoch"}
-                  frame: {type: integer}
+                  frame: {type: integer, description: "the number of the robot's latest scene (SceneResponse.frame)"}
                   objects:
                     type: array
                     items: {$ref: "#/components/schemas/SceneObject"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects/{track_id}:
     get:
+      operationId: getObject
       tags: [scenes]
       summary: One tracked object, with the epoch (role reader)
       parameters:
@@ -596,10 +765,15 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/SceneObject"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
         "409": {$ref: "#/components/responses/StaleEpoch"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/scene:
     get:
+      operationId: latestScene
       tags: [scenes]
       summary: The latest scene for display, thinned to at most 60,000 points (role reader)
       parameters:
@@ -620,9 +794,14 @@ paths:
         "204":
           description: no newer frame than `after`
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects/{track_id}/category:
     post:
+      operationId: trackCategory
       tags: [scenes]
       summary: teach-category or correct-category by TrackID (role teacher)
       parameters:
@@ -648,11 +827,16 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/TeachViewResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
         "409": {$ref: "#/components/responses/StaleEpoch"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects/{track_id}/recognize:
     post:
+      operationId: trackRecognize
       tags: [scenes]
       summary: ask-category by TrackID (role reader)
       parameters:
@@ -676,11 +860,16 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/RecognizeResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
         "409": {$ref: "#/components/responses/StaleEpoch"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects/{track_id}/affordance:
     post:
+      operationId: trackAffordance
       tags: [scenes]
       summary: teach-affordance by TrackID (role teacher)
       parameters:
@@ -705,11 +894,16 @@ paths:
             application/json:
               schema: {type: object}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
         "409": {$ref: "#/components/responses/StaleEpoch"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects/{track_id}/grasps:
     post:
+      operationId: trackGrasp
       tags: [scenes]
       summary: teach-grasp by TrackID, X_WG in the scene cloud's frame (role teacher)
       parameters:
@@ -735,11 +929,16 @@ paths:
             application/json:
               schema: {type: object}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
         "409": {$ref: "#/components/responses/StaleEpoch"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot}/objects/{track_id}/grasps/plan:
     post:
+      operationId: trackPlanGrasp
       tags: [scenes]
       summary: grasp (plan) by TrackID (role robot)
       parameters:
@@ -764,9 +963,13 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/PlanResponse"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
         "409": {$ref: "#/components/responses/StaleEpoch"}
+        "413": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
 components:
   securitySchemes:
     bearer:
@@ -794,7 +997,9 @@ components:
         field. Status from the code: INVALID_ARGUMENT, FAILED_PRECONDITION,
         OUT_OF_RANGE 400; UNAUTHENTICATED 401; PERMISSION_DENIED 403;
         NOT_FOUND 404; ALREADY_EXISTS, ABORTED 409; RESOURCE_EXHAUSTED 413;
-        UNAVAILABLE 503; INTERNAL, DATA_LOSS, UNKNOWN 500.
+        CANCELLED 499; UNIMPLEMENTED 501; UNAVAILABLE 503 (with Retry-After);
+        DEADLINE_EXCEEDED 504; INTERNAL, DATA_LOSS, UNKNOWN 500 (message
+        "internal error").
       content:
         application/json:
           schema: {$ref: "#/components/schemas/Error"}
@@ -866,6 +1071,30 @@ components:
             minItems: 3
             maxItems: 6
         data: {type: string, format: byte}
+    SceneCloud:
+      description: >
+        A Cloud plus, for an organized cloud from an RGB-D camera, width
+        and height (width * height points, row-major). The binary
+        encodings and PCD keep NaN points in an organized cloud, so that
+        point indices are pixel indices; a PCD's own layout is used when
+        width and height are not given. Only a scene's cloud takes width
+        and height: elsewhere a Cloud with them is refused (400).
+      type: object
+      additionalProperties: false
+      properties:
+        frame: {type: string, minLength: 1, maxLength: 256, default: world}
+        encoding: {type: string, enum: [points, xyz32, xyzrgb32, pcd], default: points}
+        points:
+          type: array
+          minItems: 3
+          items:
+            type: array
+            items: {type: number}
+            minItems: 3
+            maxItems: 6
+        data: {type: string, format: byte}
+        width: {type: integer, minimum: 1, maximum: 100000}
+        height: {type: integer, minimum: 1, maximum: 100000}
     TeachViewRequest:
       type: object
       additionalProperties: false
@@ -916,14 +1145,19 @@ components:
               category: {type: string}
               posterior: {type: number}
               log_likelihood: {type: number}
-        affordance: {$ref: "#/components/schemas/Affordance"}
+        affordance:
+          description: >
+            An object here (name, known, distance, nearest_instance); a
+            scene's tracked object (SceneObject) answers its affordance as a
+            bare name string instead.
+          allOf: [{$ref: "#/components/schemas/Affordance"}]
         object:
           type: object
           properties:
             box_center: {$ref: "#/components/schemas/Vec3"}
             box_dimensions: {$ref: "#/components/schemas/Vec3"}
             points: {type: integer}
-        frame: {type: string}
+        frame: {type: string, description: "the coordinate frame of the request's cloud (Cloud.frame), the frame of object.box_center"}
     CategoryList:
       type: object
       properties:
@@ -986,7 +1220,7 @@ components:
         alternatives:
           type: array
           items: {$ref: "#/components/schemas/Candidate"}
-        frame: {type: string}
+        frame: {type: string, description: "the coordinate frame of the request's cloud (Cloud.frame), the frame of the poses"}
     Bundle:
       type: object
       additionalProperties: false
@@ -1071,19 +1305,7 @@ components:
       additionalProperties: false
       required: [cloud]
       properties:
-        cloud:
-          description: >
-            A Cloud plus, for an organized cloud from an RGB-D camera, width
-            and height (width * height points, row-major). The binary
-            encodings and PCD keep NaN points in an organized cloud, so that
-            point indices are pixel indices; a PCD's own layout is used when
-            width and height are not given.
-          allOf:
-            - {$ref: "#/components/schemas/Cloud"}
-            - type: object
-              properties:
-                width: {type: integer, minimum: 1, maximum: 100000}
-                height: {type: integer, minimum: 1, maximum: 100000}
+        cloud: {$ref: "#/components/schemas/SceneCloud"}
         sensor_pose:
           description: X_WS, the sensor in a gravity-aligned world, for a cloud in the sensor's frame (gives the up direction).
           allOf: [{$ref: "#/components/schemas/Pose"}]
@@ -1117,7 +1339,13 @@ components:
             properties:
               category: {type: string}
               posterior: {type: number}
-        affordance: {type: string, nullable: true}
+        affordance:
+          type: string
+          nullable: true
+          description: >
+            The affordance's bare name ("Unknown" when no taught instance is
+            near), null until the track is first recognised; not the
+            Affordance object of RecognizeResponse and PlanResponse.
         first_frame: {type: integer}
         last_frame: {type: integer}
         missed: {type: integer}
@@ -1140,7 +1368,13 @@ components:
       properties:
         robot: {type: string}
         epoch: {$ref: "#/components/schemas/Epoch"}
-        frame: {type: integer}
+        frame:
+          type: integer
+          description: >
+            The number of this scene among the robot's (1, 2, ...), not a
+            coordinate frame: the cloud's coordinate frame is the request's
+            cloud.frame, and answers of /v1/recognize and /v1/grasps/plan
+            use "frame" for that string.
         table:
           type: object
           nullable: true
