@@ -6,6 +6,13 @@ info:
     The engram knowledge server (Kasaei et al., ICRA 2019): open-ended object
     categories, grasp affordances and grasp templates, taught and asked over
     HTTP/JSON by many robots. docs/api.md is the prose version of this file.
+    Every write answer (teach, correct, delete, import, teaches by TrackID)
+    carries the header X-Engram-Change, the id of its change in the
+    knowledge base's change log; any request may send
+    X-Engram-After-Change: N to be answered only once this replica has
+    applied change N (at most --after-change-timeout-ms, then 503 with
+    Retry-After and X-Engram-Applied-Change; a value that is not an integer
+    >= 0 is a 400). docs/fleet.md.
 servers:
   - url: http://127.0.0.1:8080
 security:
