@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "common/flags.h"
 #include "models/affordance_memory.h"
 #include "models/category_model.h"
 #include "perception/good.h"
@@ -32,9 +33,8 @@ std::string DoubleText(double v) {
 }
 
 StatusOr<double> ParsePositive(const std::string& text) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || *end != '\0' || !(v > 0)) {
+  ASSIGN_OR_RETURN(const double v, ParseDouble(text));
+  if (!(v > 0)) {
     return InvalidArgumentError("'" + text + "' is not a positive number");
   }
   return v;
