@@ -46,7 +46,7 @@ set(S ${PROJECT_SOURCE_DIR}/server)
 add_library(engram_server ${S}/auth.cc ${S}/cloud_decode.cc
             ${S}/http_request.cc ${S}/wire.cc ${S}/wire_knowledge.cc
             ${S}/wire_scene.cc ${S}/knowledge_bundle.cc
-            ${S}/knowledge_service.cc)
+            ${S}/knowledge_service.cc ${S}/knowledge_settings.cc)
 engram_target_options(engram_server)
 target_link_libraries(engram_server
   PUBLIC engram_api engram_storage engram_migrations engram_models
