@@ -54,7 +54,8 @@ void Replicator::Step() {
                                                          : OkStatus();
   const int64_t applied = knowledge_->applied_change();
   std::lock_guard<std::mutex> lock(mu_);
-  const bool was_reachable = state_.database_reachable;
+  // Whether the previous look failed: its coming back is worth a line.
+  const bool was_failing = !state_.last_error.empty();
   state_.database_reachable = caught.ok();
   if (last.ok()) state_.seen_change = std::max(state_.seen_change, *last);
   if (caught.ok()) {
@@ -65,7 +66,7 @@ void Replicator::Step() {
         log_->Info("ready", {{"applied_change", applied}});
       }
     }
-    if (!was_reachable && log_ != nullptr && state_.ready) {
+    if (was_failing && log_ != nullptr) {
       log_->Info("change_log_reachable", {{"applied_change", applied}});
     }
   } else {
